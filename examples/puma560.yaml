@@ -6,24 +6,31 @@
 # reported for the PUMA 560 robot", Proc. IEEE ICRA 1994, pp. 1608-1613, itself built on
 # B. Armstrong, O. Khatib and J. Burdick, "The explicit dynamic model and inertial parameters of
 # the PUMA 560 arm", Proc. IEEE ICRA 1986.  Every a, d, alpha, mass, centre of mass and inertia
-# below was checked against both toolbox files (they agree, except for the pedestal, see d1).
-# As in the toolbox, `com` is in link frame i and the inertia is about the centre of mass in
-# link-frame axes.  Motor inertias, gear ratios and friction of the toolbox model are left out.
+# below is the toolbox's, unchanged; both toolbox files agree on all of them except the pedestal:
+#  * d1: the Python Puma560.py includes the 26.45 inch pedestal (mounting surface to shoulder
+#    axis; an older Python revision wrote it as 0.672 m); the MATLAB mdl_puma560 uses d1 = 0.
+#    We keep the pedestal; it only shifts the base.
+# As in the toolbox, `com` is the toolbox's r (centre of mass in link frame i) and the inertia is
+# about the centre of mass in link-frame axes.  The toolbox lists I as [Ixx Iyy Izz Ixy Iyz Ixz];
+# every published product of inertia is 0, so only xx, yy, zz appear below.  Motor inertias, gear
+# ratios and friction of the toolbox model are left out.
 #
-# Changes from the published table (rrpgen needs m > 0 and a positive definite inertia obeying
-# the triangle inequality; the published table breaks this twice):
-#  * Link 1: the table has m1 = 0 and only I1yy = 0.35 (y1 is the joint-1 axis since alpha1 =
-#    90 deg); Armstrong et al. found no value for the others.  Link 1's centre of mass is on the
-#    fixed joint-1 axis and it only ever spins about y1, so m1, I1xx and I1zz never enter M, C, g
-#    or tau.  We take the smallest valid completion: m1 = 0.001 kg (it only adds the constant
-#    m1*9.81*d1 to the potential energy) and I1xx = I1zz = I1yy/2 = 0.175, the thin disc normal
-#    to the axis, which meets the triangle inequality with equality (I1xx + I1zz = I1yy).
-#  * Link 3: the table gives (Ixx, Iyy, Izz) = (0.066, 0.086, 0.0125), and 0.066 + 0.0125 =
-#    0.0785 < 0.086 breaks the triangle inequality: no rigid body has these moments.  We lower
-#    I3yy to I3xx + I3zz = 0.0785 (the one-entry change of least size, -0.0075, leaving the two
-#    smaller moments as published).  Armstrong et al. 1986 give 0.066 for this moment.
-#  * d1: the Python toolbox includes the 26.45 inch pedestal (mounting surface to shoulder
-#    axis); the MATLAB mdl_puma560 uses d1 = 0.  We keep the pedestal; it only shifts the base.
+# What is physically odd about the published values:
+#  * Link 1 is massless (m1 = 0) yet has an inertia, I1 = (0, 0.35, 0).  The toolbox notes that
+#    Armstrong found no value for m1 and that it "does not appear in the equation for tau1".
+#    This is legal for the dynamics: y1 is the joint-1 axis (alpha1 = 90 deg), the centre of mass
+#    sits on that fixed axis, and link 1 only ever spins about it, so I1yy = 0.35 is the one
+#    number of link 1 that enters M, C, g or tau.  As a rigid body it is impossible: moments
+#    (0, 0, 0.35) break the triangle inequality (0 + 0 < 0.35).
+#  * Link 3's moments (Ixx, Iyy, Izz) = (0.066, 0.086, 0.0125) break the triangle inequality:
+#    0.066 + 0.0125 = 0.0785 < 0.086, so no rigid body has them.
+#  * Link 1's zero moments: I1xx = 0 alone would make it a thin rod along x1, I1zz = 0 alone one
+#    along z1; both together leave a point at the centre of mass, which would have I1yy = 0 too.
+#    They are presumably placeholders for unknown values; they never enter the dynamics.
+# How rrpgen treats them: a zero mass and positive semi-definite tensors are accepted; each tensor
+# that breaks the triangle inequality builds as given, with one warning line (here two:
+# links[0].inertia and links[2].inertia).  `strict: true` in this file (or `--strict`) refuses
+# them instead.  M(q) stays regular: every joint moves some inertia.
 name: puma560
 convention: standard
 gravity: [0, 0, -9.81]
@@ -34,18 +41,15 @@ parameters:
   a3: 0.0203
   d3: 0.15005
   d4: 0.4318
-  I1yy: 0.35         # the only published link-1 inertia (about the joint-1 axis)
-  I3xx: 0.066
-  I3zz: 0.0125
 links:
   - name: q1
     joint: revolute
     d: d1
     a: 0
     alpha: 90 deg
-    mass: 0.001                                # published 0 (unknown); see header
+    mass: 0                                  # as published; see header
     com: [0, 0, 0]
-    inertia: {xx: I1yy/2, yy: I1yy, zz: I1yy/2}  # published (0, 0.35, 0); see header
+    inertia: {xx: 0, yy: 0.35, zz: 0}        # as published; see header
   - name: q2
     joint: revolute
     d: 0
@@ -61,7 +65,7 @@ links:
     alpha: -90 deg
     mass: 4.8
     com: [-0.0203, -0.0141, 0.070]
-    inertia: {xx: I3xx, yy: I3xx + I3zz, zz: I3zz}  # published yy 0.086; see header
+    inertia: {xx: 0.066, yy: 0.086, zz: 0.0125}  # as published; breaks the triangle inequality
   - name: q4
     joint: revolute
     d: d4

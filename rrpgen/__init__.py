@@ -1,7 +1,9 @@
-"""rrpgen: a compiler from robot descriptions (DH rows and inertial parameters) to fast dynamics.
+"""rrpgen: a compiler from robot descriptions (DH rows or URDF, with inertial parameters) to fast
+dynamics.
 
-``rrpgen.build("robot.yaml")`` derives M(q), C(q, q̇), g(q), inverse and forward dynamics
-symbolically, emits C, compiles it with cffi and returns the imported module (cached by content).
+``rrpgen.build("robot.yaml")`` (or ``"robot.urdf"``) derives M(q), C(q, q̇), g(q), inverse and
+forward dynamics symbolically, emits C, compiles it with cffi and returns the imported module
+(cached by content).
 """
 
 from __future__ import annotations
@@ -11,20 +13,33 @@ from types import ModuleType
 
 __version__ = "0.1.0"
 
+from .robot import Robot, load_robot  # noqa: E402
 from .spec import RobotSpec, SpecError, load_spec, parse_spec  # noqa: E402
 
-__all__ = ["build", "load_spec", "parse_spec", "RobotSpec", "SpecError", "__version__"]
+__all__ = ["build", "load_robot", "load_spec", "parse_spec", "Robot", "RobotSpec", "SpecError", "__version__"]
 
 
-def build(spec: RobotSpec | str | Path, method: str = "newton_euler", force: bool = False) -> ModuleType:
-    """Compile ``spec`` (a spec file or a ``RobotSpec``) and return the generated module.
+def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", force: bool = False, *,
+          base: str | None = None, tip: str | None = None, lock: dict[str, float] | None = None,
+          name: str | None = None, strict: bool = False) -> ModuleType:
+    """Compile ``robot`` (a YAML spec or URDF file, a ``Robot`` or a ``RobotSpec``) and return the
+    generated module.
 
+    For a URDF, ``base`` and ``tip`` choose the chain and ``lock`` holds other joints at values
+    (default 0); ``name`` names the module; ``strict`` refuses inertias that no rigid body has.
+    Front-end warnings (and a mass matrix found singular) are issued as ``RuntimeWarning``.
     Built once, then served from the cache (``$RRPGEN_CACHE_DIR``, default ``~/.cache/rrpgen``);
-    ``force`` rebuilds.  Raises ``SpecError`` for a bad spec.
+    ``force`` rebuilds.  Raises ``SpecError`` for a bad description.
     """
-    from .extension import load_package
+    import warnings
+
     from .compiler import Options
     from .compiler import build as compile_build
+    from .extension import load_package
 
-    result = compile_build(spec, Options(method=method), force=force)
-    return load_package(result.package, result.key)
+    choices = {"base": base, "tip": tip, "lock": lock, "name": name, "strict": strict}
+    result = compile_build(robot, Options(method=method), force=force, **choices)
+    module = load_package(result.package, result.key)
+    for line in result.warnings(module):
+        warnings.warn(line, RuntimeWarning, stacklevel=2)
+    return module

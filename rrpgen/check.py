@@ -14,8 +14,7 @@ import numpy as np
 import sympy
 
 from .dynamics import Dynamics, derive
-from .kinematics import build_chain
-from .spec import RobotSpec
+from .robot import Robot
 
 TOLERANCE = 1e-9
 _SYMBOLIC_BUDGET = 400
@@ -31,9 +30,9 @@ class Finding:
     how: str
 
 
-def check(spec: RobotSpec, states: int = 50, seed: int = 0) -> list[Finding]:
-    """Derive ``spec`` both ways and check agreement and the structural properties."""
-    chain = build_chain(spec.numeric())
+def check(robot: Robot, states: int = 50, seed: int = 0) -> list[Finding]:
+    """Derive ``robot`` both ways and check agreement and the structural properties."""
+    chain = robot.numeric()
     fast, paper = derive(chain, "newton_euler"), derive(chain, "lagrange")
     n = chain.n
     rng = np.random.default_rng(seed)
@@ -118,10 +117,10 @@ def _symbolic_difference(fast: Dynamics, paper: Dynamics) -> float | None:
     return largest
 
 
-def report(spec: RobotSpec, findings: list[Finding]) -> str:
+def report(robot: Robot, findings: list[Finding]) -> str:
     """The findings as a table, one line per property."""
     width = max(len(f.name) for f in findings)
-    lines = [f"{spec.name}: {spec.n} joints, {spec.convention} DH; tolerance {TOLERANCE:g} relative",
+    lines = [f"{robot.name}: {robot.n} joints, {robot.chain.source}; tolerance {TOLERANCE:g} relative",
              f"  {'property':<{width}}  {'worst deviation':>15}  result  how"]
     for f in findings:
         lines.append(f"  {f.name:<{width}}  {f.deviation:>15.3e}  {'ok' if f.ok else 'FAILED':<6}  {f.how}")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -15,13 +16,14 @@ from .spec import SpecError
 
 DESCRIPTION = """\
 rrpgen compiles a robot description (a YAML file of Denavit-Hartenberg rows and inertial
-parameters) into a Python package of compiled C that evaluates M(q), C(q, qd), g(q), inverse and
-forward dynamics and the energies, for one state or a batch."""
+parameters, or a URDF) into a Python package of compiled C that evaluates M(q), C(q, qd), g(q),
+inverse and forward dynamics and the energies, for one state or a batch."""
 
 BUILD_EPILOG = """\
-example:
+examples:
   rrpgen build examples/rrp.yaml            # writes generated/rrp/
   python -c "import sys; sys.path.insert(0, 'generated'); import rrp; print(rrp.M([0.1, 0.2, 0.3]))"
+  rrpgen build examples/panda.urdf --tip panda_hand -o build   # fingers locked at 0
 
 Builds are cached by content in $RRPGEN_CACHE_DIR (default ~/.cache/rrpgen)."""
 
@@ -58,7 +60,8 @@ def _parser() -> argparse.ArgumentParser:
         description="Derive the dynamics of SPEC, generate C and compile it into OUT/<name>/.",
         epilog=BUILD_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    build.add_argument("spec", metavar="SPEC", help="robot description (YAML)")
+    build.add_argument("spec", metavar="SPEC", help="robot description: a YAML spec or a URDF file")
+    _frontend_options(build)
     build.add_argument("-o", "--out", default="generated", metavar="OUT",
                        help="folder that receives the package OUT/<name>/ (default: generated)")
     build.add_argument("--method", choices=METHODS, default="newton_euler",
@@ -73,7 +76,8 @@ def _parser() -> argparse.ArgumentParser:
         epilog="example:\n  rrpgen show examples/rrp.yaml --format latex > rrp.tex",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    show.add_argument("spec", metavar="SPEC", help="robot description (YAML)")
+    show.add_argument("spec", metavar="SPEC", help="robot description: a YAML spec or a URDF file")
+    _frontend_options(show)
     show.add_argument("--format", choices=("text", "latex", "markdown"), default="text",
                       help="text (default), latex (a complete document) or markdown (with $...$ math)")
     show.add_argument("--fragment", action="store_true", help="latex: the equations only, no document around them")
@@ -104,17 +108,54 @@ def _parser() -> argparse.ArgumentParser:
         "that M is symmetric positive definite, dM/dt - 2C skew-symmetric, C qd the Newton-Euler bias "
         "and g = dP/dq. Exit status 1 if any property fails.",
     )
-    check.add_argument("spec", metavar="SPEC", help="robot description (YAML)")
+    check.add_argument("spec", metavar="SPEC", help="robot description: a YAML spec or a URDF file")
+    _frontend_options(check)
     check.add_argument("--states", type=int, default=50, metavar="N", help="random states to test (default 50)")
     check.set_defaults(run=_check)
     return parser
 
 
+def _frontend_options(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("URDF choices (a YAML spec may record them too)")
+    group.add_argument("--base", metavar="LINK", help="first link of the chain (default: the root link)")
+    group.add_argument("--tip", metavar="LINK", help="last link of the chain (default: the end of the only chain)")
+    group.add_argument("--lock", action="append", default=[], metavar="JOINT=VALUE",
+                       help="hold a joint at VALUE (rad or m); joints off the chain are held at 0 unless given")
+    group.add_argument("--name", metavar="NAME", help="module and C prefix (default: the robot's name)")
+    group.add_argument("--strict", action="store_true",
+                       help="refuse inertia tensors that break the triangle inequality (default: warn)")
+
+
+def _choices(args: argparse.Namespace) -> dict:
+    """The front-end keyword arguments of ``load_robot`` from the command line."""
+    lock = {}
+    for item in args.lock:
+        joint, _, text = item.partition("=")
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not joint.strip() or not math.isfinite(value):
+            raise SpecError(f"--lock {item!r}: expected JOINT=VALUE with a finite number VALUE")
+        lock[joint.strip()] = value
+    return {"base": args.base, "tip": args.tip, "lock": lock, "name": args.name, "strict": args.strict}
+
+
+def _load(args: argparse.Namespace):
+    from .robot import load_robot
+
+    return load_robot(args.spec, **_choices(args))
+
+
 def _build(args: argparse.Namespace) -> int:
+    from .extension import load_package
+
     progress = _progress if sys.stderr.isatty() else None
-    result = compile_build(args.spec, Options(method=args.method), progress=progress, force=args.force)
+    result = compile_build(_load(args), Options(method=args.method), progress=progress, force=args.force)
     if progress:
         print("\r\033[K", end="", file=sys.stderr, flush=True)
+    for line in result.warnings(load_package(result.package, result.key)):
+        print(f"rrpgen: warning: {line}", file=sys.stderr)
     target = install_package(result.package, Path(args.out))
     print(_summary(result, target))
     return 0
@@ -125,8 +166,9 @@ def _progress(stage: str) -> None:
 
 
 def _summary(result: Result, target: Path) -> str:
-    spec = result.spec
-    lines = [f"{spec.name}: {spec.n} joints ({', '.join(spec.joint_names)}), {spec.convention} DH"]
+    spec = result.robot
+    lines = [f"{spec.name}: {spec.n} joints ({', '.join(spec.joint_names)}), {spec.chain.source}"]
+    lines += [f"  {note}" for note in spec.notes]
     if result.cached:
         lines.append(f"  served from the cache ({result.package.parent})")
     else:
@@ -143,7 +185,7 @@ def _summary(result: Result, target: Path) -> str:
 def _show(args: argparse.Namespace) -> int:
     from .show import show
 
-    _, text = show(args.spec, args.format, numeric=args.numeric, tau=args.tau, fragment=args.fragment,
+    _, text = show(_load(args), args.format, numeric=args.numeric, tau=args.tau, fragment=args.fragment,
                    method=args.method)
     print(text, end="")
     return 0
@@ -163,9 +205,8 @@ def _new(args: argparse.Namespace) -> int:
 
 def _check(args: argparse.Namespace) -> int:
     from .check import check, report
-    from .spec import load_spec
 
-    spec = load_spec(args.spec)
-    findings = check(spec, states=max(2, args.states))
-    print(report(spec, findings))
+    robot = _load(args)
+    findings = check(robot, states=max(2, args.states))
+    print(report(robot, findings))
     return 0 if all(f.ok for f in findings) else 1

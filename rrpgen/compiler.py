@@ -1,4 +1,4 @@
-"""The pipeline, stage by stage: spec → chain → dynamics → kernels → sources → package."""
+"""The pipeline, stage by stage: robot file → chain (the model) → dynamics → kernels → sources → package."""
 
 from __future__ import annotations
 
@@ -15,9 +15,9 @@ from . import __version__
 from .extension import build_package, cache_key, cached_package
 from .dynamics import METHODS, derive
 from .emit import Sources, emit
-from .kinematics import build_chain
 from .optimize import Kernels, optimize
-from .spec import RobotSpec, load_spec
+from .robot import Robot, from_spec, load_robot
+from .spec import RobotSpec
 
 
 @dataclass(frozen=True)
@@ -36,20 +36,46 @@ class Options:
 class Result:
     """What a build produced: the package folder, stage timings, and the kernels (unless cached)."""
 
-    spec: RobotSpec
+    robot: Robot
     package: Path
     key: str
     cached: bool
     timings: list[tuple[str, float]] = field(default_factory=list)
     kernels: Kernels | None = None
 
+    def warnings(self, module) -> list[str]:
+        """The front end's warnings, and one if the built ``module``'s M(q) is singular."""
+        lines = list(self.robot.warnings)
+        joints = massless_joints(module)
+        if joints:
+            lines.append(f"{self.robot.name}: M(q) is singular at every sampled state: joint"
+                         f"{'s' * (len(joints) > 1)} {', '.join(joints)} move{'s' * (len(joints) == 1)} no mass; "
+                         "forward_dynamics returns non-finite values (inf or nan) for such a robot")
+        return lines
+
+
+def massless_joints(module, states: int = 16, tolerance: float = 1e-12) -> list[str]:
+    """The joints that span the null space of M(q) if M is singular at every one of ``states``
+    random states; none if it is regular somewhere."""
+    import numpy as np
+
+    rng = np.random.default_rng(0)
+    matrices = module.M(rng.uniform(-np.pi, np.pi, (states, module.n)))
+    values, vectors = np.linalg.eigh(matrices)
+    scale = np.maximum(1.0, np.abs(values).max(axis=1))
+    if not np.all(values[:, 0] <= tolerance * scale):
+        return []
+    weight = np.abs(vectors[0][:, values[0] <= tolerance * scale[0]]).max(axis=1)
+    return [name for name, w in zip(module.joint_names, weight) if w > 1e-6]
+
 
 Progress = Callable[[str], None]
 
 
-def generate(spec: RobotSpec, options: Options = Options(), progress: Progress | None = None,
+def generate(robot: Robot | RobotSpec, options: Options = Options(), progress: Progress | None = None,
              timings: list[tuple[str, float]] | None = None) -> tuple[Kernels, Sources]:
     """Run the symbolic stages; return the kernels and the generated sources."""
+    robot = from_spec(robot) if isinstance(robot, RobotSpec) else robot
     timings = [] if timings is None else timings
 
     def stage(label: str, function, *args):
@@ -60,10 +86,10 @@ def generate(spec: RobotSpec, options: Options = Options(), progress: Progress |
         timings.append((label, time.perf_counter() - start))
         return value
 
-    chain = stage("kinematics", build_chain, spec.numeric())
+    chain = stage("model", robot.numeric)
     dynamics = stage("dynamics", derive, chain, options.method)
     kernels = stage("optimize", optimize, dynamics, options.cse)
-    sources = stage("emit", emit, kernels, spec.text_hash)
+    sources = stage("emit", emit, kernels, robot.key)
     return kernels, sources
 
 
@@ -77,22 +103,25 @@ def _fingerprint() -> str:
     return digest.hexdigest()
 
 
-def build(spec: RobotSpec | str | Path, options: Options = Options(), progress: Progress | None = None,
-          force: bool = False) -> Result:
-    """Compile ``spec`` (a ``RobotSpec`` or a spec file) into a cached package."""
+def build(robot: Robot | RobotSpec | str | Path, options: Options = Options(), progress: Progress | None = None,
+          force: bool = False, **choices) -> Result:
+    """Compile ``robot`` (a ``Robot``, a ``RobotSpec`` or a description file, read with the
+    front-end ``choices`` of ``load_robot``: base, tip, lock, name, strict) into a cached package."""
     timings: list[tuple[str, float]] = []
-    if not isinstance(spec, RobotSpec):
+    if isinstance(robot, RobotSpec):
+        robot = from_spec(robot)
+    elif not isinstance(robot, Robot):
         start = time.perf_counter()
-        spec = load_spec(spec)
-        timings.append(("spec", time.perf_counter() - start))
-    key = cache_key(spec.text_hash, options.method, str(options.cse), __version__, sympy.__version__, _fingerprint())
-    found = None if force else cached_package(spec.name, key)
+        robot = load_robot(robot, **choices)
+        timings.append(("read", time.perf_counter() - start))
+    key = cache_key(robot.key, options.method, str(options.cse), __version__, sympy.__version__, _fingerprint())
+    found = None if force else cached_package(robot.name, key)
     if found:
-        return Result(spec, found, key, True, timings)
-    kernels, sources = generate(spec, options, progress, timings)
+        return Result(robot, found, key, True, timings)
+    kernels, sources = generate(robot, options, progress, timings)
     if progress:
         progress("build")
     start = time.perf_counter()
     package = build_package(sources, key, replace=force)
     timings.append(("build", time.perf_counter() - start))
-    return Result(spec, package, key, False, timings, kernels)
+    return Result(robot, package, key, False, timings, kernels)

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import sympy
 
-from .kinematics import Chain
+from .model import Chain
 from .tape import Tape
 
 Expr = sympy.Expr
@@ -84,15 +84,16 @@ def solve_spd(tape: Tape, matrix: Matrix, rhs: list[Expr]) -> list[Expr]:
     """x with ``matrix`` x = ``rhs`` for a symmetric positive definite matrix, by LDLᵀ on the tape.
 
     U = L D is kept beside L, so each pivot is inverted once; structural zeros of the matrix stay
-    zeros (no work is recorded for them).
+    zeros (no work is recorded for them).  A pivot that is identically zero (a joint that moves no
+    mass or inertia) makes the matrix singular for every state: the solution is then NaN throughout.
     """
     n = len(rhs)
     lower: dict[tuple[int, int], Expr] = {}
     scaled: dict[tuple[int, int], Expr] = {}
     inverse_pivot: list[Expr] = []
     for j in range(n):
-        pivot = matrix[j][j] - _dot(lower, scaled, j, j, j)
-        inverse_pivot.append(tape.let(1 / tape.let(pivot)))
+        pivot = tape.let(matrix[j][j] - _dot(lower, scaled, j, j, j))
+        inverse_pivot.append(sympy.nan if pivot == 0 else tape.let(1 / pivot))
         for i in range(j + 1, n):
             scaled[i, j] = tape.let(matrix[i][j] - _dot(scaled, lower, i, j, j))
             lower[i, j] = tape.let(scaled[i, j] * inverse_pivot[j])

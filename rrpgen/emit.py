@@ -61,6 +61,9 @@ class KernelPrinter(C99CodePrinter):
     def _print_Integer(self, expr: sympy.Integer) -> str:
         return _literal(float(expr))
 
+    def _print_NaN(self, expr) -> str:
+        return "NAN"
+
     def _print_Pi(self, expr) -> str:
         return _literal(float(sympy.pi))
 

@@ -15,7 +15,7 @@ import sympy
 from sympy import ImmutableMatrix as Matrix
 
 from .dynamics import Derived
-from .kinematics import Chain
+from .model import Chain
 from .newton_euler import column, frames
 from .tape import Tape
 
@@ -31,7 +31,7 @@ def derive(chain: Chain, tape: Tape) -> Derived:
     for i, joint in enumerate(chain.joints):
         p = column(tape, p + R * kin.origins[i])
         R = column(tape, R * kin.rotations[i])
-        axes.append(R[:, 2])
+        axes.append(column(tape, R * joint.axis))
         origins.append(p)
         centre = column(tape, p + R * joint.com)
         linear = [

@@ -20,11 +20,10 @@ import sympy
 from sympy import ImmutableMatrix as Matrix
 
 from .dynamics import Derived
-from .kinematics import Chain
+from .model import Chain, skew
 from .tape import Tape
 
 ZERO3 = Matrix([0, 0, 0])
-Z = Matrix([0, 0, 1])
 
 
 @dataclass(frozen=True)
@@ -97,17 +96,17 @@ def rne(chain: Chain, tape: Tape, kin: Frames, body: list[Body], qd, qdd, base_a
     turn = Matrix.zeros(3, 3)
     wrenches = []
     for i, joint in enumerate(chain.joints):
-        R, p = kin.rotations[i], kin.origins[i]
+        R, p, z = kin.rotations[i], kin.origins[i], joint.axis
         at_origin = column(tape, a + turn * p)
         w_in = column(tape, R.T * w)
         wd = column(tape, R.T * wd)
         a = column(tape, R.T * at_origin)
         if joint.revolute:
-            w = column(tape, w_in + Z * qd[i])
-            wd = column(tape, wd + cross(tape, w_in, Z * qd[i]) + Z * qdd[i])
+            w = column(tape, w_in + z * qd[i])
+            wd = column(tape, wd + cross(tape, w_in, z * qd[i]) + z * qdd[i])
         else:
             w = w_in
-            a = column(tape, a + cross(tape, w_in, Z * (2 * qd[i])) + Z * qdd[i])
+            a = column(tape, a + cross(tape, w_in, z * (2 * qd[i])) + z * qdd[i])
         b = body[i]
         turn = spin(tape, w, wd)
         force = column(tape, b.mass * a + turn * b.moment)
@@ -121,8 +120,13 @@ def rne(chain: Chain, tape: Tape, kin: Frames, body: list[Body], qd, qdd, base_a
             f, n = transmit(tape, kin, i + 1, f, n)
         f = column(tape, force + f)
         n = column(tape, moment + n)
-        tau[i] = n[2] if chain.joints[i].revolute else f[2]
+        tau[i] = along(tape, chain.joints[i], f, n)
     return tau
+
+
+def along(tape: Tape, joint, force: Matrix, moment: Matrix) -> sympy.Expr:
+    """The joint force of a wrench: its moment (revolute) or force (prismatic) along the axis."""
+    return tape.let((joint.axis.T * (moment if joint.revolute else force))[0])
 
 
 def spin(tape: Tape, w: Matrix, wd: Matrix) -> Matrix:
@@ -155,9 +159,9 @@ def coriolis_matrix(chain: Chain, tape: Tape, kin: Frames, half: list[Body]) -> 
     for i, joint in enumerate(chain.joints):
         R = kin.rotations[i]
         w_in.append(column(tape, R.T * w))
-        w = column(tape, w_in[i] + Z * chain.qd[i]) if joint.revolute else w_in[i]
+        w = column(tape, w_in[i] + joint.axis * chain.qd[i]) if joint.revolute else w_in[i]
         b = half[i]
-        spins.append(column(tape, _skew(w) * b.inertia - _skew(column(tape, b.inertia * w))))
+        spins.append(column(tape, skew(w) * b.inertia - skew(column(tape, b.inertia * w))))
         moments.append(_transfer(tape, w, b.moment))
         carries.append(_transfer(tape, w, kin.origins[i + 1]) if i + 1 < n else None)
     C = [[sympy.S.Zero] * n for _ in range(n)]
@@ -166,6 +170,7 @@ def coriolis_matrix(chain: Chain, tape: Tape, kin: Frames, half: list[Body]) -> 
         wrenches = {}
         for i in range(j, n):
             joint = chain.joints[i]
+            z = joint.axis
             if i > j:
                 R, p = kin.rotations[i], kin.origins[i]
                 at_origin = column(tape, linear + cross(tape, angular, p) + carries[i - 1] * rate)
@@ -174,10 +179,10 @@ def coriolis_matrix(chain: Chain, tape: Tape, kin: Frames, half: list[Body]) -> 
                 linear = column(tape, R.T * at_origin)
             else:
                 rate_in = ZERO3
-            source = cross(tape, w_in[i], Z) if i == j else ZERO3
-            source = column(tape, source + cross(tape, rate_in, Z * chain.qd[i]))
+            source = cross(tape, w_in[i], z) if i == j else ZERO3
+            source = column(tape, source + cross(tape, rate_in, z * chain.qd[i]))
             if joint.revolute:
-                rate = column(tape, rate_in + (Z if i == j else ZERO3))
+                rate = column(tape, rate_in + (z if i == j else ZERO3))
                 angular = column(tape, angular + source)
             else:
                 rate = rate_in
@@ -193,17 +198,13 @@ def coriolis_matrix(chain: Chain, tape: Tape, kin: Frames, half: list[Body]) -> 
             if k in wrenches:
                 f = column(tape, wrenches[k][0] + f)
                 m = column(tape, wrenches[k][1] + m)
-            C[k][j] = m[2] if chain.joints[k].revolute else f[2]
+            C[k][j] = along(tape, chain.joints[k], f, m)
     return tuple(tuple(row) for row in C)
-
-
-def _skew(x: Matrix) -> Matrix:
-    return Matrix([[0, -x[2], x[1]], [x[2], 0, -x[0]], [-x[1], x[0], 0]])
 
 
 def _transfer(tape: Tape, w: Matrix, x: Matrix) -> Matrix:
     """G(x), with G(x) u = ω × (u × x) + u × (ω × x) for any u."""
-    return column(tape, -(x * w.T - (w.T * x)[0] * Matrix.eye(3) + _skew(column(tape, w.cross(x)))))
+    return column(tape, -(x * w.T - (w.T * x)[0] * Matrix.eye(3) + skew(column(tape, w.cross(x)))))
 
 
 def transmit(tape: Tape, kin: Frames, i: int, f: Matrix, n: Matrix) -> tuple[Matrix, Matrix]:
@@ -240,14 +241,15 @@ def mass_matrix(chain: Chain, tape: Tape, kin: Frames, masses, moments, inertias
     n = chain.n
     M = [[sympy.S.Zero] * n for _ in range(n)]
     for i, joint in enumerate(chain.joints):
+        z = joint.axis
         if joint.revolute:
-            f, m = column(tape, Z.cross(moments[i])), inertias[i][:, 2]
+            f, m = column(tape, z.cross(moments[i])), column(tape, inertias[i] * z)
         else:
-            f, m = Z * masses[i], column(tape, moments[i].cross(Z))
-        M[i][i] = m[2] if joint.revolute else f[2]
+            f, m = z * masses[i], column(tape, moments[i].cross(z))
+        M[i][i] = along(tape, joint, f, m)
         for k in reversed(range(i)):
             f, m = transmit(tape, kin, k + 1, f, m)
-            M[i][k] = M[k][i] = m[2] if chain.joints[k].revolute else f[2]
+            M[i][k] = M[k][i] = along(tape, chain.joints[k], f, m)
     return tuple(tuple(row) for row in M)
 
 
@@ -258,9 +260,9 @@ def gravity_vector(chain: Chain, tape: Tape, kin: Frames, masses, moments):
     for i, joint in enumerate(chain.joints):
         a = column(tape, kin.rotations[i].T * a)
         if joint.revolute:
-            g.append(tape.let(moments[i][0] * a[1] - moments[i][1] * a[0]))
+            g.append(tape.let((joint.axis.T * moments[i].cross(a))[0]))
         else:
-            g.append(tape.let(masses[i] * a[2]))
+            g.append(tape.let(masses[i] * (joint.axis.T * a)[0]))
     return tuple(g)
 
 
@@ -273,9 +275,9 @@ def kinetic_energy(chain: Chain, tape: Tape, kin: Frames, body: list[Body]):
         v = column(tape, R.T * column(tape, v + cross(tape, w, p)))
         w = column(tape, R.T * w)
         if joint.revolute:
-            w = column(tape, w + Z * chain.qd[i])
+            w = column(tape, w + joint.axis * chain.qd[i])
         else:
-            v = column(tape, v + Z * chain.qd[i])
+            v = column(tape, v + joint.axis * chain.qd[i])
         b = body[i]
         own = b.mass * (v.T * v)[0] / 2 + (v.T * cross(tape, w, b.moment))[0] + (w.T * column(tape, b.inertia * w))[0] / 2
         total = tape.let(total + tape.let(own))

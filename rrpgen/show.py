@@ -1,8 +1,9 @@
 """``rrpgen show``: a robot's model written out for a reader.
 
-Takes a ``RobotSpec`` (symbolic: the spec's own parameter names stay sympy symbols) and gives its
-DH table, inertial data, link transforms ⁱ⁻¹Tᵢ and M(q), C(q, q̇), g(q) (and τ) derived by
-Lagrange-Euler, as text, LaTeX or Markdown.  Each output entry is expanded and tidied (sin² + cos²
+Takes a ``Robot`` (symbolic for a DH spec: the spec's own parameter names stay sympy symbols) and
+gives its DH table (or, for a URDF, each joint's placement and axis), inertial data, link
+transforms ⁱ⁻¹Tᵢ and M(q), C(q, q̇), g(q) (and τ) derived by Lagrange-Euler, as text, LaTeX or
+Markdown.  Each output entry is expanded and tidied (sin² + cos²
 reduced, terms grouped by their trig and joint-rate factors, coefficients factored) when its
 written-out size is within a budget; a quantity that is too large, or that the time budget runs
 out on, is written with common-subexpression temporaries instead (the derivation tape's shared
@@ -22,9 +23,11 @@ from pathlib import Path
 import sympy
 from sympy import ImmutableMatrix as Matrix
 
+from .dh import chain_from_dh, dh_transform
 from .dynamics import Dynamics, derive
-from .kinematics import Chain, build_chain, dh_transform
-from .spec import INERTIA_KEYS, RobotSpec, SpecError, load_spec
+from .model import Chain, homogeneous
+from .robot import Robot, load_robot
+from .spec import INERTIA_KEYS, RobotSpec, SpecError
 from .tape import Tape, count_ops
 
 Expr = sympy.Expr
@@ -52,6 +55,8 @@ _LATEX_TITLES = {
 _CONVENTIONS = {
     "modified": ("Rx(α_{i-1}) Tx(a_{i-1}) Rz(θ_i) Tz(d_i)", r"R_x(\alpha_{i-1})\,T_x(a_{i-1})\,R_z(\theta_i)\,T_z(d_i)"),
     "standard": ("Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i)", r"R_z(\theta_i)\,T_z(d_i)\,T_x(a_i)\,R_x(\alpha_i)"),
+    None: ("T(p_i) R_i, then a rotation by q_i about the axis (revolute) or a translation by q_i along it (prismatic)",
+           r"T(p_i)\,R_i\,\mathrm{Rot}(\mathrm{axis}_i, q_i)\ \text{or}\ T(p_i)\,R_i\,T(q_i\,\mathrm{axis}_i)"),
 }
 
 
@@ -74,9 +79,12 @@ class Quantity:
 
 @dataclass(frozen=True)
 class Model:
-    """What ``show`` prints: the spec, its link transforms, the quantities and shared temporaries."""
+    """What ``show`` prints: the robot (its DH ``spec`` where it has one, symbolic or numeric as
+    shown), the ``chain`` derived, its link transforms, the quantities and shared temporaries."""
 
-    spec: RobotSpec
+    robot: Robot
+    spec: RobotSpec | None
+    chain: Chain
     q: tuple[sympy.Symbol, ...]
     qd: tuple[sympy.Symbol, ...]
     qdd: tuple[sympy.Symbol, ...]
@@ -92,26 +100,30 @@ class Model:
         raise KeyError(key)
 
 
-def show(path: str | Path, format: str = "text", numeric: bool = False, tau: bool = False,
+def show(robot: Robot | str | Path, format: str = "text", numeric: bool = False, tau: bool = False,
          fragment: bool = False, method: str = "lagrange") -> tuple[Model, str]:
-    """Load the spec at ``path`` and give its model and the model rendered in ``format``."""
+    """Give the model of ``robot`` (or of the file at that path) and the model rendered in ``format``."""
     if format not in FORMATS:
         raise SpecError(f"unknown format {format!r}; expected one of {', '.join(FORMATS)}")
-    spec = load_spec(path)
-    result = model(spec.numeric() if numeric else spec, tau=tau, method=method)
+    robot = robot if isinstance(robot, Robot) else load_robot(robot)
+    result = model(robot, tau=tau, method=method, numeric=numeric)
     return result, render(result, format, fragment)
 
 
-def model(spec: RobotSpec, tau: bool = False, method: str = "lagrange",
+def model(robot: Robot | RobotSpec, tau: bool = False, method: str = "lagrange", numeric: bool = False,
           size_budget: int = SIZE_BUDGET, time_budget: float = TIME_BUDGET) -> Model:
-    """Derive ``spec``'s transforms, M, C, g (and τ if ``tau``), tidied within the budgets."""
-    chain = build_chain(spec)
+    """Derive the transforms, M, C, g (and τ if ``tau``) of ``robot``, tidied within the budgets;
+    ``numeric`` substitutes the parameters' values."""
+    robot = Robot(chain_from_dh(robot), robot) if isinstance(robot, RobotSpec) else robot
+    spec = robot.spec.numeric() if numeric and robot.spec else robot.spec
+    chain = chain_from_dh(spec) if spec else robot.chain.numeric()
     dynamics = derive(chain, method)
-    transforms = tuple(
-        Matrix(dh_transform(link, spec.convention, q)).applyfunc(sympy.simplify)
-        for link, q in zip(spec.links, chain.q)
-    )
-    masses = frozenset().union(*(sympy.sympify(link.mass).free_symbols for link in spec.links))
+    if spec:
+        transforms = tuple(Matrix(dh_transform(link, spec.convention, q)).applyfunc(sympy.simplify)
+                           for link, q in zip(spec.links, chain.q))
+    else:
+        transforms = tuple(homogeneous(*chain.motion(i)).applyfunc(sympy.simplify) for i in range(chain.n))
+    masses = frozenset().union(*(sympy.sympify(joint.mass).free_symbols for joint in chain.joints))
     rates = frozenset(chain.qd + chain.qdd)
     deadline = time.perf_counter() + time_budget
     keys = ("M", "C", "g", "tau") if tau else ("M", "C", "g")
@@ -129,7 +141,7 @@ def model(spec: RobotSpec, tau: bool = False, method: str = "lagrange",
             pending[key] = entries
         else:
             simplified[key] = done
-    names = {link.name for link in spec.links} | {symbol.name for symbol, _ in spec.parameters}
+    names = set(chain.joint_names) | {symbol.name for symbol, _ in chain.parameters}
     prefix = next(p for p in ("x", "t", "u", "w", "_x") if not any(re.fullmatch(p + r"\d+", n) for n in names))
     temps, reduced = _temporaries(dynamics.tape, [e for entries in pending.values() for e in entries], prefix)
     quantities = []
@@ -140,7 +152,7 @@ def model(spec: RobotSpec, tau: bool = False, method: str = "lagrange",
             size = len(pending[key])
             quantities.append(Quantity(key, _shape(key, reduced[:size], chain.n), False))
             reduced = reduced[size:]
-    return Model(spec, chain.q, chain.qd, chain.qdd, transforms, tuple(quantities), temps)
+    return Model(robot, spec, chain, chain.q, chain.qd, chain.qdd, transforms, tuple(quantities), temps)
 
 
 def _entries(dynamics: Dynamics, key: str) -> list[Expr]:
@@ -335,15 +347,19 @@ def _index(i: int, j: int | None, n: int) -> str:
 
 def _cells(model: Model, quantity: Quantity) -> list[tuple[str, Expr]]:
     """(subscript, expression) for each entry shown: the upper triangle of a symmetric matrix."""
-    value, n = quantity.value, model.spec.n
+    value, n = quantity.value, model.chain.n
     if value.cols == 1:
         return [(_index(i, None, n), value[i, 0]) for i in range(n)]
     return [(_index(i, j, n), value[i, j]) for i in range(n) for j in range(n) if j >= i or not quantity.symmetric]
 
 
-def _dh_rows(model: Model) -> tuple[list[str], list[tuple]]:
-    """Column names and, per joint, (name, type, values...) of the DH table in convention order."""
+def _joint_rows(model: Model) -> tuple[str, list[str], list[tuple]]:
+    """The table of joints: its title, column names and, per joint, (name, type, values...): the DH
+    table in convention order, or for a URDF each joint's placement and axis."""
     spec = model.spec
+    if spec is None:
+        rows = [(j.name, j.kind, j.translation, j.rotation, j.axis) for j in model.chain.joints]
+        return "Joint placements and axes", ["p_i", "R_i", "axis_i"], rows
     rows = []
     for link, q in zip(spec.links, model.q):
         theta = link.theta + q if link.joint == "revolute" else link.theta
@@ -352,8 +368,28 @@ def _dh_rows(model: Model) -> tuple[list[str], list[tuple]]:
         order = ("alpha", "a", "d", "theta") if spec.convention == "modified" else ("theta", "d", "a", "alpha")
         rows.append((link.name, link.joint, *(sympy.sympify(values[k]) for k in order)))
     if spec.convention == "modified":
-        return ["α_{i-1}", "a_{i-1}", "d_i", "θ_i"], rows
-    return ["θ_i", "d_i", "a_i", "α_i"], rows
+        return "DH table", ["α_{i-1}", "a_{i-1}", "d_i", "θ_i"], rows
+    return "DH table", ["θ_i", "d_i", "a_i", "α_i"], rows
+
+
+def _plain(value):
+    """A column vector as a flat list and a matrix as a list of rows, for text; others as they are."""
+    if isinstance(value, Matrix):
+        return list(value) if value.cols == 1 else value.tolist()
+    return value
+
+
+def _inertials(model: Model) -> list[tuple[Expr, tuple, tuple]]:
+    """Per link (mass, centre of mass, (xx, yy, zz, xy, xz, yz) about it): as the DH spec writes
+    them (link frame i), or as the URDF's bodies were merged (body frame i)."""
+    if model.spec is not None:
+        return [(link.mass, tuple(link.com), tuple(link.inertia)) for link in model.spec.links]
+    return [(j.mass, tuple(j.com), tuple(j.inertia[a, b] for a, b in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))))
+            for j in model.chain.joints]
+
+
+def _frame_rule(model: Model, latex: bool) -> str:
+    return _CONVENTIONS[model.spec.convention if model.spec else None][latex]
 
 
 class _Writer:
@@ -363,9 +399,9 @@ class _Writer:
         self.model = model
 
     def summary(self) -> str:
-        spec = self.model.spec
-        joints = ", ".join(f"{name} ({link.joint})" for name, link in zip(spec.joint_names, spec.links))
-        return f"{spec.name}: {spec.n} joint{'s' * (spec.n != 1)}, {joints}; {spec.convention} DH"
+        chain = self.model.chain
+        joints = ", ".join(f"{joint.name} ({joint.kind})" for joint in chain.joints)
+        return f"{chain.name}: {chain.n} joint{'s' * (chain.n != 1)}, {joints}; {chain.source}"
 
     def notes(self, quantity: Quantity) -> str:
         parts = []
@@ -376,8 +412,8 @@ class _Writer:
         return "; ".join(parts)
 
     @staticmethod
-    def inertia_pairs(link) -> list[tuple[str, Expr]]:
-        return [(key, value) for key, value in zip(INERTIA_KEYS, link.inertia) if value != 0]
+    def inertia_pairs(inertia: tuple) -> list[tuple[str, Expr]]:
+        return [(key, value) for key, value in zip(INERTIA_KEYS, inertia) if value != 0]
 
 
 class _Text(_Writer):
@@ -385,23 +421,25 @@ class _Text(_Writer):
         return sympy.sstr(value, full_prec=False)
 
     def document(self) -> str:
-        model, spec = self.model, self.model.spec
-        out = [self.summary(), f"  frame i from frame i-1: {_CONVENTIONS[spec.convention][0]}",
-               f"  gravity: {self.expr(list(spec.gravity))}"]
-        if spec.parameters:
-            out.append("  parameters: " + ", ".join(f"{s} = {self.expr(v)}" for s, v in spec.parameters))
+        model, chain = self.model, self.model.chain
+        out = [self.summary(), f"  frame i from frame i-1: {_frame_rule(model, False)}",
+               f"  gravity: {self.expr(list(chain.gravity))}"]
+        out += [f"  {note}" for note in model.robot.notes]
+        if chain.parameters:
+            out.append("  parameters: " + ", ".join(f"{s} = {self.expr(v)}" for s, v in chain.parameters))
         out.append("  joint variables q = (" + ", ".join(map(str, model.q)) + "), rates "
                    + ", ".join(map(str, model.qd)) + ("; accelerations " + ", ".join(map(str, model.qdd))
                                                        if "tau" in {q.key for q in model.quantities} else ""))
-        columns, rows = _dh_rows(model)
+        title, columns, rows = _joint_rows(model)
         table = [["i", "joint", "type", *columns]] + [
-            [str(i + 1), name, kind, *(self.expr(v) for v in values)] for i, (name, kind, *values) in enumerate(rows)
+            [str(i + 1), name, kind, *(self.expr(_plain(v)) for v in values)]
+            for i, (name, kind, *values) in enumerate(rows)
         ]
-        out += ["", "DH table", *_align(table)]
+        out += ["", title, *_align(table)]
         table = [["i", "mass", "com", "inertia about the com"]] + [
-            [str(i + 1), self.expr(link.mass), self.expr(list(link.com)),
-             ", ".join(f"{k} = {self.expr(v)}" for k, v in self.inertia_pairs(link))]
-            for i, link in enumerate(spec.links)
+            [str(i + 1), self.expr(mass), self.expr(list(com)),
+             ", ".join(f"{k} = {self.expr(v)}" for k, v in self.inertia_pairs(inertia))]
+            for i, (mass, com, inertia) in enumerate(_inertials(model))
         ]
         out += ["", "Inertial parameters", *_align(table)]
         out += ["", "Link transforms"]
@@ -436,7 +474,7 @@ class _LatexMath(_Writer):
             head, tail = (match.group(1), match.group(2)) if match else (base, "")
             names[qd] = rf"\dot{{{head}}}{tail}"
             names[qdd] = rf"\ddot{{{head}}}{tail}"
-        for symbol, _ in model.spec.parameters:
+        for symbol, _ in model.chain.parameters:
             match = re.fullmatch(r"I(xx|yy|zz|xy|xz|yz)_?(\w*)", symbol.name)
             if match:
                 names[symbol] = f"I_{{{match.group(1)}{match.group(2)}}}"
@@ -491,24 +529,24 @@ class _Latex(_LatexMath):
         return "\n".join(blocks) + "\n"
 
     def document(self) -> str:
-        model, spec = self.model, self.model.spec
-        columns, rows = _dh_rows(model)
+        model, chain = self.model, self.model.chain
+        title, columns, rows = _joint_rows(model)
         header = " & ".join(["$i$", "joint", "type", *(f"${_latex_column(c)}$" for c in columns)])
         body = [
             " & ".join([str(i + 1), f"${self.expr(model.q[i])}$", kind, *(f"${self.expr(v)}$" for v in values)])
             for i, (_, kind, *values) in enumerate(rows)
         ]
         inertial = [
-            f"{i + 1} & ${self.expr(link.mass)}$ & ${self.row(link.com)}$ & $"
-            + ", ".join(f"I_{{{k}}} = {self.expr(v)}" for k, v in self.inertia_pairs(link)) + "$"
-            for i, link in enumerate(spec.links)
+            f"{i + 1} & ${self.expr(mass)}$ & ${self.row(com)}$ & $"
+            + ", ".join(f"I_{{{k}}} = {self.expr(v)}" for k, v in self.inertia_pairs(inertia)) + "$"
+            for i, (mass, com, inertia) in enumerate(_inertials(model))
         ]
         out = [
             r"\documentclass{article}", r"\usepackage[margin=2cm]{geometry}", r"\usepackage{amsmath}",
             r"\allowdisplaybreaks", r"\begin{document}",
-            rf"\section*{{{_latex_text(spec.name)}: {spec.n} joints, {spec.convention} DH}}",
-            rf"Frame $i$ from frame $i-1$: ${_CONVENTIONS[spec.convention][1]}$; gravity ${self.row(spec.gravity)}$.",
-            "", r"\subsection*{DH table}", r"\begin{tabular}{" + "l" * (3 + len(columns)) + "}",
+            rf"\section*{{{_latex_text(chain.name)}: {chain.n} joints, {chain.source}}}",
+            rf"Frame $i$ from frame $i-1$: ${_frame_rule(model, True)}$; gravity ${self.row(chain.gravity)}$.",
+            "", rf"\subsection*{{{title}}}", r"\begin{tabular}{" + "l" * (3 + len(columns)) + "}",
             header + r" \\ \hline", *(row + r" \\" for row in body), r"\end{tabular}",
             "", r"\subsection*{Inertial parameters}", r"\begin{tabular}{llll}",
             r"$i$ & mass & centre of mass & inertia about the centre of mass \\ \hline",
@@ -535,20 +573,20 @@ def _latex_text(text: str) -> str:
 
 class _Markdown(_LatexMath):
     def document(self) -> str:
-        model, spec = self.model, self.model.spec
-        columns, rows = _dh_rows(model)
-        out = [f"# {spec.name}", "", self.summary() + ".",
-               f"Frame $i$ from frame $i-1$: ${_CONVENTIONS[spec.convention][1]}$; "
-               f"gravity ${self.row(spec.gravity)}$.", "", "## DH table", "",
+        model, chain = self.model, self.model.chain
+        title, columns, rows = _joint_rows(model)
+        out = [f"# {chain.name}", "", self.summary() + ".",
+               f"Frame $i$ from frame $i-1$: ${_frame_rule(model, True)}$; "
+               f"gravity ${self.row(chain.gravity)}$.", "", f"## {title}", "",
                "| $i$ | joint | type | " + " | ".join(f"${_latex_column(c)}$" for c in columns) + " |",
                "|" + "---|" * (3 + len(columns))]
         out += [f"| {i + 1} | ${self.expr(model.q[i])}$ | {kind} | " + " | ".join(f"${self.expr(v)}$" for v in values) + " |"
                 for i, (_, kind, *values) in enumerate(rows)]
         out += ["", "## Inertial parameters", "", "| $i$ | mass | centre of mass | inertia about the centre of mass |",
                 "|---|---|---|---|"]
-        out += [f"| {i + 1} | ${self.expr(link.mass)}$ | ${self.row(link.com)}$ | $"
-                + ", ".join(f"I_{{{k}}} = {self.expr(v)}" for k, v in self.inertia_pairs(link)) + "$ |"
-                for i, link in enumerate(spec.links)]
+        out += [f"| {i + 1} | ${self.expr(mass)}$ | ${self.row(com)}$ | $"
+                + ", ".join(f"I_{{{k}}} = {self.expr(v)}" for k, v in self.inertia_pairs(inertia)) + "$ |"
+                for i, (mass, com, inertia) in enumerate(_inertials(model))]
         out += ["", "## Link transforms", "", _aligned(self.transform_lines(), "aligned", ("$$\n", "\n$$"))]
         if model.temps:
             out += ["", "## Common subexpressions", "", _aligned(self.temp_lines(), "aligned", ("$$\n", "\n$$"))]

@@ -1,8 +1,11 @@
-"""Stage 1, spec: YAML text → a validated, typed ``RobotSpec``.
+"""Front end, YAML: spec text → a validated, typed ``RobotSpec`` (DH rows) or ``UrdfReference``.
 
-All validation of user input lives here.  Every problem raises ``SpecError`` with a message that
-names the key path (``links[2].inertia.xy``) and says what was expected; later stages rely on what
-this module guarantees (identifiers, finite values, positive masses, physical inertia tensors).
+All validation of YAML input lives here (the URDF reader, ``urdf``, shares the checks of values).
+Every problem raises ``SpecError`` with a message that names the key path (``links[2].inertia.xy``)
+and says what was expected; later stages rely on what this module guarantees (identifiers, finite
+values, masses >= 0, symmetric positive semi-definite inertia tensors).  A tensor that breaks the
+triangle inequality is physically impossible but appears in published tables: it is accepted with
+a warning (``RobotSpec.warnings``), and refused under ``strict``.
 """
 
 from __future__ import annotations
@@ -12,7 +15,7 @@ import hashlib
 import keyword
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -24,7 +27,8 @@ from .expressions import RESERVED, ExpressionError, parse_expression
 JOINT_TYPES = ("revolute", "prismatic")
 CONVENTIONS = ("standard", "modified")
 INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
-_TOP_KEYS = ("name", "convention", "gravity", "parameters", "links")
+_TOP_KEYS = ("name", "convention", "gravity", "parameters", "links", "strict")
+_URDF_KEYS = ("urdf", "name", "base", "tip", "lock", "gravity", "strict")
 _LINK_KEYS = ("name", "joint", "a", "alpha", "d", "theta", "mass", "com", "inertia")
 _IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
 _C_KEYWORDS = frozenset(
@@ -72,6 +76,7 @@ class RobotSpec:
     parameters: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
     links: tuple[Link, ...]
     text_hash: str
+    warnings: tuple[str, ...] = ()
 
     @property
     def n(self) -> int:
@@ -103,11 +108,26 @@ class RobotSpec:
             for link in self.links
         )
         return RobotSpec(
-            self.name, self.convention, tuple(sub(g) for g in self.gravity), (), links, self.text_hash
+            self.name, self.convention, tuple(sub(g) for g in self.gravity), (), links, self.text_hash, self.warnings
         )
 
 
-def load_spec(path: str | Path) -> RobotSpec:
+@dataclass(frozen=True)
+class UrdfReference:
+    """A YAML spec that points at a URDF file: the path as written (relative to the spec) and the
+    choices that make a serial chain of it (``lock`` maps joint names to the values they are held at)."""
+
+    urdf: str
+    name: str | None
+    base: str | None
+    tip: str | None
+    lock: tuple[tuple[str, float], ...]
+    gravity: tuple[float, float, float] | None
+    strict: bool
+    text_hash: str
+
+
+def load_spec(path: str | Path) -> RobotSpec | UrdfReference:
     """Read and validate the spec file at ``path``."""
     path = Path(path)
     try:
@@ -117,8 +137,9 @@ def load_spec(path: str | Path) -> RobotSpec:
     return parse_spec(data, source=str(path))
 
 
-def parse_spec(data: bytes | str, source: str = "<spec>") -> RobotSpec:
-    """Validate spec text (bytes must be UTF-8) and return the ``RobotSpec`` it describes."""
+def parse_spec(data: bytes | str, source: str = "<spec>") -> RobotSpec | UrdfReference:
+    """Validate spec text (bytes must be UTF-8) and return the ``RobotSpec`` (DH rows) or the
+    ``UrdfReference`` it describes."""
     if isinstance(data, bytes):
         try:
             text = data.decode("utf-8")
@@ -135,9 +156,12 @@ def parse_spec(data: bytes | str, source: str = "<spec>") -> RobotSpec:
     except yaml.YAMLError as error:
         raise SpecError(f"{source}: YAML error: {str(error).splitlines()[0]}") from None
     try:
-        return _Validator(text).robot(document)
+        spec = _Validator(text).robot(document)
     except SpecError as error:
         raise SpecError(f"{source}: {error}") from None
+    if isinstance(spec, RobotSpec) and spec.warnings:
+        spec = replace(spec, warnings=tuple(f"{source}: {w}" for w in spec.warnings))
+    return spec
 
 
 class _UniqueKeyLoader(yaml.SafeLoader):
@@ -166,6 +190,8 @@ class _Validator:
         self.text_hash = hashlib.sha256(text.encode("utf-8")).hexdigest()
         self.symbols: dict[str, sympy.Symbol] = {}
         self.values: dict[sympy.Symbol, sympy.Expr] = {}
+        self.strict = False
+        self.warnings: list[str] = []
 
     # -- structure -------------------------------------------------------------------------------
 
@@ -189,7 +215,7 @@ class _Validator:
             raise SpecError(
                 f"{path}: expected an identifier (a letter, then letters, digits or _), got {_show(value)}"
             )
-        if keyword.iskeyword(value) or value in _C_KEYWORDS or value in RESERVED:
+        if is_reserved(value):
             raise SpecError(f"{path}: {value!r} is a reserved word; choose another name")
         return value
 
@@ -234,10 +260,18 @@ class _Validator:
 
     # -- sections --------------------------------------------------------------------------------
 
-    def robot(self, document: Any) -> RobotSpec:
+    def flag(self, value: Any, path: str) -> bool:
+        if not isinstance(value, bool):
+            raise SpecError(f"{path}: expected true or false, got {_show(value)}")
+        return value
+
+    def robot(self, document: Any) -> RobotSpec | UrdfReference:
         if document is None:
             raise SpecError("spec is empty; expected a mapping with name, convention and links")
+        if isinstance(document, dict) and "urdf" in document:
+            return self.urdf_reference(document)
         top = self.mapping(document, "", _TOP_KEYS, ("name", "convention", "links"))
+        self.strict = self.flag(top.get("strict", False), "strict")
         name = self.identifier(top["name"], "name")
         convention = self.choice(top["convention"], "convention", CONVENTIONS)
         self.parameters(top.get("parameters", {}))
@@ -255,7 +289,33 @@ class _Validator:
             for derived in (link_name, f"{link_name}_dot", f"{link_name}_ddot"):
                 if derived in self.symbols:
                     raise SpecError(f"links[{index}].name: {derived!r} (this joint's variable or rate) is also a parameter name")
-        return RobotSpec(name, convention, gravity, tuple(self.values.items()), parsed, self.text_hash)
+        return RobotSpec(name, convention, gravity, tuple(self.values.items()), parsed, self.text_hash,
+                         tuple(self.warnings))
+
+    def urdf_reference(self, document: dict) -> UrdfReference:
+        top = self.mapping(document, "", _URDF_KEYS, ("urdf",))
+        path = top["urdf"]
+        if not isinstance(path, str) or not path.strip():
+            raise SpecError(f"urdf: expected the path of a URDF file, relative to this spec, got {_show(path)}")
+        if "://" in path or Path(path).is_absolute():
+            raise SpecError(f"urdf: expected a relative path (no URL, no absolute path), got {path!r}")
+        links = {key: self.link_name(top[key], key) for key in ("base", "tip") if top.get(key) is not None}
+        lock = top.get("lock") or {}
+        if not isinstance(lock, dict):
+            raise SpecError(f"lock: expected a mapping of joint names to values, got {_kind(lock)}")
+        locked = tuple((self.link_name(joint, f"lock.{joint}"), self.evaluate(self.scalar(value, f"lock.{joint}"), f"lock.{joint}"))
+                       for joint, value in lock.items())
+        gravity = top.get("gravity")
+        if gravity is not None:
+            gravity = tuple(self.evaluate(g, f"gravity[{k}]") for k, g in enumerate(self.vector(gravity, "gravity")))
+        name = self.identifier(top["name"], "name") if top.get("name") is not None else None
+        return UrdfReference(path, name, links.get("base"), links.get("tip"), locked, gravity,
+                             self.flag(top.get("strict", False), "strict"), self.text_hash)
+
+    def link_name(self, value: Any, path: str) -> str:
+        if not isinstance(value, str) or not value:
+            raise SpecError(f"{path}: expected a URDF link or joint name, got {_show(value)}")
+        return value
 
     def parameters(self, value: Any) -> None:
         if value is None:
@@ -277,8 +337,7 @@ class _Validator:
         joint = self.choice(row["joint"], f"{path}.joint", JOINT_TYPES)
         geometry = {key: self.scalar(row.get(key, 0), f"{path}.{key}") for key in ("a", "alpha", "d", "theta")}
         mass = self.scalar(row["mass"], f"{path}.mass")
-        if self.evaluate(mass, f"{path}.mass") <= 0:
-            raise SpecError(f"{path}.mass: expected a positive mass, got {self.evaluate(mass, path):g}")
+        check_mass(self.evaluate(mass, f"{path}.mass"), f"{path}.mass")
         com = self.vector(row.get("com", [0, 0, 0]), f"{path}.com")
         inertia = self.inertia(row["inertia"], f"{path}.inertia")
         return Link(name, joint, mass=mass, com=com, inertia=inertia, **geometry)
@@ -286,21 +345,45 @@ class _Validator:
     def inertia(self, value: Any, path: str) -> tuple[sympy.Expr, ...]:
         table = self.mapping(value, path, INERTIA_KEYS, ("xx", "yy", "zz"))
         entries = tuple(self.scalar(table.get(key, 0), f"{path}.{key}") for key in INERTIA_KEYS)
-        xx, yy, zz, xy, xz, yz = (self.evaluate(e, path) for e in entries)
-        tensor = [[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]
-        moments = sorted(_symmetric_eigenvalues(tensor))
-        scale = max(abs(m) for m in moments) or 1.0
-        if moments[0] <= 1e-12 * scale:
-            raise SpecError(
-                f"{path}: expected a positive definite inertia tensor about the centre of mass; "
-                f"its principal moments are {', '.join(f'{m:.6g}' for m in moments)}"
-            )
-        if moments[0] + moments[1] < moments[2] * (1 - 1e-9):
-            raise SpecError(
-                f"{path}: principal moments {', '.join(f'{m:.6g}' for m in moments)} break the triangle "
-                "inequality (each must be at most the sum of the other two)"
-            )
+        warning = check_inertia(tuple(self.evaluate(e, path) for e in entries), path, self.strict)
+        if warning:
+            self.warnings.append(warning)
         return entries
+
+
+def check_name(value: str, path: str = "name") -> str:
+    """``value`` if it can name a module and C prefix; ``SpecError`` otherwise."""
+    return _Validator("").identifier(value, path)
+
+
+def is_reserved(name: str) -> bool:
+    """Whether ``name`` is a Python or C keyword or a name the expression grammar reserves."""
+    return keyword.iskeyword(name) or name in _C_KEYWORDS or name in RESERVED
+
+
+def check_mass(mass: float, path: str) -> None:
+    """Raise ``SpecError`` unless ``mass`` >= 0 (a massless link is fine)."""
+    if not mass >= 0:
+        raise SpecError(f"{path}: expected a mass >= 0, got {mass:g}")
+
+
+def check_inertia(entries: tuple[float, ...], path: str, strict: bool) -> str | None:
+    """Check (xx, yy, zz, xy, xz, yz) about the centre of mass: an error unless symmetric positive
+    semi-definite; a warning (returned) if it breaks the triangle inequality, an error if ``strict``."""
+    xx, yy, zz, xy, xz, yz = entries
+    moments = sorted(_symmetric_eigenvalues([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
+    scale = max(abs(m) for m in moments) or 1.0
+    shown = ", ".join(f"{m:.6g}" for m in moments)
+    if moments[0] < -1e-12 * scale:
+        raise SpecError(f"{path}: expected a positive semi-definite inertia tensor about the centre of mass; "
+                        f"its principal moments are {shown}")
+    if moments[0] + moments[1] < moments[2] * (1 - 1e-9):
+        problem = (f"{path}: principal moments {shown} break the triangle inequality (each must be at most "
+                   "the sum of the other two): no rigid body has them")
+        if strict:
+            raise SpecError(problem + "; refused under strict")
+        return problem + "; built as given"
+    return None
 
 
 def _symmetric_eigenvalues(tensor: list[list[float]]) -> list[float]:

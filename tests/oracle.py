@@ -1,7 +1,9 @@
-"""Independent models for the tests: Pinocchio built from the same DH rows, finite differences.
+"""Independent models for the tests: Pinocchio built from the same DH rows or read from the same
+URDF by Pinocchio's own parser, and finite differences.
 
 Only the spec stage of rrpgen is used here (to read the YAML); kinematics and dynamics are
-rebuilt from the DH rows with numpy and Pinocchio.
+rebuilt from the DH rows with numpy and Pinocchio.  URDFs are read by ``pinocchio.buildModelFromXML``
+alone, with joints off the chain locked by ``pinocchio.buildReducedModel``.
 """
 
 from __future__ import annotations
@@ -30,7 +32,70 @@ def _se3(rotation: np.ndarray, translation) -> pin.SE3:
     return pin.SE3(np.asarray(rotation, float), np.asarray(translation, float))
 
 
-class PinocchioArm:
+class Pinocchio:
+    """Numpy-style accessors for each dynamics quantity of a Pinocchio model with one
+    coordinate per joint (continuous joints, nq = 2 in Pinocchio, take (cos q, sin q))."""
+
+    def configuration(self, q) -> np.ndarray:
+        q = np.asarray(q, float)
+        if self.model.nq == self.n:
+            return q
+        result = np.empty(self.model.nq)
+        for joint in self.model.joints[1:]:
+            angle = q[joint.idx_v]
+            result[joint.idx_q:joint.idx_q + joint.nq] = [np.cos(angle), np.sin(angle)] if joint.nq == 2 else [angle]
+        return result
+
+    def M(self, q):
+        M = pin.crba(self.model, self.data, self.configuration(q)).copy()
+        return np.triu(M) + np.triu(M, 1).T
+
+    def g(self, q):
+        return pin.computeGeneralizedGravity(self.model, self.data, self.configuration(q)).copy()
+
+    def bias(self, q, qd):
+        return pin.nonLinearEffects(self.model, self.data, self.configuration(q), np.asarray(qd, float)).copy()
+
+    def Cqd(self, q, qd):
+        return self.bias(q, qd) - self.g(q)
+
+    def tau(self, q, qd, qdd):
+        return pin.rnea(self.model, self.data, self.configuration(q), *(np.asarray(v, float) for v in (qd, qdd))).copy()
+
+    def qdd(self, q, qd, tau):
+        return pin.aba(self.model, self.data, self.configuration(q), *(np.asarray(v, float) for v in (qd, tau))).copy()
+
+    def kinetic(self, q, qd):
+        return float(pin.computeKineticEnergy(self.model, self.data, self.configuration(q), np.asarray(qd, float)))
+
+    def potential(self, q):
+        return float(pin.computePotentialEnergy(self.model, self.data, self.configuration(q)))
+
+    def christoffel(self, q, qd, step: float = 1e-6):
+        """The Christoffel C(q, qd) from central differences of Pinocchio's M."""
+        return christoffel(self.M, q, qd, step)
+
+
+class PinocchioUrdf(Pinocchio):
+    """Pinocchio's own reading of a URDF text, with the joints in ``lock`` held at their values."""
+
+    def __init__(self, text: str, lock: dict[str, float] | None = None):
+        model = pin.buildModelFromXML(text)
+        lock = lock or {}
+        if lock:
+            reference = pin.neutral(model)
+            ids = []
+            for name, value in lock.items():
+                joint = model.joints[model.getJointId(name)]
+                reference[joint.idx_q:joint.idx_q + joint.nq] = [np.cos(value), np.sin(value)] if joint.nq == 2 else [value]
+                ids.append(model.getJointId(name))
+            model = pin.buildReducedModel(model, ids, reference)
+        self.model, self.data = model, model.createData()
+        self.n = model.nv
+        self.joint_names = tuple(model.names[1:])
+
+
+class PinocchioArm(Pinocchio):
     """A Pinocchio model of ``spec`` with numpy-style accessors for each dynamics quantity."""
 
     def __init__(self, spec: RobotSpec):
@@ -57,35 +122,6 @@ class PinocchioArm:
             previous = link
         model.gravity.linear = np.array([_f(g) for g in spec.gravity])
         self.model, self.data, self.n = model, model.createData(), spec.n
-
-    def M(self, q):
-        M = pin.crba(self.model, self.data, np.asarray(q, float)).copy()
-        return np.triu(M) + np.triu(M, 1).T
-
-    def g(self, q):
-        return pin.computeGeneralizedGravity(self.model, self.data, np.asarray(q, float)).copy()
-
-    def bias(self, q, qd):
-        return pin.nonLinearEffects(self.model, self.data, np.asarray(q, float), np.asarray(qd, float)).copy()
-
-    def Cqd(self, q, qd):
-        return self.bias(q, qd) - self.g(q)
-
-    def tau(self, q, qd, qdd):
-        return pin.rnea(self.model, self.data, *(np.asarray(v, float) for v in (q, qd, qdd))).copy()
-
-    def qdd(self, q, qd, tau):
-        return pin.aba(self.model, self.data, *(np.asarray(v, float) for v in (q, qd, tau))).copy()
-
-    def kinetic(self, q, qd):
-        return float(pin.computeKineticEnergy(self.model, self.data, np.asarray(q, float), np.asarray(qd, float)))
-
-    def potential(self, q):
-        return float(pin.computePotentialEnergy(self.model, self.data, np.asarray(q, float)))
-
-    def christoffel(self, q, qd, step: float = 1e-6):
-        """The Christoffel C(q, qd) from central differences of Pinocchio's M."""
-        return christoffel(self.M, q, qd, step)
 
 
 def christoffel(mass_matrix, q, qd, step: float = 1e-6) -> np.ndarray:

@@ -9,14 +9,14 @@ from conftest import ROOT
 
 import rrpgen.check as check_module
 from rrpgen.check import check, report
-from rrpgen.spec import load_spec
+from rrpgen.robot import load_robot
 
 RRP = ROOT / "examples" / "rrp.yaml"
 
 
 def test_rrp_passes_every_property():
-    findings = check(load_spec(RRP), states=20)
-    assert all(f.ok for f in findings), report(load_spec(RRP), findings)
+    findings = check(load_robot(RRP), states=20)
+    assert all(f.ok for f in findings), report(load_robot(RRP), findings)
     names = " ".join(f.name for f in findings)
     for expected in ("symmetric", "positive definite", "skew", "C qd", "dP/dq", "Lagrange-Euler = Newton-Euler"):
         assert expected in names
@@ -35,7 +35,7 @@ def test_a_corrupted_coriolis_matrix_is_caught(monkeypatch):
         return dataclasses.replace(dynamics, C=tuple(tuple(row) for row in C))
 
     monkeypatch.setattr(check_module, "derive", corrupted)
-    findings = {f.name: f for f in check(load_spec(RRP), states=10)}
+    findings = {f.name: f for f in check(load_robot(RRP), states=10)}
     assert not findings["C: Lagrange-Euler = Newton-Euler"].ok
     assert not findings["dM/dt - 2C skew-symmetric"].ok
     assert not findings["C qd = Newton-Euler bias"].ok

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
-import sympy
+import numpy as np
 import pytest
+import sympy
+
+import rrpgen
 from conftest import ROOT
 
 from rrpgen.cli import main
@@ -51,11 +54,20 @@ BAD = {
     "overflow": (HEAD + LINK.replace("mass: 1", "mass: 1e999"), "links[0].mass: expected a finite real value"),
     "complex": (HEAD + LINK.replace("mass: 1", "mass: 'sqrt(-1)'"), "links[0].mass: expected a finite real value"),
     "division by zero": (HEAD + LINK.replace("mass: 1", "mass: '1/0'"), "division by zero"),
-    "zero mass": (HEAD + LINK.replace("mass: 1", "mass: 0"), "links[0].mass: expected a positive mass"),
-    "negative mass": (HEAD + LINK.replace("mass: 1", "mass: -2"), "links[0].mass: expected a positive mass"),
-    "not positive definite": (HEAD + LINK.replace("xx: 1, yy: 1, zz: 1", "xx: 1, yy: 1, zz: 1, xy: 2"), "links[0].inertia: expected a positive definite"),
-    "zero inertia": (HEAD + LINK.replace("xx: 1, yy: 1, zz: 1", "xx: 0, yy: 0, zz: 0"), "links[0].inertia: expected a positive definite"),
-    "triangle inequality": (HEAD + LINK.replace("xx: 1, yy: 1, zz: 1", "xx: 1, yy: 1, zz: 3"), "break the triangle inequality"),
+    "negative mass": (HEAD + LINK.replace("mass: 1", "mass: -2"), "links[0].mass: expected a mass >= 0, got -2"),
+    "indefinite inertia": (HEAD + LINK.replace("xx: 1, yy: 1, zz: 1", "xx: 1, yy: 1, zz: 1, xy: 2"), "links[0].inertia: expected a positive semi-definite"),
+    "negative moment": (HEAD + LINK.replace("xx: 1, yy: 1, zz: 1", "xx: -1, yy: 1, zz: 1"), "links[0].inertia: expected a positive semi-definite"),
+    "triangle inequality under strict": ("strict: true\n" + HEAD + LINK.replace("xx: 1, yy: 1, zz: 1", "xx: 1, yy: 1, zz: 3"),
+                                         "break the triangle inequality (each must be at most the sum of the other two): no rigid body has them; refused under strict"),
+    "strict not a flag": ("strict: 1\n" + HEAD + LINK, "strict: expected true or false, got 1"),
+    "urdf path not a string": ("urdf: [a]\n", "urdf: expected the path of a URDF file"),
+    "urdf url": ("urdf: 'https://example.com/robot.urdf'\n", "urdf: expected a relative path (no URL, no absolute path)"),
+    "urdf absolute": ("urdf: /etc/passwd\n", "urdf: expected a relative path"),
+    "urdf unknown key": ("urdf: robot.urdf\nconvention: standard\n", "convention: unknown key"),
+    "urdf lock not a mapping": ("urdf: robot.urdf\nlock: [a]\n", "lock: expected a mapping of joint names to values"),
+    "urdf lock value": ("urdf: robot.urdf\nlock: {finger: 'x'}\n", "lock.finger: invalid expression 'x'"),
+    "urdf missing file": ("urdf: none.urdf\n", "none.urdf: cannot read"),
+    "urdf wrong suffix": ("urdf: robot.txt\n", "urdf: expected a .urdf or .xml file"),
     "empty chain": ("name: arm\nconvention: standard\nlinks: []\n", "links: expected a non-empty list"),
     "parameter cycle": ("parameters: {a: b, b: 1}\n" + HEAD + LINK, "parameters.a: invalid expression 'b': unknown name 'b'"),
     "parameter clash": ("parameters: {q1: 1}\n" + HEAD + LINK, "links[0].name: 'q1' (this joint's variable or rate) is also a parameter name"),
@@ -74,7 +86,7 @@ def test_bad_spec_is_one_line_and_writes_nothing(case, tmp_path, capsys):
     captured = capsys.readouterr()
     lines = captured.err.strip().splitlines()
     assert len(lines) == 1, captured.err
-    assert lines[0].startswith(f"rrpgen: error: {spec}: ")
+    assert lines[0].startswith(f"rrpgen: error: {spec if 'missing file' not in case else tmp_path}")
     assert expected in lines[0]
     assert "Traceback" not in captured.err and captured.out == ""
     assert not out.exists()
@@ -89,7 +101,7 @@ def test_non_utf8_bytes(tmp_path, capsys):
 
 def test_missing_file(tmp_path, capsys):
     assert main(["build", str(tmp_path / "none.yaml")]) == 1
-    assert "cannot read spec" in capsys.readouterr().err
+    assert "none.yaml: cannot read (No such file" in capsys.readouterr().err
 
 
 def test_debug_shows_the_traceback(tmp_path):
@@ -132,3 +144,44 @@ def test_expressions(text, value):
 def test_expressions_rejected(text):
     with pytest.raises(ExpressionError):
         parse_expression(text, {"a": sympy.Symbol("a")})
+
+
+PUBLISHED = {
+    "massless link": (LINK.replace("mass: 1", "mass: 0"), None),
+    "zero inertia": (LINK.replace("xx: 1, yy: 1, zz: 1", "xx: 0, yy: 0, zz: 0"), None),
+    "thin rod": (LINK.replace("xx: 1, yy: 1, zz: 1", "xx: 1, yy: 1, zz: 0"), None),
+    "triangle inequality": (LINK.replace("xx: 1, yy: 1, zz: 1", "xx: 1, yy: 1, zz: 3"),
+                            "links[1].inertia: principal moments 1, 1, 3 break the triangle inequality"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(PUBLISHED))
+def test_published_tables_build_as_given(case, tmp_path, capsys):
+    """What physics allows builds; an impossible tensor warns in one line naming the link."""
+    link, warning = PUBLISHED[case]
+    spec = tmp_path / "arm.yaml"
+    spec.write_text(HEAD + LINK + link)
+    assert main(["build", str(spec), "-o", str(tmp_path / "out")]) == 0
+    err = capsys.readouterr().err
+    warnings = [line for line in err.splitlines() if line.startswith("rrpgen: warning:") and "triangle" in line]
+    if warning is None:
+        assert not warnings, err
+    else:
+        assert len(warnings) == 1 and warning in warnings[0] and str(spec) in warnings[0], err
+        assert main(["build", str(spec), "--strict", "-o", str(tmp_path / "strict")]) == 1
+        assert "refused under --strict" in capsys.readouterr().err
+        assert not (tmp_path / "strict").exists()
+
+
+def test_a_joint_that_moves_no_mass_warns_that_M_is_singular(tmp_path, capsys):
+    """A massless, inertia-free last link leaves M singular: one warning, forward dynamics non-finite."""
+    spec = tmp_path / "arm.yaml"
+    spec.write_text(HEAD + LINK + LINK.replace("mass: 1", "mass: 0").replace("xx: 1, yy: 1, zz: 1", "xx: 0, yy: 0, zz: 0"))
+    assert main(["build", str(spec), "-o", str(tmp_path / "out")]) == 0
+    err = capsys.readouterr().err
+    assert err.count("rrpgen: warning:") == 1
+    assert "M(q) is singular at every sampled state: joint q2 moves no mass" in err, err
+    with pytest.warns(RuntimeWarning, match="joint q2 moves no mass"):
+        module = rrpgen.build(spec)
+    qdd = module.forward_dynamics([0.1, 0.2], [0.0, 0.0], [1.0, 1.0])
+    assert not np.all(np.isfinite(qdd))

@@ -14,7 +14,13 @@ from __future__ import annotations
 import numpy as _np
 
 from importlib.machinery import ExtensionFileLoader as _Loader
-from importlib.util import module_from_spec as _module_from_spec, spec_from_loader as _spec_from_loader
+from importlib.util import find_spec as _find_spec, module_from_spec as _module_from_spec, spec_from_loader as _spec_from_loader
+
+if _find_spec(f"{__name__}._rrp") is None:
+    raise ImportError(
+        f"{__name__}: the compiled extension _rrp is not in {__path__[0]} (a committed package holds only "
+        "the generated sources); build it with `rrpgen build SPEC -o OUT` and import it from OUT"
+    )
 
 from . import _rrp as _extension
 from ._rrp import ffi as _ffi, lib as _lib

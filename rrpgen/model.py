@@ -1,0 +1,162 @@
+"""The one robot model that every derivation reads: a serial chain of general joints.
+
+Front ends (DH rows in ``dh``, URDF in ``urdf``) fill it; derivations read nothing else.  Body
+frame i is attached to the body that joint i moves.  It is reached from body frame i-1 by a
+constant placement (rotation R, translation p) followed by the joint motion about a unit ``axis``
+given in the placed frame: a rotation by q_i + offset (revolute) or a translation by q_i + offset
+along it (prismatic).
+
+Values are exact sympy wherever the front end could make them so (``pi/2`` gives cos = 0, an axis
+``0 0 1`` is exactly e_z), so structural zeros vanish before any algebra; a chain whose axes are
+all e_z is the DH case and costs no more than it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import sympy
+from sympy import ImmutableMatrix as Matrix
+
+JOINT_KINDS = ("revolute", "prismatic")
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A joint and the body it moves, in body-frame terms.
+
+    ``rotation``/``translation``: the placement of the joint frame in the previous body frame;
+    ``axis``: unit 3-vector in the joint frame; ``offset``: constant added to the joint variable;
+    ``com`` and ``inertia`` (3x3, about the centre of mass) are in this body frame.
+    ``damping``/``friction``: viscous and Coulomb coefficients as read (URDF ``<dynamics>``);
+    kept with the model, not used by the derivations yet.
+    """
+
+    name: str
+    kind: str
+    rotation: Matrix
+    translation: Matrix
+    axis: Matrix
+    offset: sympy.Expr
+    mass: sympy.Expr
+    com: Matrix
+    inertia: Matrix
+    damping: sympy.Expr = sympy.S.Zero
+    friction: sympy.Expr = sympy.S.Zero
+
+    @property
+    def revolute(self) -> bool:
+        return self.kind == "revolute"
+
+
+@dataclass(frozen=True)
+class Chain:
+    """A serial chain of joints from the base (body frame 0) to the tip.
+
+    ``gravity`` is the base-frame gravitational acceleration; ``parameters`` maps the symbols the
+    values may use to their exact values; ``source`` says which front end and format it came from
+    (``"modified DH"``, ``"URDF"``); ``source_hash`` is the SHA-256 of what was read.
+    """
+
+    name: str
+    joints: tuple[Joint, ...]
+    gravity: Matrix
+    source: str
+    source_hash: str
+    parameters: tuple[tuple[sympy.Symbol, sympy.Expr], ...] = ()
+
+    @property
+    def n(self) -> int:
+        return len(self.joints)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(joint.name for joint in self.joints)
+
+    @property
+    def q(self) -> tuple[sympy.Symbol, ...]:
+        return joint_symbols(self.joint_names)[0]
+
+    @property
+    def qd(self) -> tuple[sympy.Symbol, ...]:
+        return joint_symbols(self.joint_names)[1]
+
+    @property
+    def qdd(self) -> tuple[sympy.Symbol, ...]:
+        return joint_symbols(self.joint_names)[2]
+
+    def numeric(self) -> Chain:
+        """The same chain with every parameter replaced by its value."""
+        values = dict(self.parameters)
+        if not values:
+            return self
+
+        def sub(value):
+            return sympy.sympify(value).xreplace(values)
+
+        joints = tuple(
+            replace(joint, **{field: sub(getattr(joint, field)) for field in (
+                "rotation", "translation", "axis", "offset", "mass", "com", "inertia", "damping", "friction")})
+            for joint in self.joints
+        )
+        return replace(self, joints=joints, gravity=sub(self.gravity), parameters=())
+
+    def motion(self, i: int) -> tuple[Matrix, Matrix]:
+        """(R, p): body frame i in body frame i-1, as functions of q_i (0-based i)."""
+        joint = self.joints[i]
+        variable = self.q[i] + joint.offset
+        if joint.revolute:
+            return joint.rotation * axis_rotation(joint.axis, variable), joint.translation
+        return joint.rotation, joint.translation + joint.rotation * joint.axis * variable
+
+
+def joint_symbols(names: tuple[str, ...]) -> tuple[tuple[sympy.Symbol, ...], ...]:
+    """Symbols of q, q̇ and q̈ for the given joint names."""
+    return tuple(
+        tuple(sympy.Symbol(name + suffix, real=True) for name in names) for suffix in ("", "_dot", "_ddot")
+    )
+
+
+def axis_rotation(axis: Matrix, angle: sympy.Expr) -> Matrix:
+    """Rotation by ``angle`` about the unit ``axis``: the elementary rotation for ±e_x, ±e_y, ±e_z,
+    Rodrigues' formula otherwise."""
+    nonzero = [k for k in range(3) if axis[k] != 0]
+    if len(nonzero) == 1 and abs(axis[nonzero[0]]) == 1:
+        k = nonzero[0]
+        return (rot_x, rot_y, rot_z)[k](angle * axis[k])
+    c, s = sympy.cos(angle), sympy.sin(angle)
+    return Matrix(c * sympy.eye(3) + s * skew(axis) + (1 - c) * axis * axis.T)
+
+
+def rot_x(angle: sympy.Expr) -> Matrix:
+    c, s = sympy.cos(angle), sympy.sin(angle)
+    return Matrix([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def rot_y(angle: sympy.Expr) -> Matrix:
+    c, s = sympy.cos(angle), sympy.sin(angle)
+    return Matrix([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+
+def rot_z(angle: sympy.Expr) -> Matrix:
+    c, s = sympy.cos(angle), sympy.sin(angle)
+    return Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def skew(x: Matrix) -> Matrix:
+    """[x]×, with [x]× u = x × u."""
+    return Matrix([[0, -x[2], x[1]], [x[2], 0, -x[0]], [-x[1], x[0], 0]])
+
+
+def inertia_matrix(entries: tuple[sympy.Expr, ...]) -> Matrix:
+    """The symmetric 3x3 tensor of (xx, yy, zz, xy, xz, yz)."""
+    xx, yy, zz, xy, xz, yz = entries
+    return Matrix([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+
+
+def homogeneous(rotation: Matrix, translation: Matrix | None = None) -> Matrix:
+    """The 4x4 transform of ``rotation`` and ``translation`` (default zero)."""
+    result = sympy.Matrix(sympy.diag(rotation, 1))
+    if translation is not None:
+        result[:3, 3] = translation
+    return Matrix(result)
