@@ -5,7 +5,7 @@ What it measures, for each example arm (``examples/*.yaml``):
 - **Cold build time**: a fresh Python process with a fresh, empty ``RRPGEN_CACHE_DIR`` (a temp
   folder), so that the sympy import, sympy's caches and the rrpgen build cache are all cold.  It
   reports the wall time from spec file to importable module (``import rrpgen`` + every stage +
-  importing the compiled module), rrpgen's own per-stage times (spec, kinematics, dynamics,
+  importing the compiled module), rrpgen's own per-stage times (read, model, dynamics,
   optimize, emit, build = C compile), and the whole process's wall time (interpreter start
   included).  ``--repeat N`` runs N cold builds and quotes medians.
 - **Operation counts** of M, C, g, inverse_dynamics, forward_dynamics as generated, counted twice:
@@ -41,9 +41,9 @@ from pathlib import Path
 from arms import find_specs
 
 ROOT = Path(__file__).resolve().parent.parent
-DEFAULT_ARMS = ("rrp", "puma560", "stanford", "panda")
+DEFAULT_ARMS = ("rrp", "puma560", "stanford", "panda", "ur5", "panda_urdf")
 KERNELS = ("M", "C", "g", "inverse_dynamics", "forward_dynamics")
-STAGES = ("spec", "kinematics", "dynamics", "optimize", "emit", "build")
+STAGES = ("read", "model", "dynamics", "optimize", "emit", "build")
 
 # shared/reference/peers.md: SymPyBotics on the Panda (7R, modified DH), same op counter.
 SYMPYBOTICS_PANDA = {"M": (1315, 1.8), "C": (9778, 19.7), "g": (226, 0.3), "inverse_dynamics": (798, 0.3)}
@@ -160,10 +160,10 @@ def child(spec_path: str, method: str) -> None:
     module = rrpgen.build(spec_path, method=method)  # a cache hit: loads the module just built
     module.M([0.0] * module.n)
     total = time.perf_counter() - start
-    c_file = Path(result.package) / f"{result.spec.name}.c"
+    c_file = Path(result.package) / f"{result.robot.name}.c"
     print("RESULT " + json.dumps({
-        "name": result.spec.name,
-        "n": result.spec.n,
+        "name": result.robot.name,
+        "n": result.robot.n,
         "sympy_import": sympy_import,
         "import": imported,
         "built": built,

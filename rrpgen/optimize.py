@@ -10,6 +10,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import re
+
 import sympy
 
 from .dynamics import Dynamics
@@ -111,11 +113,19 @@ def _kernel(dynamics: Dynamics, spec: KernelSpec, shared: bool) -> Kernel:
         definitions = dict(replacements) | dict(zip(symbols, reduced[: len(symbols)]))
         outputs = reduced[len(symbols):]
     ordered = _order(definitions, outputs)
-    renaming = {old: sympy.Symbol(f"x{k}", real=True) for k, (old, _) in enumerate(ordered)}
+    prefix = _temp_prefix(dynamics)
+    renaming = {old: sympy.Symbol(f"{prefix}{k}", real=True) for k, (old, _) in enumerate(ordered)}
     temps = tuple((renaming[old], expr.xreplace(renaming)) for old, expr in ordered)
     results = tuple(sympy.sympify(e).xreplace(renaming) for e in outputs)
     ops = sum(count_ops(e) for _, e in temps) + sum(count_ops(e) for e in results)
     return Kernel(spec.name, spec.inputs, spec.output, spec.shape, spec.doc, temps, results, ops, unshared)
+
+
+def _temp_prefix(dynamics: Dynamics) -> str:
+    """``x`` for temps x0, x1, ..., or the first other letter that no input symbol is named like."""
+    chain = dynamics.chain
+    names = {symbol.name for symbol in (*chain.q, *chain.qd, *chain.qdd)}
+    return next(p for p in ("x", "t", "u", "w", "v", "xt") if not any(re.fullmatch(p + r"\d+", n) for n in names))
 
 
 def _order(definitions: dict[sympy.Symbol, Expr], outputs: list[Expr]) -> list[tuple[sympy.Symbol, Expr]]:

@@ -286,6 +286,9 @@ class _Validator:
         for index, link_name in enumerate(names):
             if link_name in names[:index]:
                 raise SpecError(f"links[{index}].name: joint name {link_name!r} is used twice")
+            for derived in (f"{link_name}_dot", f"{link_name}_ddot"):
+                if derived in names:
+                    raise SpecError(f"links[{names.index(derived)}].name: {derived!r} is the rate of joint {link_name!r}")
             for derived in (link_name, f"{link_name}_dot", f"{link_name}_ddot"):
                 if derived in self.symbols:
                     raise SpecError(f"links[{index}].name: {derived!r} (this joint's variable or rate) is also a parameter name")

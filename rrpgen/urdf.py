@@ -33,7 +33,7 @@ from .spec import SpecError, check_inertia, check_mass, is_reserved
 MAX_BYTES = 16 * 2**20
 MOVABLE = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}
 REFUSED = ("floating", "planar")
-_JOINT_NAME = re.compile(r"[A-Za-z0-9_.:/\-]+\Z")
+_JOINT_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.:/\-]*\Z")
 _NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?\Z")
 _IDENTITY = (Matrix.eye(3), Matrix.zeros(3, 1))
 
@@ -285,7 +285,11 @@ class _Reader:
         for joint in movable:
             if not _JOINT_NAME.match(joint.name):
                 raise SpecError(f"{self.source}, line {joint.line}: joint name {joint.name!r} on the chain: expected "
-                                "letters, digits and _ . : / - (it names a coordinate of the generated code)")
+                                "a letter or digit, then letters, digits and _ . : / - (it names a coordinate)")
+            for suffix in ("_dot", "_ddot"):
+                if any(other.name == joint.name + suffix for other in movable):
+                    raise SpecError(f"{self.source}, line {joint.line}: joint names {joint.name!r} and "
+                                    f"{joint.name + suffix!r} clash (the second is the rate of the first)")
             if joint.mimic:
                 raise SpecError(f"{self.source}, line {joint.line}: joint {joint.name!r} on the chain mimics "
                                 f"{joint.mimic[0]!r}; coupled joints are not supported: lock it or choose another tip")

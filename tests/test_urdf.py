@@ -282,3 +282,24 @@ def test_show_and_check_work_on_a_urdf(capsys):
     assert "locked" not in capsys.readouterr().err
     assert main(["check", str(EXAMPLES / "rrp.urdf"), "--states", "5"]) == 0
     assert "11 passed, 0 failed" in capsys.readouterr().out  # with the symbolic comparison
+
+
+def test_joint_names_that_look_like_temporaries_are_safe():
+    """Joints called x0, x1 (the C temporaries' names) build and agree with the same arm as j1, j2."""
+    text, lock, chain = random_urdf(3)
+    renamed = text
+    for k, name in enumerate(chain):
+        renamed = renamed.replace(f'joint name="{name}"', f'joint name="x{k}"')
+    plain = parse_urdf(text, lock=lock).chain
+    odd = parse_urdf(renamed, lock=lock).chain
+    assert odd.joint_names == tuple(f"x{k}" for k in range(len(chain)))
+    q, qd, _ = states(len(chain))
+    a, b = rrpgen.build(load_robot_from_chain(plain)), rrpgen.build(load_robot_from_chain(odd))
+    assert_close(a.M(q), b.M(q), 1e-15)
+    assert_close(a.C(q, qd), b.C(q, qd), 1e-15)
+
+
+def load_robot_from_chain(chain):
+    from rrpgen.robot import Robot
+
+    return Robot(chain)
