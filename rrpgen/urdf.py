@@ -229,83 +229,93 @@ class _Reader:
     # -- the chain ------------------------------------------------------------------------------
 
     def chain(self, robot: _Element, base: str | None, tip: str | None, lock: dict[str, float],
-              name: str | None, gravity, digest: str) -> UrdfChain:
-        bodies: dict[str, _Body | None] = {}
-        lines: dict[str, int] = {}
-        joints: dict[str, _Joint] = {}
-        parent_joint: dict[str, _Joint] = {}
-        for element in robot.children:
-            if element.tag == "link":
-                link, body = self.link(element)
-                if link in bodies:
-                    raise self.error(element, f"link {link!r} is defined twice (first at line {lines[link]})")
-                bodies[link], lines[link] = body, element.line
-        for element in robot.children:
-            if element.tag != "joint":
-                continue
-            joint = self.joint(element)
-            if joint.name in joints:
-                raise self.error(element, f"joint {joint.name!r} is defined twice (first at line {joints[joint.name].line})")
-            for end in (joint.parent, joint.child):
-                if end not in bodies:
-                    raise self.error(element, f"joint {joint.name!r}: link {end!r} is not defined")
-            if joint.child in parent_joint:
-                raise self.error(element, f"joint {joint.name!r}: link {joint.child!r} already has a parent joint "
-                                 f"({parent_joint[joint.child].name!r}); a URDF is a tree")
-            joints[joint.name], parent_joint[joint.child] = joint, joint
-        if not bodies:
-            raise self.error(robot, "<robot> has no <link>")
-        roots = [link for link in bodies if link not in parent_joint]
-        if len(roots) != 1:
-            raise self.error(robot, f"the joints form a cycle" if not roots else
-                             f"expected one root link, found {len(roots)}: {', '.join(roots)}")
-        children: dict[str, list[_Joint]] = {link: [] for link in bodies}
-        for joint in joints.values():
-            children[joint.parent].append(joint)
-        self.children, self.joints, self.bodies = children, joints, bodies
-        reached = self.descendants(roots[0])
-        if len(reached) != len(bodies):
-            cycle = sorted(set(bodies) - reached)
-            raise self.error(robot, f"links {', '.join(cycle)} are joined in a cycle, not reached from the root")
-        base = base or roots[0]
-        if base not in bodies:
+              name: str | None, gravity: tuple[float, float, float], digest: str) -> UrdfChain:
+        """The chain from ``base`` to ``tip`` with the joints in ``lock`` held, and what was done."""
+        root = self.tree(robot)
+        base = base or root
+        if base not in self.bodies:
             raise SpecError(f"{self.source}: base link {base!r} is not in the URDF")
         tip = tip or self.default_tip(base, lock)
-        if tip not in bodies:
+        if tip not in self.bodies:
             raise SpecError(f"{self.source}: tip link {tip!r} is not in the URDF")
         for joint_name in lock:
-            if joint_name not in joints:
+            if joint_name not in self.joints:
                 raise SpecError(f"{self.source}: cannot lock joint {joint_name!r}: no such joint")
-            if joints[joint_name].kind == "fixed":
+            if self.joints[joint_name].kind == "fixed":
                 raise SpecError(f"{self.source}: cannot lock joint {joint_name!r}: it is fixed already")
         path = self.path(base, tip)
         movable = [j for j in path if j.kind != "fixed" and j.name not in lock]
         if not movable:
             raise SpecError(f"{self.source}: no movable joint between base {base!r} and tip {tip!r}")
+        self.check_coordinates(movable)
+        values = self.locked_values(path, movable, lock)
+        notes = []
+        if values:
+            notes.append("locked joints: " + ", ".join(
+                f"{j} = {v:g}" + (" (mimic)" if self.joints[j].mimic and j not in lock else "") for j, v in values.items()))
+        fixed = [j.name for j in path if j.kind == "fixed"]
+        if fixed:
+            notes.append("fixed joints merged on the chain: " + ", ".join(fixed))
+        model_joints = self.model_joints(path, movable, values)
+        robot_name = name or robot_identifier(robot.attributes.get("name", "robot"))
+        chain = Chain(robot_name, tuple(model_joints), Matrix([_exact(v) for v in gravity]), "URDF", digest)
+        return UrdfChain(chain, tuple(notes), tuple(self.warnings))
+
+    def tree(self, robot: _Element) -> str:
+        """Read every link and joint, check that they form a tree, and give its root link."""
+        self.bodies: dict[str, _Body | None] = {}
+        self.joints: dict[str, _Joint] = {}
+        lines: dict[str, int] = {}
+        parent_joint: dict[str, _Joint] = {}
+        for element in robot.children:
+            if element.tag == "link":
+                link, body = self.link(element)
+                if link in self.bodies:
+                    raise self.error(element, f"link {link!r} is defined twice (first at line {lines[link]})")
+                self.bodies[link], lines[link] = body, element.line
+        for element in robot.children:
+            if element.tag != "joint":
+                continue
+            joint = self.joint(element)
+            if joint.name in self.joints:
+                raise self.error(element, f"joint {joint.name!r} is defined twice (first at line "
+                                 f"{self.joints[joint.name].line})")
+            for end in (joint.parent, joint.child):
+                if end not in self.bodies:
+                    raise self.error(element, f"joint {joint.name!r}: link {end!r} is not defined")
+            if joint.child in parent_joint:
+                raise self.error(element, f"joint {joint.name!r}: link {joint.child!r} already has a parent joint "
+                                 f"({parent_joint[joint.child].name!r}); a URDF is a tree")
+            self.joints[joint.name], parent_joint[joint.child] = joint, joint
+        if not self.bodies:
+            raise self.error(robot, "<robot> has no <link>")
+        roots = [link for link in self.bodies if link not in parent_joint]
+        if len(roots) != 1:
+            raise self.error(robot, "the joints form a cycle" if not roots else
+                             f"expected one root link, found {len(roots)}: {', '.join(roots)}")
+        self.children: dict[str, list[_Joint]] = {link: [] for link in self.bodies}
+        self.parents = parent_joint
+        for joint in self.joints.values():
+            self.children[joint.parent].append(joint)
+        unreached = sorted(set(self.bodies) - self.descendants(roots[0]))
+        if unreached:
+            raise self.error(robot, f"links {', '.join(unreached)} are joined in a cycle, not reached from the root")
+        return roots[0]
+
+    def check_coordinates(self, movable: list[_Joint]) -> None:
+        """The chain joints name the coordinates: plain names, no rate of one another, no mimic."""
+        names = {joint.name for joint in movable}
         for joint in movable:
             if not _JOINT_NAME.match(joint.name):
                 raise SpecError(f"{self.source}, line {joint.line}: joint name {joint.name!r} on the chain: expected "
                                 "a letter or digit, then letters, digits and _ . : / - (it names a coordinate)")
-            for suffix in ("_dot", "_ddot"):
-                if any(other.name == joint.name + suffix for other in movable):
-                    raise SpecError(f"{self.source}, line {joint.line}: joint names {joint.name!r} and "
-                                    f"{joint.name + suffix!r} clash (the second is the rate of the first)")
+            for rate in (joint.name + "_dot", joint.name + "_ddot"):
+                if rate in names:
+                    raise SpecError(f"{self.source}, line {joint.line}: joint names {joint.name!r} and {rate!r} "
+                                    "clash (the second is the rate of the first)")
             if joint.mimic:
                 raise SpecError(f"{self.source}, line {joint.line}: joint {joint.name!r} on the chain mimics "
                                 f"{joint.mimic[0]!r}; coupled joints are not supported: lock it or choose another tip")
-        values = self.locked_values(path, movable, lock)
-        notes = []
-        if values:
-            notes.append("locked joints: " + ", ".join(f"{j} = {v:g}" + (" (mimic)" if joints[j].mimic and j not in lock
-                                                                          else "") for j, v in values.items()))
-        model_joints = self.model_joints(base, path, movable, values)
-        fixed = [j.name for j in path if j.kind == "fixed"]
-        if fixed:
-            notes.append("fixed joints merged on the chain: " + ", ".join(fixed))
-        robot_name = name or robot_identifier(robot.attributes.get("name", "robot"))
-        g = Matrix([_exact(v) for v in gravity])
-        chain = Chain(robot_name, tuple(model_joints), g, "URDF", digest)
-        return UrdfChain(chain, tuple(notes), tuple(self.warnings))
 
     def descendants(self, link: str) -> set[str]:
         found, stack = set(), [link]
@@ -334,15 +344,13 @@ class _Reader:
         """The joints from ``base`` down to ``tip``."""
         joints, link = [], tip
         while link != base:
-            joint = self.parent(link)
+            joint = self.parents.get(link)
             if joint is None:
                 raise SpecError(f"{self.source}: the tip link {tip!r} is not below the base link {base!r}")
             joints.append(joint)
             link = joint.parent
         return joints[::-1]
 
-    def parent(self, link: str) -> _Joint | None:
-        return next((j for js in self.children.values() for j in js if j.child == link), None)
 
     def locked_values(self, path: list[_Joint], movable: list[_Joint], lock: dict[str, float]) -> dict[str, float]:
         """Every movable joint that is not a chain joint, with the value it is held at."""
@@ -363,7 +371,7 @@ class _Reader:
             values[joint_name] = multiplier * lock.get(leader, 0.0) + offset
         return values
 
-    def model_joints(self, base: str, path: list[_Joint], movable: list[_Joint], values: dict[str, float]) -> list[Joint]:
+    def model_joints(self, path: list[_Joint], movable: list[_Joint], values: dict[str, float]) -> list[Joint]:
         """One model joint per chain joint, with its placement and the merged body it moves."""
         placement = _IDENTITY
         result = []

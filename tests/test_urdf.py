@@ -221,7 +221,7 @@ BAD = {
     "floating": (_urdf(LINKS + JOINT.replace("revolute", "floating")), "line 5: joint 'j': a floating joint is not supported"),
     "planar": (_urdf(LINKS + JOINT.replace("revolute", "planar")), "a planar joint is not supported"),
     "unknown type": (_urdf(LINKS + JOINT.replace("revolute", "hinge")), "joint 'j': unknown type 'hinge'"),
-    "odd joint name": (_urdf(LINKS + JOINT.replace('name="j"', 'name="j*/ x"')), "line 5: joint name 'j*/ x' on the chain: expected letters"),
+    "odd joint name": (_urdf(LINKS + JOINT.replace('name="j"', 'name="j*/ x"')), "line 5: joint name 'j*/ x' on the chain: expected a letter or digit"),
     "zero axis": (_urdf(LINKS + JOINT.replace("</joint>", '<axis xyz="0 0 0"/></joint>')), "<axis> xyz=: expected a nonzero vector"),
     "duplicate link": (_urdf('<link name="a"/>\n<link name="a"/>'), "line 4: link 'a' is defined twice (first at line 3)"),
     "no movable joint": (_urdf(LINKS + JOINT.replace("revolute", "fixed")), "no movable joint below the base link 'a'"),
