@@ -62,3 +62,17 @@ def random_arm(seed: int, n: int, convention: str, joints: str | None = None, ti
 def relative_error(value, reference) -> float:
     value, reference = np.asarray(value, float), np.asarray(reference, float)
     return float(np.max(np.abs(value - reference)) / max(1.0, float(np.max(np.abs(reference)))))
+
+
+def assert_refused(capsys, path: Path, expected: str, source: Path | None = None) -> None:
+    """``rrpgen build path`` exits 1 with one error line naming ``source`` (default ``path``) and
+    containing ``expected``, prints nothing else and writes nothing."""
+    from rrpgen.cli import main
+
+    out = path.parent / "out"
+    assert main(["build", str(path), "-o", str(out)]) == 1
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"rrpgen: error: {source or path}"), captured.err
+    assert expected in lines[0], lines[0]
+    assert "Traceback" not in captured.err and captured.out == "" and not out.exists()

@@ -28,6 +28,7 @@ from collections.abc import Callable
 from typing import Any, TypeVar
 from xml.sax.saxutils import quoteattr
 
+import numpy as np
 import pytest
 import yaml
 from hypothesis import HealthCheck, example, given, settings
@@ -76,17 +77,6 @@ def assert_clean(call: Callable[[], T], source: str | None = None) -> T | None:
         return None
 
 
-def spec_clean(data: bytes | str) -> RobotSpec | UrdfReference | None:
-    result = assert_clean(lambda: parse_spec(data, source=SPEC_SOURCE), SPEC_SOURCE)
-    if result is not None:
-        assert isinstance(result, (RobotSpec, UrdfReference)), type(result)
-        if isinstance(result, RobotSpec):
-            assert 1 <= result.n <= 30
-            assert len(set(result.joint_names)) == result.n
-        assert all("\n" not in w for w in getattr(result, "warnings", ())), result.warnings
-    return result
-
-
 def _finite(value: Any) -> bool:
     try:
         return math.isfinite(float(value))
@@ -94,8 +84,44 @@ def _finite(value: Any) -> bool:
         return False
 
 
+def check_body(what: str, mass: Any, tensor: list[list[Any]]) -> None:
+    """A finite mass >= 0 and a finite, symmetric positive semi-definite inertia tensor."""
+    mass = float(mass)
+    assert math.isfinite(mass) and mass >= 0, f"{what}: mass {mass}"
+    values = np.array([[float(v) for v in row] for row in tensor])
+    assert np.all(np.isfinite(values)), f"{what}: inertia {values.tolist()} is not finite"
+    assert np.array_equal(values, values.T), f"{what}: inertia {values.tolist()} is not symmetric"
+    moments = np.linalg.eigvalsh(values)
+    assert moments[0] >= -1e-9 * max(1.0, float(np.max(np.abs(moments)))), \
+        f"{what}: inertia {values.tolist()} is not positive semi-definite (principal moments {moments.tolist()})"
+
+
+def spec_clean(data: bytes | str) -> RobotSpec | UrdfReference | None:
+    """``parse_spec`` under ``assert_clean``; a returned ``RobotSpec`` is checked as a model."""
+    result = assert_clean(lambda: parse_spec(data, source=SPEC_SOURCE), SPEC_SOURCE)
+    if result is None:
+        return None
+    assert isinstance(result, (RobotSpec, UrdfReference)), type(result)
+    if isinstance(result, UrdfReference):
+        assert all(_finite(v) for _, v in result.lock), result.lock
+        assert result.gravity is None or all(_finite(g) for g in result.gravity), result.gravity
+        return result
+    assert 1 <= result.n <= 30
+    assert len(set(result.joint_names)) == result.n, result.joint_names
+    assert all(isinstance(w, str) and "\n" not in w for w in result.warnings), result.warnings
+    numeric = result.numeric()
+    assert all(_finite(g) for g in numeric.gravity), numeric.gravity
+    for link in numeric.links:
+        assert link.joint in ("revolute", "prismatic"), link
+        assert all(_finite(v) for v in (link.a, link.alpha, link.d, link.theta, *link.com)), link
+        xx, yy, zz, xy, xz, yz = link.inertia
+        check_body(f"link {link.name!r}", link.mass, [[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    return result
+
+
 def urdf_clean(data: bytes | str, **choices: Any) -> UrdfChain | None:
-    """``parse_urdf`` under ``assert_clean``; a returned chain is checked as a model."""
+    """``parse_urdf`` under ``assert_clean``; a returned chain is checked as a model: at least one
+    joint, unit axes, finite numbers, physical bodies, one-line notes."""
     result = assert_clean(lambda: parse_urdf(data, URDF_SOURCE, **choices), URDF_SOURCE)
     if result is None:
         return None
@@ -105,13 +131,12 @@ def urdf_clean(data: bytes | str, **choices: Any) -> UrdfChain | None:
     assert len(set(chain.joint_names)) == chain.n, chain.joint_names
     for joint in chain.joints:
         assert joint.kind in ("revolute", "prismatic"), joint
-        mass = float(joint.mass)
-        assert math.isfinite(mass) and mass >= 0, f"joint {joint.name!r}: mass {joint.mass}"
         axis = [float(v) for v in joint.axis]
         assert abs(math.sqrt(sum(v * v for v in axis)) - 1) < 1e-9, f"joint {joint.name!r}: axis {axis} is not a unit vector"
-        for field in ("rotation", "translation", "com", "inertia"):
+        for field in ("rotation", "translation", "com"):
             values = list(getattr(joint, field))
             assert all(_finite(v) for v in values), f"joint {joint.name!r}: {field} {values} is not finite"
+        check_body(f"joint {joint.name!r}", joint.mass, joint.inertia.tolist())
     assert all(_finite(g) for g in chain.gravity)
     for line in (*result.notes, *result.warnings):
         assert isinstance(line, str) and "\n" not in line, f"multi-line note or warning: {line!r}"
@@ -165,7 +190,8 @@ YAML_TOKENS = [
     "\n", "\n  ", "\n  - ", "- ", "{", "}", "[", "]", ", ", ": ", "'", '"', "#", "&a ", "*a", "? ",
     "!!set ", "!!binary ", "!!omap ", "!!pairs ", "!!str ", "!!int ", "!!float ", "!!timestamp ",
     "!!python/object:os.system ", "<<: ", "|\n", ">\n", "---\n", "...\n", "%YAML 1.1\n", "%TAG ! x\n",
-    "0", "1", "-1", "1e999", ".nan", ".inf", "-.inf", "0x1f", "0o17", "1_000", "2001-12-14", "~", "null",
+    "!!bool ", "!!null ", "!!map ", "!!seq ",
+    "0", "1", "-1", "1e999", ".nan", ".inf", "-.inf", "0x1f", "0o17", "1_000", "2001-12-14", "2001-02-30", "~", "null",
     "yes", "no", "true", "90 deg", "-pi/2", "sqrt(-1)", "1/0", "m1*2", "\t", "\\", "\x85", "\u2028",
 ]
 
@@ -174,6 +200,28 @@ YAML_TOKENS = [
 @given(st.lists(st.one_of(st.sampled_from(YAML_TOKENS), st.text(ANY_CHAR, max_size=3)), max_size=40).map("".join))
 def test_spec_yaml_token_soup(text):
     spec_clean(text)
+
+
+YAML_TAGS = [
+    "!!int", "!!float", "!!bool", "!!null", "!!str", "!!timestamp", "!!binary", "!!set", "!!omap", "!!pairs",
+    "!!seq", "!!map", "!!merge", "!!value", "!<tag:yaml.org,2002:int>", "!local", "!!python/name:os.system", "",
+]
+TAGGED_VALUES = st.one_of(
+    st.sampled_from(["", "x", "0x", "0b", "0o", "_", "-", ".", "~", "1:2", "1.5", "2001-12-14", "2001-02-30",
+                     "2001-1-1 25:00:00", "[1]", "[]", "{a: 1}", "{}", "[[a, 1]]", "[{a: 1}]", "aGVsbG8=", "yes"]),
+    st.text("0123456789-:._xbeE+ Ttz", max_size=14),
+)
+
+
+@fuzz(300)
+@given(st.sampled_from(YAML_TAGS), TAGGED_VALUES,
+       st.sampled_from(["{}\n", "name: {}\n", "? {}\n", "links:\n  - {}\n", "parameters: {{m1: {}}}\n",
+                        "name: arm\nconvention: standard\nlinks:\n  - {{joint: revolute, mass: {},"
+                        " inertia: {{xx: 1, yy: 1, zz: 1}}}}\n", "urdf: r.urdf\nlock: {{j: {}}}\n"]))
+def test_spec_yaml_tags(tag, value, template):
+    """Explicit YAML tags on values that do not fit them: PyYAML's constructors raise ValueError,
+    KeyError, IndexError and others here, which must still come out as SpecError."""
+    spec_clean(template.format(f"{tag} {value}".strip()))
 
 
 XML_TOKENS = [
@@ -204,12 +252,17 @@ def test_urdf_xml_token_soup(text, as_bytes):
 
 # -- 2. structured YAML --------------------------------------------------------------------------
 
+def pick(values: list) -> st.SearchStrategy:
+    """sampled_from, with a short repr (some of these values are long)."""
+    return st.integers(0, len(values) - 1).map(values.__getitem__)
+
+
 SPECIAL_NUMBERS = [
     0, -0.0, 1, -1, 2**53 + 1, 10**30, -(10**30), 10**400, 1e308, -1e308, 5e-324, 1e154, 2e154, -2e154,
     float("nan"), float("inf"), float("-inf"), 1.5707963267948966, 3.141592653589793,
 ]
 NUMBER = st.one_of(
-    st.integers(-10, 10), st.integers(), st.floats(-10, 10), st.floats(), st.sampled_from(SPECIAL_NUMBERS)
+    st.integers(-10, 10), st.integers(), st.floats(-10, 10), st.floats(), pick(SPECIAL_NUMBERS)
 )
 PARAMETER_NAMES = sorted(BASE_SPEC["parameters"])
 EXPRESSION_ATOMS = st.sampled_from(
@@ -231,9 +284,10 @@ EXPRESSION = st.recursive(
     ),
     max_leaves=6,
 )
-ODD_STRINGS = st.sampled_from([
+ODD_STRINGS = pick([
     "", " ", "revolute", "prismatic", "continuous", "fixed", "standard", "modified", "90 deg", "m1*2",
-    "-h1/2", "1/0", "sqrt(-1)", "2 +* 3", "__import__('os')", "(" * 60 + "1" + ")" * 60, "1+" * 600 + "1",
+    "-h1/2", "1/0", "sqrt(-1)", "2 +* 3", "__import__('os')", "(" * 60 + "1" + ")" * 60, "1+" * 40 + "1",
+    "1+" * 501 + "1",
     "class", "pi", "deg", "sqrt", "q1", "q1_dot", "2arm", "a-b", "arm", "robot.urdf", "../robot.urdf",
     "/etc/passwd", "https://x/robot.urdf", "robot.xml", "é", "\x85", "\u2028",
 ])
@@ -386,7 +440,7 @@ ANGLES = st.sampled_from(["0", "1.5707963267948966", "-1.5707963267948966", "3.1
 AXES = st.sampled_from(["0 0 1", "1 0 0", "0 -1 0", "0.6 0.8 0", "1 1 1", "0 0 1e-5", "0.0 0.0 1.0"])
 
 
-JUNK_RATES = [0, 0, 0, 0, 3, 8, 15]
+JUNK_RATES = [0, 0, 0, 3, 8, 15]
 
 
 def _weighted(draw, good: st.SearchStrategy, bad: st.SearchStrategy, junk: int):
@@ -438,7 +492,7 @@ def inertial(draw, junk: int) -> str:
     return "<inertial>" + "".join(draw(st.permutations(parts))) + "</inertial>"
 
 
-GOOD_JOINT_TYPES = st.sampled_from(["revolute", "continuous", "prismatic", "fixed"])
+GOOD_JOINT_TYPES = st.sampled_from(["revolute", "prismatic", "continuous", "revolute", "prismatic", "fixed"])
 BAD_JOINT_TYPES = st.sampled_from(["floating", "planar", "ball", "", "REVOLUTE", " revolute "])
 
 
@@ -456,7 +510,7 @@ def joint(draw, name: str | None, parent: str | None, child: str | None, joints:
     if draw(st.integers(0, 4)) == 0:
         value = _weighted(draw, st.sampled_from(["0", "0.1"]), st.one_of(st.none(), NUMBER_TEXT), junk)
         parts.append(f"<dynamics{attr('damping', value)}{attr('friction', draw(st.sampled_from([None, '0.2'])))}/>")
-    if draw(st.integers(0, 7)) == 0:
+    if draw(st.integers(0, 15)) == 3:  # not 0: hypothesis draws the bounds often
         leader = _weighted(draw, st.sampled_from(joints or ["j1"]), st.sampled_from(["ghost", ""]), junk)
         multiplier = _weighted(draw, st.sampled_from([None, "1", "-2", "0.5"]), NUMBER_TEXT, junk)
         offset = _weighted(draw, st.sampled_from([None, "0", "0.1"]), NUMBER_TEXT, junk)
@@ -471,7 +525,7 @@ def urdf_robot(draw) -> tuple[str, dict]:
     """A random tree of links and joints with random base/tip/lock choices.  Each example has a junk
     rate: 0 (a well-formed tree, about half the examples) up to 15 percent of the choices broken."""
     junk = draw(st.sampled_from(JUNK_RATES))
-    count = draw(st.sampled_from([2, 3, 4, 5, 6, 1]))
+    count = draw(st.integers(1 if junk else 2, 6))
     names = [_weighted(draw, st.just(LINKS[i]), st.one_of(st.sampled_from(LINKS + ODD_NAMES), st.none()), junk)
              for i in range(count)]
     elements = [f"<link{attr('name', name)}>{draw(inertial(junk))}</link>" for name in names]
@@ -479,7 +533,7 @@ def urdf_robot(draw) -> tuple[str, dict]:
     for i in range(1, count):
         joint_name = _weighted(draw, st.just(f"j{i}"), st.one_of(st.sampled_from(["j1", "j2", *ODD_NAMES]), st.none()),
                                junk)
-        parent = _weighted(draw, st.sampled_from([names[i - 1], *names[:i]]),  # mostly a chain, sometimes a tree
+        parent = _weighted(draw, st.sampled_from([names[i - 1]] * 6 + names[:i]),  # mostly a chain, sometimes a tree
                            st.one_of(st.sampled_from(LINKS + ["ghost"]), st.none()), junk)
         child = _weighted(draw, st.just(names[i]), st.one_of(st.sampled_from(LINKS), st.none()), junk)
         elements.append(draw(joint(joint_name, parent, child, joint_names, junk)))
@@ -497,12 +551,12 @@ def urdf_robot(draw) -> tuple[str, dict]:
     text = f"<robot{attr('name', robot_name)}>" + "\n".join(elements) + "</robot>"
     if draw(st.booleans()):
         text = '<?xml version="1.0"?>\n' + text
-    all_links = [n for n in names if n] * 3 + ["ghost"]
+    known = [n for n in names if n]
     choices: dict[str, Any] = {}
     if draw(st.integers(0, 3)) == 0:
-        choices["base"] = draw(st.sampled_from(all_links))
+        choices["base"] = draw(st.sampled_from(known[:2] * 3 + known + ["ghost"]))
     if draw(st.integers(0, 2)) == 0:
-        choices["tip"] = draw(st.sampled_from(all_links))
+        choices["tip"] = draw(st.sampled_from(known[-2:] * 3 + known + ["ghost"]))
     if draw(st.integers(0, 3)) == 0:
         choices["lock"] = draw(st.dictionaries(st.sampled_from([n for n in joint_names if n] + ["ghost"]),
                                                st.one_of(st.floats(-3, 3), st.sampled_from([0.0, 1.5707963267948966])),
@@ -543,9 +597,10 @@ MUTATION_CHARS = st.one_of(st.sampled_from(list(":-[]{},'\"#&*!|>%@` \n\t<>/=?.0
 
 
 @st.composite
-def mutated_text(draw, texts: dict[str, str]) -> str:
-    """One of ``texts`` with one to three characters or lines deleted, duplicated, swapped or replaced."""
-    text = texts[draw(st.sampled_from(sorted(texts)))]
+def mutated_text(draw, names: tuple[str, ...]) -> str:
+    """One of the example files ``names`` with one to three characters or lines deleted, duplicated,
+    swapped or replaced."""
+    text = {**YAML_FILES, **URDF_FILES}[draw(st.sampled_from(names))]
     for _ in range(draw(st.integers(1, 3))):
         lines = text.splitlines(keepends=True)
         operation = draw(st.sampled_from(["delete char", "duplicate char", "replace char", "insert char",
@@ -580,7 +635,7 @@ def mutated_text(draw, texts: dict[str, str]) -> str:
 
 
 @fuzz(250)
-@given(st.one_of(mutated_text({"rrp.yaml": RRP_YAML}), mutated_text(YAML_FILES)))
+@given(st.one_of(mutated_text(("rrp.yaml",)), mutated_text(tuple(YAML_FILES))))
 def test_spec_example_file_mutations(text):
     spec_clean(text)
 
@@ -593,7 +648,7 @@ URDF_NAMES = {name: sorted(set(re.findall(r'name="([^"]+)"', text))) for name, t
 @given(st.data())
 def test_urdf_example_file_mutations(data):
     file = data.draw(st.sampled_from(sorted(URDF_FILES)))
-    text = data.draw(mutated_text({file: URDF_FILES[file]}))
+    text = data.draw(mutated_text((file,)))
     names = URDF_NAMES[file] + ["ghost"]
     choices = data.draw(st.fixed_dictionaries({}, optional={
         "base": st.sampled_from(names), "tip": st.sampled_from(names),
@@ -620,6 +675,8 @@ URDF_TWO_LINKS = ('<robot name="r"><link name="a"/><link name="b">{inertial}</li
                   '<joint name="j" type="revolute"><parent link="a"/><child link="b"/>{axis}</joint></robot>')
 BIG_INERTIAL = '<inertial><mass value="1"/><inertia ixx="2e154" iyy="-2e154" izz="0" ixy="1" ixz="0" iyz="0"/></inertial>'
 
+MASSIVE = '<inertial><mass value="1e308"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial>'
+
 SPEC_REGRESSIONS = {
     # int(...) in PyYAML's int constructor: ValueError "Exceeds the limit (4300 digits) for integer string conversion"
     "integer of 4301 digits": "name: " + "1" * 4301 + "\n",
@@ -638,6 +695,19 @@ SPEC_REGRESSIONS = {
     "newline in a parameter name": 'parameters: {"a\\nb": 1}\n' + HEAD + LINK,
     "newline in a lock name": 'urdf: robot.urdf\nlock: {"a\\nb": x}\n',
     "carriage return in an unknown key": '"a\\rb": 1\n',
+    # PyYAML constructors raise plain Python errors, which parse_spec does not catch:
+    "implicit timestamp that is no date": "name: 2024-13-01\n",  # ValueError: month must be in 1..12
+    "!!timestamp on a word": "name: !!timestamp x\n",  # AttributeError: 'NoneType' object has no attribute 'groupdict'
+    "!!float on a word": "name: !!float base\n",  # ValueError: could not convert string to float: 'base'
+    "!!int on an underscore": "name: !!int _\n",  # IndexError: string index out of range
+    "!!int on 0x": "name: !!int 0x\n",  # ValueError: invalid literal for int() with base 16: ''
+    "!!bool on a word": "name: !!bool x\n",  # KeyError: 'x'
+    # _UniqueKeyLoader.construct_mapping iterates node.value without checking it is a MappingNode
+    "!!map on a sequence": "!!map [1]\n",  # TypeError: cannot unpack non-iterable ScalarNode object
+    "!!set on a scalar": "!!set a\n",  # ValueError: not enough values to unpack (expected 2, got 1)
+    # check_inertia: an off-diagonal entry >= ~1e154 makes p2 = inf, the eigenvalues nan/inf, and an
+    # indefinite tensor (principal moments -1e154, 1, 1e154) passes as positive semi-definite
+    "indefinite inertia with a huge product of inertia": HEAD + "  - {joint: revolute, mass: 1, inertia: {xx: 1, yy: 1, zz: 1, xy: '1e154'}}\n",
 }
 
 
@@ -659,6 +729,15 @@ URDF_REGRESSIONS = {
                                         '<joint name="k" type="fixed"><parent link="b&#10;1"/><child link="c"/></joint>'
                                         '<joint name="l" type="fixed"><parent link="c"/><child link="b&#10;1"/></joint>'
                                         "</robot>", {}),
+    # check_inertia, as in the YAML case: an indefinite tensor is accepted
+    "indefinite inertia with a huge product of inertia": (URDF_TWO_LINKS.format(
+        inertial='<inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="1e154" ixz="0" iyz="0"/></inertial>',
+        axis=""), {}),
+    # merging bodies (sympy Floats, unbounded exponent): each value finite, the merged mass 2e308 is not a double
+    "merged mass beyond the double range": (
+        '<robot><link name="a"/><link name="b">' + MASSIVE + '</link><link name="c">' + MASSIVE + "</link>"
+        '<joint name="j" type="revolute"><parent link="a"/><child link="b"/></joint>'
+        '<joint name="f" type="fixed"><parent link="b"/><child link="c"/></joint></robot>', {}),
     # joint: sum(v * v) overflows to inf, so _unit divides by inf: the model gets the axis (0, 0, 0)
     "axis too long to square": (URDF_TWO_LINKS.format(inertial="", axis='<axis xyz="1e200 1e200 0"/>'), {}),
 }

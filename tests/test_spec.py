@@ -7,7 +7,7 @@ import pytest
 import sympy
 
 import rrpgen
-from conftest import ROOT
+from conftest import ROOT, assert_refused
 
 from rrpgen.cli import main
 from rrpgen.expressions import ExpressionError, parse_expression
@@ -81,15 +81,7 @@ def test_bad_spec_is_one_line_and_writes_nothing(case, tmp_path, capsys):
     text, expected = BAD[case]
     spec = tmp_path / "bad.yaml"
     spec.write_text(text)
-    out = tmp_path / "out"
-    assert main(["build", str(spec), "-o", str(out)]) == 1
-    captured = capsys.readouterr()
-    lines = captured.err.strip().splitlines()
-    assert len(lines) == 1, captured.err
-    assert lines[0].startswith(f"rrpgen: error: {spec if 'missing file' not in case else tmp_path}")
-    assert expected in lines[0]
-    assert "Traceback" not in captured.err and captured.out == ""
-    assert not out.exists()
+    assert_refused(capsys, spec, expected, source=tmp_path if "missing file" in case else spec)
 
 
 def test_non_utf8_bytes(tmp_path, capsys):

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 import sympy
-from conftest import ROOT
+from conftest import ROOT, assert_refused
 from oracle import PinocchioUrdf
 
 import rrpgen
@@ -233,13 +233,7 @@ def test_bad_urdf_is_one_line_and_writes_nothing(case, tmp_path, capsys):
     text, expected = BAD[case]
     path = tmp_path / "bad.urdf"
     path.write_text(text)
-    out = tmp_path / "out"
-    assert main(["build", str(path), "-o", str(out)]) == 1
-    captured = capsys.readouterr()
-    lines = captured.err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"rrpgen: error: {path}"), captured.err
-    assert expected in lines[0], lines[0]
-    assert captured.out == "" and not out.exists()
+    assert_refused(capsys, path, expected)
 
 
 CHOICES = {
