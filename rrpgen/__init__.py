@@ -39,7 +39,15 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
 
     choices = {"base": base, "tip": tip, "lock": lock, "name": name, "strict": strict}
     result = compile_build(robot, Options(method=method), force=force, **choices)
-    module = load_package(result.package, result.key)
+    try:
+        module = load_package(result.package, result.key)
+    except (ImportError, OSError) as error:
+        if not result.cached:
+            raise
+        warnings.warn(f"the cached build {result.package} does not import ({error}); rebuilt", RuntimeWarning,
+                      stacklevel=2)
+        result = compile_build(result.robot, Options(method=method), force=True)
+        module = load_package(result.package, result.key)
     for line in result.warnings(module):
         warnings.warn(line, RuntimeWarning, stacklevel=2)
     return module

@@ -12,7 +12,7 @@ from pathlib import Path
 import sympy
 
 from . import __version__
-from .extension import build_package, cache_key, cached_package
+from .extension import Lookup, build_package, cache_key, cached_package
 from .dynamics import METHODS, derive
 from .emit import Sources, emit
 from .optimize import Kernels, optimize
@@ -34,7 +34,8 @@ class Options:
 
 @dataclass
 class Result:
-    """What a build produced: the package folder, stage timings, and the kernels (unless cached)."""
+    """What a build produced: the package folder, stage timings, the kernels (unless cached) and
+    what went wrong with the cache (a damaged entry rebuilt, a cache that cannot be written)."""
 
     robot: Robot
     package: Path
@@ -42,10 +43,11 @@ class Result:
     cached: bool
     timings: list[tuple[str, float]] = field(default_factory=list)
     kernels: Kernels | None = None
+    cache_notes: tuple[str, ...] = ()
 
     def warnings(self, module) -> list[str]:
-        """The front end's warnings, and one if the built ``module``'s M(q) is singular."""
-        lines = list(self.robot.warnings)
+        """The cache's and the front end's warnings, and one if the built ``module``'s M(q) is singular."""
+        lines = [*self.cache_notes, *self.robot.warnings]
         joints = massless_joints(module)
         if joints:
             lines.append(f"{self.robot.name}: M(q) is singular at every sampled state: joint"
@@ -115,13 +117,14 @@ def build(robot: Robot | RobotSpec | str | Path, options: Options = Options(), p
         robot = load_robot(robot, **choices)
         timings.append(("read", time.perf_counter() - start))
     key = cache_key(robot.key, options.method, str(options.cse), __version__, sympy.__version__, _fingerprint())
-    found = None if force else cached_package(robot.name, key)
-    if found:
-        return Result(robot, found, key, True, timings)
+    lookup = Lookup(None) if force else cached_package(robot.name, key)
+    if lookup.package:
+        return Result(robot, lookup.package, key, True, timings)
     kernels, sources = generate(robot, options, progress, timings)
     if progress:
         progress("build")
     start = time.perf_counter()
-    package = build_package(sources, key, replace=force)
+    package, fallback = build_package(sources, key, replace=force or lookup.damage is not None)
     timings.append(("build", time.perf_counter() - start))
-    return Result(robot, package, key, False, timings, kernels)
+    cache_notes = tuple(note for note in (lookup.damage, fallback) if note)
+    return Result(robot, package, key, False, timings, kernels, cache_notes)

@@ -2,8 +2,10 @@
 
 cffi in API mode, out of line: the declarations come from the same data as the header.  Each
 build lives in ``<cache>/<name>-<key>/<name>/`` where the key hashes everything the result depends
-on; it is written in a temporary folder and renamed into place, under a file lock, so two
-processes building the same robot at once both end with one complete package.
+on, with a manifest of its files' sizes and digests beside it; it is written in a temporary folder
+and renamed into place, under a file lock, so two processes building the same robot at once both
+end with one complete package.  An entry is served only if its files match the manifest; a cache
+folder that cannot be written falls back to a build in a temporary folder.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from __future__ import annotations
 import fcntl
 import hashlib
 import importlib.util
+import json
 import os
 import shutil
 import sys
@@ -18,6 +21,7 @@ import sysconfig
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
 
@@ -50,37 +54,121 @@ def cache_key(*parts: str) -> str:
     return digest.hexdigest()
 
 
-def cached_package(name: str, key: str) -> Path | None:
-    """The package folder built for ``key``, if the cache holds a complete one."""
-    package = cache_root() / f"{name}-{key[:20]}" / name
-    return package if (package / "__init__.py").is_file() and any(package.glob(f"_{name}.*")) else None
+MANIFEST = "manifest.json"
+"""Beside the package in a cache entry: the size and SHA-256 of each of its files, written last."""
 
 
-def build_package(sources: Sources, key: str, replace: bool = False) -> Path:
-    """Compile ``sources`` into the cache under ``key`` and return the package folder.
+@dataclass(frozen=True)
+class Lookup:
+    """What the cache holds for a key: the package if it is complete and intact, else why not
+    (``damage`` is None when there is simply no entry)."""
 
-    A complete package already there is reused unless ``replace`` is set.
+    package: Path | None
+    damage: str | None = None
+
+
+def cached_package(name: str, key: str) -> Lookup:
+    """The package built for ``key`` if the cache holds it whole: every file the manifest lists,
+    with its size and digest."""
+    entry = cache_root() / f"{name}-{key[:20]}"
+    if not entry.exists():
+        return Lookup(None)
+    problem = _damage(entry, name)
+    return Lookup(None, f"cache entry {entry} is damaged ({problem}); rebuilt") if problem else Lookup(entry / name)
+
+
+def _damage(entry: Path, name: str) -> str | None:
+    """What is wrong with the cache entry at ``entry``, or None if it is whole."""
+    try:
+        manifest = json.loads((entry / MANIFEST).read_text(encoding="utf-8"))
+        files = manifest["files"]
+        for filename, (size, digest) in sorted(files.items()):
+            path = entry / name / filename
+            if not path.is_file():
+                return f"{filename} is missing"
+            if path.stat().st_size != size:
+                return f"{filename} has {path.stat().st_size} bytes, {size} expected"
+            if hashlib.sha256(path.read_bytes()).hexdigest() != digest:
+                return f"{filename} does not match its digest"
+        if "__init__.py" not in files or not any(f.startswith(f"_{name}.") for f in files):
+            return "the manifest lacks the extension"
+    except FileNotFoundError:
+        return "no manifest: the build did not finish"
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as error:
+        return f"unreadable manifest: {type(error).__name__}"
+    return None
+
+
+def build_package(sources: Sources, key: str, replace: bool = False) -> tuple[Path, str | None]:
+    """Compile ``sources`` into the cache under ``key``; give the package folder and a warning line
+    if the cache could not be used (then the package is built in a temporary folder instead).
+
+    A complete, intact package already there is reused unless ``replace`` is set.  The entry is
+    written in a staging folder, its manifest last, and renamed into place under a lock: a build
+    killed at any moment leaves a whole entry or none (a killed build's staging folder is removed
+    by the next build of the same key).
     """
-    found = None if replace else cached_package(sources.name, key)
-    if found:
-        return found
     root = cache_root()
-    root.mkdir(parents=True, exist_ok=True)
     final = root / f"{sources.name}-{key[:20]}"
-    with _locked(root / f".{sources.name}-{key[:20]}.lock"):
-        found = None if replace else cached_package(sources.name, key)
-        if found:
-            return found
-        staging = Path(tempfile.mkdtemp(prefix=f".{sources.name}-", dir=root))
-        try:
-            _compile(sources, staging / sources.name, staging / "build")
-            shutil.rmtree(staging / "build")
-            if final.exists():
-                shutil.rmtree(final)
-            os.replace(staging, final)
-        finally:
-            shutil.rmtree(staging, ignore_errors=True)
-    return final / sources.name
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        with _locked(root / f".{sources.name}-{key[:20]}.lock"):
+            found = None if replace else cached_package(sources.name, key).package
+            if found:
+                return found, None
+            _remove_abandoned(root, f".{sources.name}-{key[:20]}-")
+            staging = Path(tempfile.mkdtemp(prefix=f".{sources.name}-{key[:20]}-{os.getpid()}-", dir=root))
+            try:
+                _compile_entry(sources, staging)
+                if final.exists():
+                    shutil.rmtree(final)
+                os.replace(staging, final)
+            finally:
+                shutil.rmtree(staging, ignore_errors=True)
+        return final / sources.name, None
+    except OSError as error:
+        reason = error.strerror or type(error).__name__
+    staging = Path(tempfile.mkdtemp(prefix=f"rrpgen-{sources.name}-"))
+    try:
+        _compile_entry(sources, staging)
+    except OSError as error:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise BuildError(f"cannot build {sources.name}: the cache {root} cannot be written ({reason}) and "
+                         f"neither can {staging.parent} ({error.strerror or type(error).__name__})") from None
+    return staging / sources.name, f"the cache {root} cannot be written ({reason}); built without caching in {staging}"
+
+
+def _compile_entry(sources: Sources, entry: Path) -> None:
+    """The package ``entry/<name>/`` compiled, then the manifest of its files."""
+    package = entry / sources.name
+    _compile(sources, package, entry / "build")
+    shutil.rmtree(entry / "build")
+    files = {path.name: [path.stat().st_size, hashlib.sha256(path.read_bytes()).hexdigest()]
+             for path in sorted(package.iterdir()) if path.is_file()}
+    temporary = entry / f".{MANIFEST}"
+    with open(temporary, "w", encoding="utf-8") as handle:
+        json.dump({"files": files}, handle, indent=1, sort_keys=True)
+        handle.flush()
+        os.fsync(handle.fileno())
+    os.replace(temporary, entry / MANIFEST)
+
+
+def _remove_abandoned(root: Path, prefix: str) -> None:
+    """Remove staging folders ``prefix<pid>-*`` whose process is gone (a build that was killed)."""
+    for folder in root.glob(prefix + "*"):
+        pid = folder.name[len(prefix):].split("-")[0]
+        if pid.isdigit() and not _alive(int(pid)):
+            shutil.rmtree(folder, ignore_errors=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 def _compile(sources: Sources, package: Path, work: Path) -> None:
@@ -114,7 +202,8 @@ def install_package(package: Path, out_dir: Path) -> Path:
     """Copy a built package to ``out_dir/<name>`` atomically, replacing an older copy; return it."""
     out_dir.mkdir(parents=True, exist_ok=True)
     target = out_dir / package.name
-    with _locked(cache_root() / f".out-{hashlib.sha256(str(target.resolve()).encode()).hexdigest()[:20]}.lock"):
+    digest = hashlib.sha256(str(target.resolve()).encode()).hexdigest()[:20]
+    with _locked(Path(tempfile.gettempdir()) / f"rrpgen-out-{digest}.lock"):
         staging = Path(tempfile.mkdtemp(prefix=f".{package.name}-", dir=out_dir))
         try:
             for item in sorted(package.iterdir()):
