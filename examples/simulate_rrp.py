@@ -28,9 +28,13 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 import rrpgen
+
+try:
+    from scipy.integrate import solve_ivp
+except ImportError:
+    sys.exit("simulate_rrp.py needs scipy (and matplotlib for its plots): pip install '.[examples]'")
 
 HERE = Path(__file__).resolve().parent
 SPEC = HERE / "rrp.yaml"
@@ -98,7 +102,10 @@ def tracking(robot, duration: float):
 
 
 def plot(out: Path, robot, free, energy, track) -> list[Path]:
-    import matplotlib
+    try:
+        import matplotlib
+    except ImportError:
+        sys.exit("the plots need matplotlib: pip install '.[examples]' (or run with --no-plots)")
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -3,15 +3,16 @@
 ``parse_spec`` (YAML) and ``parse_urdf`` (URDF XML) are the project's boundary with untrusted text.
 The property checked here: any input either gives a model, or raises ``SpecError`` whose message is
 one non-empty line naming the source; any other exception (TypeError, RecursionError,
-OverflowError, ...) propagates and fails the test.  When ``parse_urdf`` returns, the chain is also
-checked: at least one joint, masses finite and >= 0, unit axes, finite numbers throughout, one-line
-notes.
+OverflowError, ...) propagates and fails the test.  A model that is returned is checked too: at
+least one joint, unique names, finite numbers, masses >= 0, symmetric positive semi-definite
+inertia tensors; for URDF also unit axes and one-line notes.
 
 Strategies: arbitrary text and bytes; text made of YAML / XML tokens; YAML documents built from
 dicts, lists and scalars of the right shape (the example spec with one or two fields mutated, and
 documents built from scratch); URDF trees of random links and joints with random base, tip and
 lock choices; character and line mutations of the files in ``examples/``.  Runs are derandomized
-(no example database), so a failure reproduces on every run and in CI.
+(no example database), so a failure reproduces on every run and in CI; each test keeps to a few
+hundred examples (the file takes about half a minute).
 
 Crashes found while writing this file are kept below as plain regression tests
 (``test_regression_*``): each one fails until the reader is fixed.
@@ -90,7 +91,8 @@ def check_body(what: str, mass: Any, tensor: list[list[Any]]) -> None:
     assert math.isfinite(mass) and mass >= 0, f"{what}: mass {mass}"
     values = np.array([[float(v) for v in row] for row in tensor])
     assert np.all(np.isfinite(values)), f"{what}: inertia {values.tolist()} is not finite"
-    assert np.array_equal(values, values.T), f"{what}: inertia {values.tolist()} is not symmetric"
+    scale = max(1.0, float(np.max(np.abs(values))))
+    assert np.max(np.abs(values - values.T)) <= 1e-12 * scale, f"{what}: inertia {values.tolist()} is not symmetric"
     moments = np.linalg.eigvalsh(values)
     assert moments[0] >= -1e-9 * max(1.0, float(np.max(np.abs(moments)))), \
         f"{what}: inertia {values.tolist()} is not positive semi-definite (principal moments {moments.tolist()})"

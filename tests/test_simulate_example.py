@@ -40,3 +40,17 @@ def test_simulation_writes_plots(tmp_path):
     assert result.returncode == 0, result.stdout + result.stderr
     for name in ("free_motion_joints.png", "energy_drift.png", "tracking_error.png"):
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_missing_extra_is_named_in_one_line(tmp_path):
+    """Without scipy the example says which extra to install instead of a traceback."""
+    blocker = tmp_path / "scipy"
+    blocker.mkdir()
+    (blocker / "__init__.py").write_text("raise ImportError('blocked for the test')\n")
+    import os
+
+    env = dict(os.environ, PYTHONPATH=str(tmp_path))
+    result = subprocess.run([sys.executable, str(SCRIPT), "--no-plots"], capture_output=True, text=True, env=env,
+                            timeout=120)
+    assert result.returncode == 1 and "Traceback" not in result.stderr
+    assert result.stderr.strip() == "simulate_rrp.py needs scipy (and matplotlib for its plots): pip install '.[examples]'"
