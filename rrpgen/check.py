@@ -72,13 +72,35 @@ def check(robot: Robot, states: int = 50, seed: int = 0) -> list[Finding]:
     findings.append(_compare("dM/dt - 2C skew-symmetric", skew + skew.transpose(0, 2, 1), 0 * skew, where + ", dM/dt exact"))
 
     coriolis = np.einsum("ijs,js->is", C.reshape(n, n, states), qd)
-    bias = values(fast, fast.bias) - g
+    friction = values(fast, fast.friction)
+    bias = values(fast, fast.bias) - g - friction
     findings.append(_compare("C qd = Newton-Euler bias", coriolis, bias, where))
+    if any(j.viscous != 0 or j.coulomb != 0 or j.armature != 0 for j in chain.joints):
+        findings.append(_compare("tau - (M qdd + C qd + g) = Ia qdd + Fv qd + Fc sign(qd)",
+                                 _joint_terms(fast, inputs, M, coriolis, g),
+                                 _friction_and_armature(chain, inputs), where))
     gradient = values(fast, [fast.tape.derivative([fast.potential], {q: 1})[0] for q in chain.q])
     findings.append(_compare("g = dP/dq", g, gradient, where + ", dP/dq exact"))
     findings.append(_compare("forward dynamics inverts inverse dynamics",
                              _forward_of_inverse(fast, inputs, chain), np.stack([inputs[s] for s in chain.qdd]), where))
     return findings
+
+
+def _joint_terms(dynamics: Dynamics, inputs: dict, M: np.ndarray, coriolis: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """τ minus the rigid-body terms M q̈ + C q̇ + g, with M's armature taken out again."""
+    chain = dynamics.chain
+    n = chain.n
+    qdd = np.stack([inputs[s] for s in chain.qdd])
+    armature = np.array([float(j.armature) for j in chain.joints])
+    rigid = M.reshape(n, n, -1) - np.diag(armature)[:, :, None]
+    tau = np.stack(dynamics.tape.evaluate(list(dynamics.tau), inputs))
+    return tau - np.einsum("ijs,js->is", rigid, qdd) - coriolis - g
+
+
+def _friction_and_armature(chain, inputs: dict) -> np.ndarray:
+    """Ia q̈ + Fv q̇ + Fc sign(q̇) from the joints' coefficients, with numpy."""
+    return np.stack([float(j.armature) * inputs[a] + float(j.viscous) * inputs[v] + float(j.coulomb) * np.sign(inputs[v])
+                     for j, v, a in zip(chain.joints, chain.qd, chain.qdd)])
 
 
 def _compare(name: str, value: np.ndarray, reference: np.ndarray, how: str) -> Finding:

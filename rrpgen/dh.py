@@ -43,7 +43,8 @@ def chain_from_dh(spec: RobotSpec) -> Chain:
             translation, offset = translation + rotation * Matrix([0, 0, link.d]), link.theta
         else:
             rotation, offset = rotation * rot_z(link.theta), link.d
-        joints.append(Joint(link.name, link.joint, rotation, translation, E_Z, offset, link.mass, com, inertia))
+        joints.append(Joint(link.name, link.joint, rotation, translation, E_Z, offset, link.mass, com, inertia,
+                            link.viscous, link.coulomb, link.armature))
         previous = link
     return Chain(spec.name, tuple(joints), Matrix(spec.gravity), f"{spec.convention} DH", spec.text_hash,
                  spec.parameters)

@@ -8,7 +8,9 @@ Two derivations give the same quantities on a shared ``Tape``:
 - ``lagrange``: the seed paper's Lagrange-Euler form, D = Σ Aᵢᵀ mᵢ Aᵢ + Bᵢᵀ Rᵢ Iᵢ Rᵢᵀ Bᵢ,
   g = ∂P/∂q and C from the Christoffel symbols of D (module ``lagrange``).
 
-``finish`` adds what both share: forward dynamics by an LDLᵀ solve of M q̈ = τ - b, on the tape.
+``derive`` adds what both share: the joints' armature on M's diagonal, their friction
+Fv q̇ + Fc sign(q̇) in τ and the bias, and forward dynamics by an LDLᵀ solve of M q̈ = τ - b, on the
+tape.
 """
 
 from __future__ import annotations
@@ -31,9 +33,11 @@ METHODS = ("newton_euler", "lagrange")
 class Dynamics:
     """Symbolic dynamics of one chain, as outputs of ``tape``.
 
-    ``M`` mass matrix, ``C`` Christoffel Coriolis matrix, ``g`` gravity vector, ``tau`` inverse
-    dynamics (over q̈), ``bias`` = C q̇ + g, ``qdd`` forward dynamics (over ``tau_in``),
-    ``kinetic``/``potential`` energies.  All are expressions in q, q̇, q̈, ``tau_in`` and temps.
+    ``M`` mass matrix (armature included), ``C`` Christoffel Coriolis matrix, ``g`` gravity vector,
+    ``friction`` the joint friction Fv q̇ + Fc sign(q̇), ``tau`` inverse dynamics (over q̈),
+    ``bias`` = C q̇ + g + friction, ``qdd`` forward dynamics (over ``tau_in``),
+    ``kinetic``/``potential`` energies (the rotors' ½ Ia q̇² included).  All are expressions in q,
+    q̇, q̈, ``tau_in`` and temps.
     """
 
     chain: Chain
@@ -43,6 +47,7 @@ class Dynamics:
     M: Matrix
     C: Matrix
     g: Vector
+    friction: Vector
     tau: Vector
     bias: Vector
     qdd: Vector
@@ -72,12 +77,17 @@ def derive(chain: Chain, method: str = "newton_euler") -> Dynamics:
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
     tape = Tape()
     derived = derivations[method](chain, tape)
+    joints, qd, qdd = chain.joints, chain.qd, chain.qdd
+    M = tuple(tuple(tape.let(entry + joints[i].armature) if i == j else entry for j, entry in enumerate(row))
+              for i, row in enumerate(derived.M))
+    friction = tuple(tape.let(joint.viscous * rate + joint.coulomb * sympy.sign(rate)) for joint, rate in zip(joints, qd))
+    tau = tuple(tape.let(t + joint.armature * a + f) for t, joint, a, f in zip(derived.tau, joints, qdd, friction))
+    bias = tuple(tape.let(b + f) for b, f in zip(derived.bias, friction))
+    kinetic = tape.let(derived.kinetic + sum((joint.armature * rate**2 for joint, rate in zip(joints, qd)), sympy.S.Zero) / 2)
     tau_in = tuple(sympy.Symbol(f"_tau{i}", real=True) for i in range(chain.n))
-    qdd = solve_spd(tape, derived.M, [tape.let(t - b) for t, b in zip(tau_in, derived.bias)])
-    return Dynamics(
-        chain, method, tape, tau_in, derived.M, derived.C, derived.g, derived.tau, derived.bias,
-        tuple(qdd), derived.kinetic, derived.potential,
-    )
+    solution = solve_spd(tape, M, [tape.let(t - b) for t, b in zip(tau_in, bias)])
+    return Dynamics(chain, method, tape, tau_in, M, derived.C, derived.g, friction, tau, bias, tuple(solution),
+                    kinetic, derived.potential)
 
 
 def solve_spd(tape: Tape, matrix: Matrix, rhs: list[Expr]) -> list[Expr]:

@@ -33,6 +33,7 @@ _TOKEN = re.compile(
 )
 _MAX_LENGTH = 1000
 _MAX_EXPONENT = 64
+_MAX_DIGITS = 308  # decimal exponent of the largest double
 
 
 class ExpressionError(ValueError):
@@ -125,11 +126,12 @@ class _Parser:
                 return value
 
     def unary(self) -> sympy.Expr:
-        if self.take("-"):
-            return -self.unary()
-        if self.take("+"):
-            return self.unary()
-        return self.power()
+        negative = False
+        while self.peek() is not None and self.peek()[1] in ("-", "+"):
+            negative ^= self.peek()[1] == "-"
+            self.position += 1
+        value = self.power()
+        return -value if negative else value
 
     def power(self) -> sympy.Expr:
         base = self.postfix()
@@ -137,6 +139,8 @@ class _Parser:
             exponent = self.unary()
             if not exponent.is_number or abs(float(exponent)) > _MAX_EXPONENT:
                 raise ExpressionError(f"exponent must be a number of magnitude at most {_MAX_EXPONENT}")
+            if base.is_number and base != 0 and abs(float(exponent) * float(sympy.log(abs(base), 10).evalf(15))) > _MAX_DIGITS:
+                raise ExpressionError(f"a power beyond 1e±{_MAX_DIGITS}: not a finite double")
             return base**exponent
         return base
 

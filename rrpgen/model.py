@@ -27,9 +27,9 @@ class Joint:
 
     ``rotation``/``translation``: the placement of the joint frame in the previous body frame;
     ``axis``: unit 3-vector in the joint frame; ``offset``: constant added to the joint variable;
-    ``com`` and ``inertia`` (3x3, about the centre of mass) are in this body frame.
-    ``damping``/``friction``: viscous and Coulomb coefficients as read (URDF ``<dynamics>``);
-    kept with the model, not used by the derivations yet.
+    ``com`` and ``inertia`` (3x3, about the centre of mass) are in this body frame.  ``viscous``
+    and ``coulomb`` are the joint friction coefficients (force Fv q̇ + Fc sign(q̇)), ``armature``
+    the reflected rotor inertia added to M's diagonal.
     """
 
     name: str
@@ -41,8 +41,9 @@ class Joint:
     mass: sympy.Expr
     com: Matrix
     inertia: Matrix
-    damping: sympy.Expr = sympy.S.Zero
-    friction: sympy.Expr = sympy.S.Zero
+    viscous: sympy.Expr = sympy.S.Zero
+    coulomb: sympy.Expr = sympy.S.Zero
+    armature: sympy.Expr = sympy.S.Zero
 
     @property
     def revolute(self) -> bool:
@@ -96,7 +97,7 @@ class Chain:
 
         joints = tuple(
             replace(joint, **{field: sub(getattr(joint, field)) for field in (
-                "rotation", "translation", "axis", "offset", "mass", "com", "inertia", "damping", "friction")})
+                "rotation", "translation", "axis", "offset", "mass", "com", "inertia", "viscous", "coulomb", "armature")})
             for joint in self.joints
         )
         return replace(self, joints=joints, gravity=sub(self.gravity), parameters=())

@@ -37,7 +37,7 @@ def _flat(matrix) -> list[Expr]:
 
 
 KERNEL_SPECS = (
-    KernelSpec("M", ("q",), "M", "matrix", "Joint-space mass matrix M(q), row-major.", lambda d: _flat(d.M)),
+    KernelSpec("M", ("q",), "M", "matrix", "Joint-space mass matrix M(q){armature}, row-major.", lambda d: _flat(d.M)),
     KernelSpec(
         "C", ("q", "qd"), "C", "matrix",
         "Coriolis/centrifugal matrix C(q, qd) of Christoffel symbols (dM/dt - 2C is skew), row-major.",
@@ -46,14 +46,15 @@ KERNEL_SPECS = (
     KernelSpec("g", ("q",), "g", "vector", "Gravity torques g(q) = dP/dq.", lambda d: list(d.g)),
     KernelSpec(
         "inverse_dynamics", ("q", "qd", "qdd"), "tau", "vector",
-        "Joint forces tau = M(q) qdd + C(q, qd) qd + g(q).", lambda d: list(d.tau),
+        "Joint forces tau = M(q) qdd + C(q, qd) qd + g(q){friction}.", lambda d: list(d.tau),
     ),
     KernelSpec(
         "forward_dynamics", ("q", "qd", "tau"), "qdd", "vector",
-        "Joint accelerations qdd solving M(q) qdd = tau - C(q, qd) qd - g(q) (LDL^T).", lambda d: list(d.qdd),
+        "Joint accelerations qdd solving M(q) qdd = tau - C(q, qd) qd - g(q){minus_friction} (LDL^T).",
+        lambda d: list(d.qdd),
     ),
     KernelSpec(
-        "kinetic_energy", ("q", "qd"), "T", "scalar", "Kinetic energy T = qd^T M(q) qd / 2.", lambda d: [d.kinetic]
+        "kinetic_energy", ("q", "qd"), "T", "scalar", "Kinetic energy T = qd^T M(q) qd / 2{rotors}.", lambda d: [d.kinetic]
     ),
     KernelSpec("potential_energy", ("q",), "P", "scalar", "Potential energy P(q) in the gravity field.", lambda d: [d.potential]),
 )
@@ -113,12 +114,18 @@ def _kernel(dynamics: Dynamics, spec: KernelSpec, shared: bool) -> Kernel:
         definitions = dict(replacements) | dict(zip(symbols, reduced[: len(symbols)]))
         outputs = reduced[len(symbols):]
     ordered = _order(definitions, outputs)
+    joints = dynamics.chain.joints
+    armature, friction = any(j.armature != 0 for j in joints), any(j.viscous != 0 or j.coulomb != 0 for j in joints)
+    doc = spec.doc.format(armature=" (armature Ia on the diagonal)" if armature else "",
+                          friction=" + Fv qd + Fc sign(qd)" if friction else "",
+                          minus_friction=" - Fv qd - Fc sign(qd)" if friction else "",
+                          rotors=" (rotors included)" if armature else "")
     prefix = _temp_prefix(dynamics)
     renaming = {old: sympy.Symbol(f"{prefix}{k}", real=True) for k, (old, _) in enumerate(ordered)}
     temps = tuple((renaming[old], expr.xreplace(renaming)) for old, expr in ordered)
     results = tuple(sympy.sympify(e).xreplace(renaming) for e in outputs)
     ops = sum(count_ops(e) for _, e in temps) + sum(count_ops(e) for e in results)
-    return Kernel(spec.name, spec.inputs, spec.output, spec.shape, spec.doc, temps, results, ops, unshared)
+    return Kernel(spec.name, spec.inputs, spec.output, spec.shape, doc, temps, results, ops, unshared)
 
 
 def _temp_prefix(dynamics: Dynamics) -> str:

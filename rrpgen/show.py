@@ -44,7 +44,7 @@ _TITLES = {
     "M": "Mass matrix M(q)",
     "C": "Coriolis matrix C(q, q̇) (Christoffel symbols of M)",
     "g": "Gravity vector g(q)",
-    "tau": "Inverse dynamics τ = M(q) q̈ + C(q, q̇) q̇ + g(q)",
+    "tau": "Inverse dynamics τ = M(q) q̈ + C(q, q̇) q̇ + g(q) (+ Fv q̇ + Fc sign(q̇))",
 }
 _LATEX_TITLES = {
     "M": r"Mass matrix $M(q)$",
@@ -201,8 +201,10 @@ def _christoffel(M: list[Expr], chain: Chain) -> list[Expr]:
 def _inverse_dynamics(simplified: dict[str, list[Expr]], chain: Chain) -> list[Expr]:
     """τ = M q̈ + C q̇ + g from the entries of M, C and g."""
     n, M, C, g = chain.n, simplified["M"], simplified["C"], simplified["g"]
+    friction = [j.viscous * rate + j.coulomb * sympy.sign(rate) for j, rate in zip(chain.joints, chain.qd)]
     return [
-        sum((M[i * n + j] * chain.qdd[j] + C[i * n + j] * chain.qd[j] for j in range(n)), g[i]) for i in range(n)
+        sum((M[i * n + j] * chain.qdd[j] + C[i * n + j] * chain.qd[j] for j in range(n)), g[i] + friction[i])
+        for i in range(n)
     ]
 
 
@@ -388,6 +390,16 @@ def _inertials(model: Model) -> list[tuple[Expr, tuple, tuple]]:
             for j in model.chain.joints]
 
 
+_JOINT_TERMS = ("armature I_a", "viscous F_v", "Coulomb F_c")
+
+
+def _joint_terms(model: Model) -> list[tuple[Expr, Expr, Expr]]:
+    """Per joint (armature, viscous, Coulomb friction), or nothing when every one is zero."""
+    source = model.spec.links if model.spec is not None else model.chain.joints
+    rows = [(j.armature, j.viscous, j.coulomb) for j in source]
+    return rows if any(v != 0 for row in rows for v in row) else []
+
+
 def _frame_rule(model: Model, latex: bool) -> str:
     return _CONVENTIONS[model.spec.convention if model.spec else None][latex]
 
@@ -442,6 +454,10 @@ class _Text(_Writer):
             for i, (mass, com, inertia) in enumerate(_inertials(model))
         ]
         out += ["", "Inertial parameters", *_align(table)]
+        terms = _joint_terms(model)
+        if terms:
+            table = [["i", *_JOINT_TERMS]] + [[str(i + 1), *(self.expr(v) for v in row)] for i, row in enumerate(terms)]
+            out += ["", "Joint friction and armature (tau gains Ia qdd + Fv qd + Fc sign(qd))", *_align(table)]
         out += ["", "Link transforms"]
         for i, transform in enumerate(model.transforms):
             cells = [[self.expr(transform[r, c]) for c in range(4)] for r in range(4)]
@@ -521,6 +537,16 @@ def _aligned(lines: list[str], environment: str = "align*", wrap: tuple[str, str
 
 
 class _Latex(_LatexMath):
+    def joint_terms_table(self) -> list[str]:
+        terms = _joint_terms(self.model)
+        if not terms:
+            return []
+        return ["", r"\subsection*{Joint friction and armature}",
+                r"$\tau$ gains $I_a \ddot q + F_v \dot q + F_c \operatorname{sign}(\dot q)$.", "",
+                r"\begin{tabular}{llll}", r"$i$ & $I_a$ & $F_v$ & $F_c$ \\ \hline",
+                *(f"{i + 1} & " + " & ".join(f"${self.expr(v)}$" for v in row) + r" \\" for i, row in enumerate(terms)),
+                r"\end{tabular}"]
+
     def fragment(self) -> str:
         blocks = [_aligned(self.transform_lines())]
         if self.model.temps:
@@ -551,6 +577,7 @@ class _Latex(_LatexMath):
             "", r"\subsection*{Inertial parameters}", r"\begin{tabular}{llll}",
             r"$i$ & mass & centre of mass & inertia about the centre of mass \\ \hline",
             *(row + r" \\" for row in inertial), r"\end{tabular}",
+            *self.joint_terms_table(),
             "", r"\subsection*{Link transforms}", _aligned(self.transform_lines()),
         ]
         if model.temps:
@@ -587,6 +614,12 @@ class _Markdown(_LatexMath):
         out += [f"| {i + 1} | ${self.expr(mass)}$ | ${self.row(com)}$ | $"
                 + ", ".join(f"I_{{{k}}} = {self.expr(v)}" for k, v in self.inertia_pairs(inertia)) + "$ |"
                 for i, (mass, com, inertia) in enumerate(_inertials(model))]
+        terms = _joint_terms(model)
+        if terms:
+            out += ["", "## Joint friction and armature", "",
+                    r"$\tau$ gains $I_a \ddot q + F_v \dot q + F_c \operatorname{sign}(\dot q)$.", "",
+                    "| $i$ | $I_a$ | $F_v$ | $F_c$ |", "|---|---|---|---|"]
+            out += [f"| {i + 1} | " + " | ".join(f"${self.expr(v)}$" for v in row) + " |" for i, row in enumerate(terms)]
         out += ["", "## Link transforms", "", _aligned(self.transform_lines(), "aligned", ("$$\n", "\n$$"))]
         if model.temps:
             out += ["", "## Common subexpressions", "", _aligned(self.temp_lines(), "aligned", ("$$\n", "\n$$"))]

@@ -29,7 +29,9 @@ CONVENTIONS = ("standard", "modified")
 INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
 _TOP_KEYS = ("name", "convention", "gravity", "parameters", "links", "strict")
 _URDF_KEYS = ("urdf", "name", "base", "tip", "lock", "gravity", "strict")
-_LINK_KEYS = ("name", "joint", "a", "alpha", "d", "theta", "mass", "com", "inertia")
+_LINK_KEYS = ("name", "joint", "a", "alpha", "d", "theta", "mass", "com", "inertia", "friction", "armature", "motor")
+_FRICTION_KEYS = ("viscous", "coulomb")
+_MOTOR_KEYS = ("inertia", "gear_ratio")
 _IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
 _C_KEYWORDS = frozenset(
     "auto break case char const continue default do double else enum extern float for goto if "
@@ -49,6 +51,8 @@ class Link:
 
     Values are sympy expressions over the spec's parameter symbols.  ``com`` is the centre of mass
     in link frame i; ``inertia`` is (xx, yy, zz, xy, xz, yz) about the centre of mass, frame-i axes.
+    ``viscous`` and ``coulomb`` are the joint's friction coefficients, ``armature`` its reflected
+    rotor inertia (given, or G² Jm of a ``motor``).
     """
 
     name: str
@@ -60,6 +64,9 @@ class Link:
     mass: sympy.Expr
     com: tuple[sympy.Expr, sympy.Expr, sympy.Expr]
     inertia: tuple[sympy.Expr, ...]
+    viscous: sympy.Expr = sympy.S.Zero
+    coulomb: sympy.Expr = sympy.S.Zero
+    armature: sympy.Expr = sympy.S.Zero
 
 
 @dataclass(frozen=True)
@@ -104,6 +111,9 @@ class RobotSpec:
                 mass=sub(link.mass),
                 com=tuple(sub(c) for c in link.com),
                 inertia=tuple(sub(c) for c in link.inertia),
+                viscous=sub(link.viscous),
+                coulomb=sub(link.coulomb),
+                armature=sub(link.armature),
             )
             for link in self.links
         )
@@ -155,6 +165,12 @@ def parse_spec(data: bytes | str, source: str = "<spec>") -> RobotSpec | UrdfRef
         raise SpecError(f"{source}: YAML syntax error{where}: {error.problem}") from None
     except yaml.YAMLError as error:
         raise SpecError(f"{source}: YAML error: {str(error).splitlines()[0]}") from None
+    except RecursionError:
+        raise SpecError(f"{source}: YAML nested too deeply") from None
+    except (ValueError, TypeError, KeyError, IndexError, AttributeError) as error:
+        # PyYAML's constructors of tagged or date-like values raise these on values they cannot take
+        raise SpecError(f"{source}: YAML value that cannot be read ({type(error).__name__}: "
+                        f"{printable(str(error).splitlines()[0] if str(error) else '')})") from None
     try:
         spec = _Validator(text).robot(document)
     except SpecError as error:
@@ -168,10 +184,16 @@ class _UniqueKeyLoader(yaml.SafeLoader):
     """A SafeLoader that rejects duplicate mapping keys."""
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        if not isinstance(node, yaml.MappingNode):
+            raise yaml.constructor.ConstructorError(None, None, "expected a mapping", node.start_mark)
         seen: set = set()
         for key_node, _ in node.value:
             key = self.construct_object(key_node, deep=True)
-            if isinstance(key, (list, dict)):
+            try:
+                hash(key)
+            except TypeError:
+                key = []
+            if isinstance(key, (list, dict, set)):
                 raise yaml.constructor.ConstructorError(
                     None, None, "mapping keys must be plain strings", key_node.start_mark
                 )
@@ -306,7 +328,8 @@ class _Validator:
         lock = top.get("lock") or {}
         if not isinstance(lock, dict):
             raise SpecError(f"lock: expected a mapping of joint names to values, got {_kind(lock)}")
-        locked = tuple((self.link_name(joint, f"lock.{joint}"), self.evaluate(self.scalar(value, f"lock.{joint}"), f"lock.{joint}"))
+        locked = tuple((self.link_name(joint, _join("lock", str(joint))),
+                        self.evaluate(self.scalar(value, _join("lock", str(joint))), _join("lock", str(joint))))
                        for joint, value in lock.items())
         gravity = top.get("gravity")
         if gravity is not None:
@@ -326,7 +349,7 @@ class _Validator:
         if not isinstance(value, dict):
             raise SpecError(f"parameters: expected a mapping of names to values, got {_kind(value)}")
         for key, item in value.items():
-            path = f"parameters.{key}"
+            path = _join("parameters", str(key))
             name = self.identifier(key, path)
             expr = self.scalar(item, path)
             symbol = sympy.Symbol(name, real=True)
@@ -343,7 +366,27 @@ class _Validator:
         check_mass(self.evaluate(mass, f"{path}.mass"), f"{path}.mass")
         com = self.vector(row.get("com", [0, 0, 0]), f"{path}.com")
         inertia = self.inertia(row["inertia"], f"{path}.inertia")
-        return Link(name, joint, mass=mass, com=com, inertia=inertia, **geometry)
+        friction = self.mapping(row.get("friction", {}), f"{path}.friction", _FRICTION_KEYS, ())
+        viscous, coulomb = (self.coefficient(friction.get(key, 0), f"{path}.friction.{key}") for key in _FRICTION_KEYS)
+        return Link(name, joint, mass=mass, com=com, inertia=inertia, viscous=viscous, coulomb=coulomb,
+                    armature=self.armature(row, path), **geometry)
+
+    def coefficient(self, value: Any, path: str) -> sympy.Expr:
+        """A value that must be >= 0 (friction, armature, rotor inertia, gear ratio)."""
+        expr = self.scalar(value, path)
+        if self.evaluate(expr, path) < 0:
+            raise SpecError(f"{path}: expected a value >= 0, got {self.evaluate(expr, path):g}")
+        return expr
+
+    def armature(self, row: dict, path: str) -> sympy.Expr:
+        """The reflected rotor inertia: ``armature``, or G² Jm of ``motor: {inertia: Jm, gear_ratio: G}``."""
+        if "armature" in row and "motor" in row:
+            raise SpecError(f"{path}.motor: give either armature or motor, not both (armature = gear_ratio**2 * inertia)")
+        if "motor" in row:
+            motor = self.mapping(row["motor"], f"{path}.motor", _MOTOR_KEYS, _MOTOR_KEYS)
+            rotor, ratio = (self.coefficient(motor[key], f"{path}.motor.{key}") for key in _MOTOR_KEYS)
+            return ratio**2 * rotor
+        return self.coefficient(row.get("armature", 0), f"{path}.armature")
 
     def inertia(self, value: Any, path: str) -> tuple[sympy.Expr, ...]:
         table = self.mapping(value, path, INERTIA_KEYS, ("xx", "yy", "zz"))
@@ -373,8 +416,11 @@ def check_mass(mass: float, path: str) -> None:
 def check_inertia(entries: tuple[float, ...], path: str, strict: bool) -> str | None:
     """Check (xx, yy, zz, xy, xz, yz) about the centre of mass: an error unless symmetric positive
     semi-definite; a warning (returned) if it breaks the triangle inequality, an error if ``strict``."""
-    xx, yy, zz, xy, xz, yz = entries
-    moments = sorted(_symmetric_eigenvalues([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
+    size = max(abs(e) for e in entries) or 1.0
+    xx, yy, zz, xy, xz, yz = (e / size for e in entries)  # scaled: no overflow in the closed form
+    moments = sorted(size * m for m in _symmetric_eigenvalues([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
+    if not all(math.isfinite(m) for m in moments):
+        raise SpecError(f"{path}: inertia entries too large for a double's principal moments")
     scale = max(abs(m) for m in moments) or 1.0
     shown = ", ".join(f"{m:.6g}" for m in moments)
     if moments[0] < -1e-12 * scale:
@@ -411,7 +457,13 @@ def _symmetric_eigenvalues(tensor: list[list[float]]) -> list[float]:
 
 
 def _join(path: str, key: str) -> str:
+    key = printable(key)
     return f"{path}.{key}" if path else key
+
+
+def printable(text: str) -> str:
+    """``text`` as it is if printable on one line, else its repr."""
+    return text if text.isprintable() else repr(text)
 
 
 def _kind(value: Any) -> str:

@@ -107,7 +107,7 @@ def _is_free(expr: Expr) -> bool:
     return expr.is_Mul and len(expr.args) == 2 and expr.args[0] == -1 and expr.args[1].is_Atom
 
 
-_FUNCTIONS = {sympy.sin: np.sin, sympy.cos: np.cos}
+_FUNCTIONS = {sympy.sin: np.sin, sympy.cos: np.cos, sympy.sign: np.sign}
 
 
 def evaluate_expression(expr: Expr, values: Mapping[sympy.Symbol, np.ndarray]):

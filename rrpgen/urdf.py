@@ -28,9 +28,11 @@ import sympy
 from sympy import ImmutableMatrix as Matrix
 
 from .model import Chain, Joint, axis_rotation, inertia_matrix, rot_x, rot_y, rot_z
-from .spec import SpecError, check_inertia, check_mass, is_reserved
+from .spec import SpecError, printable, check_inertia, check_mass, is_reserved
 
 MAX_BYTES = 16 * 2**20
+MAX_MAGNITUDE = 1e100
+"""No number in a URDF is larger in magnitude: products of such numbers stay finite doubles."""
 MOVABLE = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}
 REFUSED = ("floating", "planar")
 _JOINT_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.:/\-]*\Z")
@@ -66,8 +68,8 @@ class _Joint:
     child: str
     origin: tuple[Matrix, Matrix]
     axis: Matrix
-    damping: sympy.Expr
-    friction: sympy.Expr
+    viscous: sympy.Expr
+    coulomb: sympy.Expr
     mimic: tuple[str, float, float] | None
     line: int
 
@@ -86,7 +88,10 @@ def parse_urdf(data: bytes | str, source: str = "<urdf>", *, base: str | None = 
                gravity: tuple[float, float, float] | None = None, strict: bool = False) -> UrdfChain:
     """The serial chain from ``base`` to ``tip`` of the URDF text ``data``; ``SpecError`` if the
     file or the choices cannot give one."""
-    raw = data.encode("utf-8") if isinstance(data, str) else data
+    try:
+        raw = data.encode("utf-8") if isinstance(data, str) else data
+    except UnicodeEncodeError as error:
+        raise SpecError(f"{source}: not UTF-8 text (a lone surrogate at offset {error.start})") from None
     if len(raw) > MAX_BYTES:
         raise SpecError(f"{source}: URDF is {len(raw):,} bytes; at most {MAX_BYTES:,} are read")
     reader = _Reader(source, strict)
@@ -141,6 +146,8 @@ class _Reader:
         except xml.parsers.expat.ExpatError as error:
             message = xml.parsers.expat.ErrorString(error.code)
             raise SpecError(f"{self.source}, line {error.lineno}: malformed XML: {message}") from None
+        except (LookupError, ValueError) as error:  # an encoding the declaration names but Python lacks
+            raise SpecError(f"{self.source}: cannot read the XML ({printable(str(error))})") from None
         if not roots or roots[0].tag != "robot":
             raise SpecError(f"{self.source}: expected a <robot> root element, got "
                             f"{'<' + roots[0].tag + '>' if roots else 'no element'}")
@@ -159,8 +166,9 @@ class _Reader:
             raise self.error(element, f"{what} <{element.tag}> {key}=: expected {count} finite number"
                              f"{'s' * (count > 1)}, got {text!r}")
         values = [float(p) for p in parts]
-        if not all(math.isfinite(v) for v in values):
-            raise self.error(element, f"{what} <{element.tag}> {key}=: expected finite numbers, got {text!r}")
+        if not all(abs(v) <= MAX_MAGNITUDE for v in values):
+            raise self.error(element, f"{what} <{element.tag}> {key}=: expected numbers of magnitude at most "
+                             f"{MAX_MAGNITUDE:g}, got {text!r}")
         return values
 
     def origin(self, element: _Element, what: str) -> tuple[Matrix, Matrix]:
@@ -212,11 +220,14 @@ class _Reader:
             ends.append(self.attribute(tag, "link", f"{what} <{end}>"))
         axis_element = element.find("axis")
         axis = self.numbers(axis_element, "xyz", 3, what, "1 0 0")
-        length = math.sqrt(sum(v * v for v in axis))
+        length = math.hypot(*axis)
         if kind in MOVABLE and length < 1e-9:
             raise self.error(axis_element or element, f"{what} <axis> xyz=: expected a nonzero vector")
         dynamics = element.find("dynamics")
         damping, friction = (self.numbers(dynamics, key, 1, what, "0")[0] for key in ("damping", "friction"))
+        for key, value in (("damping", damping), ("friction", friction)):
+            if value < 0:
+                raise self.error(dynamics, f"{what} <dynamics> {key}=: expected a coefficient >= 0, got {value:g}")
         mimic_element = element.find("mimic")
         mimic = None
         if mimic_element is not None:
@@ -252,10 +263,11 @@ class _Reader:
         notes = []
         if values:
             notes.append("locked joints: " + ", ".join(
-                f"{j} = {v:g}" + (" (mimic)" if self.joints[j].mimic and j not in lock else "") for j, v in values.items()))
+                f"{printable(j)} = {v:g}" + (" (mimic)" if self.joints[j].mimic and j not in lock else "")
+                for j, v in values.items()))
         fixed = [j.name for j in path if j.kind == "fixed"]
         if fixed:
-            notes.append("fixed joints merged on the chain: " + ", ".join(fixed))
+            notes.append("fixed joints merged on the chain: " + _names(fixed))
         model_joints = self.model_joints(path, movable, values)
         robot_name = name or robot_identifier(robot.attributes.get("name", "robot"))
         chain = Chain(robot_name, tuple(model_joints), Matrix([_exact(v) for v in gravity]), "URDF", digest)
@@ -292,14 +304,14 @@ class _Reader:
         roots = [link for link in self.bodies if link not in parent_joint]
         if len(roots) != 1:
             raise self.error(robot, "the joints form a cycle" if not roots else
-                             f"expected one root link, found {len(roots)}: {', '.join(roots)}")
+                             f"expected one root link, found {len(roots)}: {_names(roots)}")
         self.children: dict[str, list[_Joint]] = {link: [] for link in self.bodies}
         self.parents = parent_joint
         for joint in self.joints.values():
             self.children[joint.parent].append(joint)
         unreached = sorted(set(self.bodies) - self.descendants(roots[0]))
         if unreached:
-            raise self.error(robot, f"links {', '.join(unreached)} are joined in a cycle, not reached from the root")
+            raise self.error(robot, f"links {_names(unreached)} are joined in a cycle, not reached from the root")
         return roots[0]
 
     def check_coordinates(self, movable: list[_Joint]) -> None:
@@ -338,7 +350,7 @@ class _Reader:
         if all(c == longest[:len(c)] for c in chains.values()):
             return self.joints[longest[-1]].child
         raise SpecError(f"{self.source}: several chains end below {base!r}, at the leaf links "
-                        f"{', '.join(leaves)}; choose one with --tip (or tip: in a YAML spec)")
+                        f"{_names(leaves)}; choose one with --tip (or tip: in a YAML spec)")
 
     def path(self, base: str, tip: str) -> list[_Joint]:
         """The joints from ``base`` down to ``tip``."""
@@ -381,7 +393,7 @@ class _Reader:
                 body_links = self.rigid(joint.child, path, values)
                 body = _merge([(self.transform_body(link, frame)) for link, frame in body_links])
                 result.append(Joint(joint.name, joint.kind, placement[0], placement[1], joint.axis, sympy.S.Zero,
-                                    body.mass, body.com, body.inertia, joint.damping, joint.friction))
+                                    body.mass, body.com, body.inertia, joint.viscous, joint.coulomb))
                 placement = _IDENTITY
             else:
                 placement = _compose(placement, self.held(joint, values))
@@ -414,6 +426,11 @@ class _Reader:
             return None
         rotation, translation = frame
         return _Body(body.mass, Matrix(rotation * body.com + translation), Matrix(rotation * body.inertia * rotation.T))
+
+
+def _names(names: list[str]) -> str:
+    """Names for a one-line message: as they are when printable, else as reprs."""
+    return ", ".join(printable(name) for name in names)
 
 
 def _compose(first: tuple[Matrix, Matrix], second: tuple[Matrix, Matrix]) -> tuple[Matrix, Matrix]:

@@ -77,7 +77,21 @@ class Pinocchio:
 
 
 class PinocchioUrdf(Pinocchio):
-    """Pinocchio's own reading of a URDF text, with the joints in ``lock`` held at their values."""
+    """Pinocchio's own reading of a URDF text, with the joints in ``lock`` held at their values.
+
+    Pinocchio's RNEA and ABA leave out the joint friction it reads from ``<dynamics damping
+    friction>`` (``model.damping``, ``model.friction``); ``tau`` and ``qdd`` add it as
+    damping q̇ + friction sign(q̇)."""
+
+    def friction(self, qd):
+        qd = np.asarray(qd, float)
+        return self.model.damping * qd + self.model.friction * np.sign(qd)
+
+    def tau(self, q, qd, qdd):
+        return super().tau(q, qd, qdd) + self.friction(qd)
+
+    def qdd(self, q, qd, tau):
+        return super().qdd(q, qd, np.asarray(tau, float) - self.friction(qd))
 
     def __init__(self, text: str, lock: dict[str, float] | None = None):
         model = pin.buildModelFromXML(text)

@@ -684,9 +684,9 @@ SPEC_REGRESSIONS = {
     "integer of 4301 digits": "name: " + "1" * 4301 + "\n",
     # _UniqueKeyLoader.construct_mapping: `key in seen` with a set key -> TypeError: unhashable type: 'set'
     "set as mapping key": "? !!set {a: null}\n: 1\n",
-    # PyYAML's recursive composer -> RecursionError
-    "deeply nested flow sequence": "[" * 2000 + "]" * 2000 + "\n",
-    "deeply nested block mapping": "".join(" " * i + "a:\n" for i in range(2000)),
+    # PyYAML's recursive composer -> RecursionError (from about 490 levels on)
+    "deeply nested flow sequence": "[" * 1000 + "]" * 1000 + "\n",
+    "deeply nested flow mapping": "{a: " * 1000 + "1" + "}" * 1000 + "\n",
     # spec.check_inertia -> _symmetric_eigenvalues: (a - q) ** 2 -> OverflowError (34, 'Numerical result out of range')
     "inertia entries near 1e154": HEAD + "  - {joint: revolute, mass: 1, inertia: {xx: 2.0e+154, yy: -2.0e+154, zz: 0, xy: 1}}\n",
     # expressions._Parser.unary recurses once per sign -> RecursionError (999 signs fit the 1000-character limit)
@@ -753,12 +753,14 @@ def test_regression_urdf(case):
 
 def test_regression_spec_nested_powers_finish_quickly():
     """``(((10**64)**64)**64)**64`` (29 characters) is an exact integer of 16.7 million digits: the
-    reader takes about 30 s on it, and one more level does not finish.  A spec must be refused fast."""
+    reader takes about 30 s on it, and one more level does not finish.  A spec must be refused fast
+    (run in a subprocess, so that the test can stop it)."""
     text = HEAD + LINK.replace("mass: 1", "mass: '(((10**64)**64)**64)**64'")
     program = ("import sys\nfrom rrpgen.spec import parse_spec, SpecError\n"
                "try:\n    parse_spec(sys.stdin.read())\nexcept SpecError:\n    pass\n")
     try:
-        subprocess.run([sys.executable, "-c", program], input=text, text=True, timeout=10, check=True,
-                       cwd=ROOT, capture_output=True)
+        done = subprocess.run([sys.executable, "-c", program], input=text, text=True, timeout=10, cwd=ROOT,
+                              capture_output=True)
     except subprocess.TimeoutExpired:
         pytest.fail("parse_spec took more than 10 s on a 29-character expression")
+    assert done.returncode == 0, done.stderr[-2000:]

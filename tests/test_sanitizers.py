@@ -289,7 +289,8 @@ def sanitizers_missing() -> str | None:
         built = subprocess.run([GCC, *FLAGS, str(source), "-o", str(Path(tmp) / "probe")], capture_output=True,
                                text=True)
         if built.returncode != 0:
-            return f"gcc cannot build with {' '.join(SANITIZE)} (libasan/libubsan missing?): " + built.stderr.strip()[-300:]
+            return (f"gcc cannot build with {' '.join(SANITIZE)} (libasan/libubsan missing?): "
+                    f"{built.stderr.strip()[-300:]}")
         ran = sanitized_run([str(Path(tmp) / "probe")], timeout=60)
         if ran.returncode != 0:
             return f"a sanitized program does not run here: {ran.stderr.strip()[-300:]}"
