@@ -21,16 +21,15 @@ Decisions recorded here:
 * Strings that spell numbers ("0.1", "nan") are parsed as numpy parses them; a fix that refuses
   them (``TypeError`` naming the argument) passes too.  Complex input whose imaginary part is zero
   may likewise be taken or refused; a non-zero imaginary part must be refused.
-* ``threads=`` is clamped to the batch (2048 states a thread at least); positive ints and ``True``
-  are taken, and so (today) are numbers and strings ``int()`` accepts.  A count below 1 should be
-  refused (issue 11).
+* ``threads=`` is clamped to the batch (2048 states a thread at least); ints >= 1 (``True``
+  included) are taken; other types raise ``TypeError`` and counts below 1 ``ValueError``, both
+  naming ``threads``.
 * A batch whose conversion or result does not fit in memory raises ``MemoryError`` before any C
   runs (checked in a subprocess under an address-space limit).
 
-Defects found while writing this file are kept as ``xfail(strict=True)`` tests (``test_defect_*``
-and the threads tests): each flips to a failure (XPASS) once fixed, so the marker can be removed.
-The main property skips exactly those inputs (each skip names its defect test).  Runs are
-derandomized, with no example database.
+The defects this file found (big-endian single states read byte-swapped by the fast path,
+complex and None entries cast, OverflowError escaping, out= overlapping an input, threads= not
+checked) have tests of their own at the end.  Runs are derandomized, with no example database.
 """
 
 from __future__ import annotations
@@ -146,7 +145,7 @@ def check_call(rrp, name: str, values: list, meanings: list, bad: set[str], mayb
     before = [fingerprint(v) for v in values]
     try:
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore", ComplexWarning)  # complex input: accepted today, see test_defect_complex
+            warnings.simplefilter("ignore", ComplexWarning)  # complex input must raise; no warning may leak
             result = getattr(rrp, name)(*values, out=out, threads=threads)
     except (TypeError, ValueError) as error:
         allowed = bad | maybe
@@ -223,12 +222,13 @@ def represented(draw, data: np.ndarray, valid: bool = False) -> tuple[Any, np.nd
     group = "good" if valid else draw(st.sampled_from(["good"] * 14 + ["maybe"] * 2 + ["bad"] * 2))
     kind = draw(st.sampled_from({"good": GOOD_KINDS, "maybe": MAYBE_KINDS, "bad": BAD_KINDS}[group]))
     status = {"good": "ok", "maybe": "maybe", "bad": "bad"}[group]
+    if valid and data.size == 0 and kind in ("list", "tuple", "list_of_rows"):
+        kind = "float64"  # [] has shape (0,): refused, rightly
     meaning: np.ndarray | None = None
     if kind == "float64":
         value = data.copy()
     elif kind == "cast":
-        # '>f8' single states take the C fast path, which reads them byte-swapped: test_defect_big_endian_*
-        dtype = np.dtype(draw(st.sampled_from(CASTS + ([">f8"] if data.ndim != 1 else []))))
+        dtype = np.dtype(draw(st.sampled_from(CASTS + [">f8"])))
         kind = f"cast {dtype.str}"
         with np.errstate(all="ignore"):
             value = data.astype(dtype)
@@ -455,8 +455,6 @@ def test_the_functions_and_their_signatures(rrp):
 def test_every_dtype(rrp, dtype):
     """The first argument in ``dtype`` (the others float64): the numbers it holds, as float64."""
     for count in (None, 5, BIG):
-        if dtype == ">f8-batch" and count is None:
-            continue  # single states: test_defect_big_endian_single_state
         for name, (inputs, _) in FUNCTIONS.items():
             data = states(count, seed=len(name), inputs=len(inputs))
             data[0] = data[0] * 40 if np.dtype(dtype.split("-")[0]).kind in "iub" else data[0]
@@ -676,17 +674,12 @@ def test_threads_int_like_batch(rrp, threads):
             check_call(rrp, name, values, values, set(), {"threads"}, threads=threads)
 
 
-THREADS_NOT_NAMED = pytest.mark.xfail(strict=True, reason=(
-    "defect: a batch with threads= that int() refuses raises int()'s own TypeError/ValueError, which does "
-    "not name threads (and threads=inf raises OverflowError)"))
-
-
 @pytest.mark.parametrize("threads", [
-    pytest.param(None, marks=THREADS_NOT_NAMED), pytest.param("abc", marks=THREADS_NOT_NAMED),
-    pytest.param("", marks=THREADS_NOT_NAMED), pytest.param(math.nan, marks=THREADS_NOT_NAMED),
-    pytest.param(math.inf, marks=THREADS_NOT_NAMED), pytest.param(1j, marks=THREADS_NOT_NAMED),
-    pytest.param([2], marks=THREADS_NOT_NAMED, id="list"),
-    pytest.param(object(), marks=THREADS_NOT_NAMED, id="object")])
+    None, "abc",
+    "", math.nan,
+    math.inf, 1j,
+    pytest.param([2], id="list"),
+    pytest.param(object(), id="object")])
 def test_threads_not_a_number_batch_refused_naming_threads(rrp, threads):
     for name, (inputs, _) in FUNCTIONS.items():
         for count in (3, BIG):
@@ -694,7 +687,6 @@ def test_threads_not_a_number_batch_refused_naming_threads(rrp, threads):
             check_call(rrp, name, values, values, {"threads"}, set(), threads=threads)
 
 
-@pytest.mark.xfail(strict=True, reason="threads < 1 should be refused (issue 11)")
 @pytest.mark.parametrize("count", [None, 0, 3, BIG])
 @pytest.mark.parametrize("threads", [0, -1, -(2**70), False], ids=["0", "-1", "-2**70", "False"])
 def test_threads_below_one_refused(rrp, threads, count):
@@ -827,24 +819,18 @@ def test_batches_too_large_for_memory_raise_memory_error_before_any_c(rrp):
         assert outcome[f"{name} real"].endswith(expected), (name, outcome[f"{name} real"])
 
 
-# --- defects (xfail until fixed) ------------------------------------------------------------------------
+# --- defects found by this file, fixed ------------------------------------------------------------------------
 
-@pytest.mark.xfail(strict=True, reason=(
-    "defect: the C fast path (robot_python.c is_state) checks the type number NPY_DOUBLE but not the "
-    "byte order, so a non-native float64 single state ('>f8' on little-endian) is read byte-swapped: wrong numbers"))
 @pytest.mark.parametrize("name", sorted(FUNCTIONS))
-def test_defect_big_endian_single_state(rrp, name):
+def test_big_endian_single_state(rrp, name):
     inputs, _ = FUNCTIONS[name]
     values = states(None, seed=1, inputs=len(inputs))
     swapped = values[0].astype(values[0].dtype.newbyteorder())
     check_call(rrp, name, [swapped, *values[1:]], values, set(), set(), what=f"{name}(q as {swapped.dtype.str})")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "defect: complex input is cast to float64 with only a ComplexWarning, its imaginary part dropped: "
-    "a wrong number instead of a TypeError naming the argument"))
 @pytest.mark.parametrize("count", [None, 4])
-def test_defect_complex_with_imaginary_part_refused(rrp, count):
+def test_complex_with_imaginary_part_refused(rrp, count):
     for name, (inputs, _) in FUNCTIONS.items():
         values = states(count, inputs=len(inputs))
         for dtype in (np.complex64, np.complex128):
@@ -852,11 +838,8 @@ def test_defect_complex_with_imaginary_part_refused(rrp, count):
             check_call(rrp, name, [value, *values[1:]], values, {"q"}, set(), what=f"{name}(q {np.dtype(dtype)})")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "defect: None inside a list or an object array becomes NaN (numpy's float(None) cast) instead of a "
-    "TypeError naming the argument (README: non-numeric data raise)"))
 @pytest.mark.parametrize("form", ["list", "nested list", "object array"])
-def test_defect_none_inside_a_state_refused(rrp, form):
+def test_none_inside_a_state_refused(rrp, form):
     q = [0.1, None, 0.3]
     value = {"list": q, "nested list": [q, [0.1, 0.2, 0.3]], "object array": np.array(q, dtype=object)}[form]
     for name, (inputs, _) in FUNCTIONS.items():
@@ -864,11 +847,8 @@ def test_defect_none_inside_a_state_refused(rrp, form):
         check_call(rrp, name, [value, *rest], [None, *rest], {"q"}, set(), what=f"{name}(q={form} with None)")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "defect: an int too large for a float64 (10**400) escapes as OverflowError from the conversion "
-    "(_states catches TypeError and ValueError only) instead of TypeError/ValueError naming the argument"))
 @pytest.mark.parametrize("form", ["list", "object array"])
-def test_defect_int_too_large_for_float64(rrp, form):
+def test_int_too_large_for_float64(rrp, form):
     q = [10**400, 0.2, 0.3]
     value = q if form == "list" else np.array(q, dtype=object)
     for name, (inputs, _) in FUNCTIONS.items():
@@ -876,17 +856,11 @@ def test_defect_int_too_large_for_float64(rrp, form):
         check_call(rrp, name, [value, *rest], [None, *rest], {"q"}, set(), what=f"{name}(q=[10**400, ...])")
 
 
-OVERLAP = pytest.mark.xfail(strict=True, reason=(
-    "defect: out= overlapping an input without being it (out one state ahead of q, or q and qd views into "
-    "C's out) is not detected: the batch loop reads states already overwritten by results, wrong numbers "
-    "(numpy copies such inputs; refusing with ValueError naming out would do too)"))
-
-
 @pytest.mark.parametrize("case", ["shifted forward", "single state q inside out",
-                                  pytest.param("shifted back", marks=OVERLAP),
-                                  pytest.param("q inside out", marks=OVERLAP),
-                                  pytest.param("qd inside out", marks=OVERLAP)])
-def test_defect_out_overlapping_an_input(rrp, case):
+                                  "shifted back",
+                                  "q inside out",
+                                  "qd inside out"])
+def test_out_overlapping_an_input(rrp, case):
     """out= sharing memory with an input.  "shifted forward" (state k read from row k+1, written to
     row k) comes out right today only because one thread walks the batch forwards; "single state q
     inside out" because the generated C reads every input before it writes a result."""

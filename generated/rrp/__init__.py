@@ -47,14 +47,19 @@ _empty = _np.empty
 _from_buffer = _ffi.from_buffer
 _doubles = _ffi.typeof("double[]")
 _MIN_PER_THREAD = 2048
+_ONE = 1  # the default threads=, compared by identity (CPython shares small ints); others are checked in _call
 
 
 def _states(label: str, value) -> _np.ndarray:
-    """``value`` as a C-contiguous float64 array of shape (n,) or (N, n)."""
+    """``value`` as a C-contiguous float64 array of shape (n,) or (N, n); complex values and None
+    entries are refused, not cast."""
     if type(value) is not _ndarray or value.dtype != _float64 or not value.flags.c_contiguous:
         try:
-            value = _np.ascontiguousarray(value, dtype=_float64)
-        except (TypeError, ValueError) as error:
+            raw = _np.asarray(value)
+            if raw.dtype.kind == "c" or (raw.dtype.kind == "O" and any(x is None or isinstance(x, complex) for x in raw.flat)):
+                raise TypeError("complex values and None are not states")
+            value = _np.ascontiguousarray(raw, dtype=_float64)
+        except (TypeError, ValueError, OverflowError) as error:
             raise TypeError(f"{label} must be numeric with shape ({n},) or (N, {n}): {error}") from None
     if value.shape[-1:] != (n,) or value.ndim > 2:
         raise ValueError(f"{label} must have shape ({n},) or (N, {n}), got {value.shape}")
@@ -71,8 +76,20 @@ def _result(out, shape: tuple) -> _np.ndarray:
     return out
 
 
+def _threads(threads) -> int:
+    """``threads`` checked: an int >= 1."""
+    if not isinstance(threads, (int, _np.integer)):
+        raise TypeError(f"threads must be an int >= 1, got {threads!r}")
+    if threads < 1:
+        raise ValueError(f"threads must be >= 1, got {threads}")
+    return int(threads)
+
+
 def _call(single, batch, shape: tuple, labels: tuple, values: tuple, out, threads: int):
+    threads = _threads(threads)
     arrays = [_states(label, value) for label, value in zip(labels, values)]
+    if out is not None:  # an out= that overlaps an input must not be read after it is written
+        arrays = [a.copy() if _np.may_share_memory(a, out) else a for a in arrays]
     first = arrays[0]
     for label, array in zip(labels[1:], arrays[1:]):
         if array.shape != first.shape:
@@ -105,7 +122,7 @@ _fast_M = _fast.M
 
 def M(q, *, out=None, threads: int = 1):
     """Joint-space mass matrix M(q), row-major."""
-    if out is None:
+    if out is None and threads is _ONE:
         result = _fast_M(q)
         if result is not None:
             return result
@@ -117,7 +134,7 @@ _fast_C = _fast.C
 
 def C(q, qd, *, out=None, threads: int = 1):
     """Coriolis/centrifugal matrix C(q, qd) of Christoffel symbols (dM/dt - 2C is skew), row-major."""
-    if out is None:
+    if out is None and threads is _ONE:
         result = _fast_C(q, qd)
         if result is not None:
             return result
@@ -129,7 +146,7 @@ _fast_g = _fast.g
 
 def g(q, *, out=None, threads: int = 1):
     """Gravity torques g(q) = dP/dq."""
-    if out is None:
+    if out is None and threads is _ONE:
         result = _fast_g(q)
         if result is not None:
             return result
@@ -141,7 +158,7 @@ _fast_inverse_dynamics = _fast.inverse_dynamics
 
 def inverse_dynamics(q, qd, qdd, *, out=None, threads: int = 1):
     """Joint forces tau = M(q) qdd + C(q, qd) qd + g(q)."""
-    if out is None:
+    if out is None and threads is _ONE:
         result = _fast_inverse_dynamics(q, qd, qdd)
         if result is not None:
             return result
@@ -153,7 +170,7 @@ _fast_forward_dynamics = _fast.forward_dynamics
 
 def forward_dynamics(q, qd, tau, *, out=None, threads: int = 1):
     """Joint accelerations qdd solving M(q) qdd = tau - C(q, qd) qd - g(q) (LDL^T)."""
-    if out is None:
+    if out is None and threads is _ONE:
         result = _fast_forward_dynamics(q, qd, tau)
         if result is not None:
             return result
@@ -165,7 +182,7 @@ _fast_kinetic_energy = _fast.kinetic_energy
 
 def kinetic_energy(q, qd, *, out=None, threads: int = 1):
     """Kinetic energy T = qd^T M(q) qd / 2."""
-    if out is None:
+    if out is None and threads is _ONE:
         result = _fast_kinetic_energy(q, qd)
         if result is not None:
             return result
@@ -177,7 +194,7 @@ _fast_potential_energy = _fast.potential_energy
 
 def potential_energy(q, *, out=None, threads: int = 1):
     """Potential energy P(q) in the gravity field."""
-    if out is None:
+    if out is None and threads is _ONE:
         result = _fast_potential_energy(q)
         if result is not None:
             return result

@@ -19,7 +19,8 @@ static int is_state(PyObject *x)
 {
     PyArrayObject *array = (PyArrayObject *)x;
     return PyArray_CheckExact(x) && PyArray_TYPE(array) == NPY_DOUBLE && PyArray_NDIM(array) == 1
-        && PyArray_DIM(array, 0) == RRP_N && PyArray_IS_C_CONTIGUOUS(array);
+        && PyArray_DIM(array, 0) == RRP_N && PyArray_IS_C_CONTIGUOUS(array)
+        && PyArray_ISNOTSWAPPED(array) && PyArray_ISALIGNED(array);
 }
 
 static const double *data(PyObject *x)
