@@ -28,6 +28,7 @@ def chain_from_dh(spec: RobotSpec) -> Chain:
     joints = []
     previous: Link | None = None
     for link in spec.links:
+        link_frame = (Matrix.eye(3), Matrix.zeros(3, 1))
         if spec.convention == "modified":
             rotation, translation = rot_x(link.alpha), Matrix([link.a, 0, 0])
             com, inertia = Matrix(link.com), inertia_matrix(link.inertia)
@@ -36,15 +37,16 @@ def chain_from_dh(spec: RobotSpec) -> Chain:
                 rotation, translation = Matrix.eye(3), Matrix.zeros(3, 1)
             else:
                 rotation, translation = rot_x(previous.alpha), Matrix([previous.a, 0, 0])
-            to_body = rot_x(link.alpha)
-            com = Matrix([link.a, 0, 0]) + to_body * Matrix(link.com)
+            link_frame = (rot_x(link.alpha), Matrix([link.a, 0, 0]))
+            to_body = link_frame[0]
+            com = link_frame[1] + to_body * Matrix(link.com)
             inertia = to_body * inertia_matrix(link.inertia) * to_body.T
         if link.joint == "revolute":
             translation, offset = translation + rotation * Matrix([0, 0, link.d]), link.theta
         else:
             rotation, offset = rotation * rot_z(link.theta), link.d
         joints.append(Joint(link.name, link.joint, rotation, translation, E_Z, offset, link.mass, com, inertia,
-                            link.viscous, link.coulomb, link.armature))
+                            link.viscous, link.coulomb, link.armature, link_frame))
         previous = link
     return Chain(spec.name, tuple(joints), Matrix(spec.gravity), f"{spec.convention} DH", spec.text_hash,
                  spec.parameters)

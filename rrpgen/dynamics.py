@@ -36,8 +36,9 @@ class Dynamics:
     ``M`` mass matrix (armature included), ``C`` Christoffel Coriolis matrix, ``g`` gravity vector,
     ``friction`` the joint friction Fv q̇ + Fc sign(q̇), ``tau`` inverse dynamics (over q̈),
     ``bias`` = C q̇ + g + friction, ``qdd`` forward dynamics (over ``tau_in``),
-    ``kinetic``/``potential`` energies (the rotors' ½ Ia q̇² included).  All are expressions in q,
-    q̇, q̈, ``tau_in`` and temps.
+    ``kinetic``/``potential`` energies (the rotors' ½ Ia q̇² included), ``regressor`` Y with
+    τ = Y π for the inertial parameters π named ``parameter_names`` with values
+    ``parameter_values``.  All are expressions in q, q̇, q̈, ``tau_in`` and temps.
     """
 
     chain: Chain
@@ -53,6 +54,9 @@ class Dynamics:
     qdd: Vector
     kinetic: Expr
     potential: Expr
+    regressor: Matrix
+    parameter_names: tuple[str, ...]
+    parameter_values: Vector
 
 
 @dataclass(frozen=True)
@@ -70,7 +74,7 @@ class Derived:
 
 def derive(chain: Chain, method: str = "newton_euler") -> Dynamics:
     """Derive every dynamics quantity of ``chain`` with ``method`` (one of ``METHODS``)."""
-    from . import lagrange, newton_euler
+    from . import lagrange, newton_euler, regressor
 
     derivations = {"newton_euler": newton_euler.derive, "lagrange": lagrange.derive}
     if method not in derivations:
@@ -86,8 +90,10 @@ def derive(chain: Chain, method: str = "newton_euler") -> Dynamics:
     kinetic = tape.let(derived.kinetic + sum((joint.armature * rate**2 for joint, rate in zip(joints, qd)), sympy.S.Zero) / 2)
     tau_in = tuple(sympy.Symbol(f"_tau{i}", real=True) for i in range(chain.n))
     solution = solve_spd(tape, M, [tape.let(t - b) for t, b in zip(tau_in, bias)])
+    names, values = regressor.inertial_parameters(chain)
+    Y = regressor.regressor(chain, tape, newton_euler.frames(chain, tape))
     return Dynamics(chain, method, tape, tau_in, M, derived.C, derived.g, friction, tau, bias, tuple(solution),
-                    kinetic, derived.potential)
+                    kinetic, derived.potential, Y, names, values)
 
 
 def solve_spd(tape: Tape, matrix: Matrix, rhs: list[Expr]) -> list[Expr]:

@@ -29,7 +29,9 @@ class Joint:
     ``axis``: unit 3-vector in the joint frame; ``offset``: constant added to the joint variable;
     ``com`` and ``inertia`` (3x3, about the centre of mass) are in this body frame.  ``viscous``
     and ``coulomb`` are the joint friction coefficients (force Fv q̇ + Fc sign(q̇)), ``armature``
-    the reflected rotor inertia added to M's diagonal.
+    the reflected rotor inertia added to M's diagonal.  ``link_frame`` is the link's own frame
+    (where the description gives its inertial data: DH frame i, the URDF link frame) as (R, p)
+    in the body frame; the identity unless the front end's frames differ from the body frames.
     """
 
     name: str
@@ -44,6 +46,7 @@ class Joint:
     viscous: sympy.Expr = sympy.S.Zero
     coulomb: sympy.Expr = sympy.S.Zero
     armature: sympy.Expr = sympy.S.Zero
+    link_frame: tuple[Matrix, Matrix] = (Matrix.eye(3), Matrix.zeros(3, 1))
 
     @property
     def revolute(self) -> bool:
@@ -97,7 +100,8 @@ class Chain:
 
         joints = tuple(
             replace(joint, **{field: sub(getattr(joint, field)) for field in (
-                "rotation", "translation", "axis", "offset", "mass", "com", "inertia", "viscous", "coulomb", "armature")})
+                "rotation", "translation", "axis", "offset", "mass", "com", "inertia", "viscous", "coulomb", "armature")},
+                    link_frame=tuple(sub(part) for part in joint.link_frame))
             for joint in self.joints
         )
         return replace(self, joints=joints, gravity=sub(self.gravity), parameters=())

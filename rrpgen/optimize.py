@@ -27,7 +27,7 @@ class KernelSpec:
     name: str
     inputs: tuple[str, ...]
     output: str
-    shape: str  # "matrix" (n, n), "vector" (n,) or "scalar" ()
+    shape: str  # "matrix" (n, n), "vector" (n,), "scalar" () or "regressor" (n, p)
     doc: str
     select: Callable[[Dynamics], list[Expr]]
 
@@ -57,6 +57,11 @@ KERNEL_SPECS = (
         "kinetic_energy", ("q", "qd"), "T", "scalar", "Kinetic energy T = qd^T M(q) qd / 2{rotors}.", lambda d: [d.kinetic]
     ),
     KernelSpec("potential_energy", ("q",), "P", "scalar", "Potential energy P(q) in the gravity field.", lambda d: [d.potential]),
+    KernelSpec(
+        "regressor", ("q", "qd", "qdd"), "Y", "regressor",
+        "Inertial-parameter regressor Y(q, qd, qdd), row-major (n, p): tau = Y pi for the parameters pi "
+        "(inertial_parameter_names).", lambda d: _flat(d.regressor),
+    ),
 )
 
 
@@ -89,6 +94,8 @@ class Kernels:
     method: str
     kernels: tuple[Kernel, ...]
     input_names: dict[sympy.Symbol, str]
+    parameter_names: tuple[str, ...]
+    parameter_values: tuple[float, ...]
 
 
 def optimize(dynamics: Dynamics, shared: bool = True) -> Kernels:
@@ -98,7 +105,8 @@ def optimize(dynamics: Dynamics, shared: bool = True) -> Kernels:
     for array, symbols in (("q", chain.q), ("qd", chain.qd), ("qdd", chain.qdd), ("tau", dynamics.tau_in)):
         input_names.update({symbol: f"{array}[{i}]" for i, symbol in enumerate(symbols)})
     kernels = tuple(_kernel(dynamics, spec, shared) for spec in KERNEL_SPECS)
-    return Kernels(chain.name, chain.n, tuple(j.name for j in chain.joints), dynamics.method, kernels, input_names)
+    return Kernels(chain.name, chain.n, tuple(j.name for j in chain.joints), dynamics.method, kernels, input_names,
+                   dynamics.parameter_names, tuple(float(v) for v in dynamics.parameter_values))
 
 
 def _kernel(dynamics: Dynamics, spec: KernelSpec, shared: bool) -> Kernel:

@@ -36,10 +36,14 @@ def _load_fast():
 
 _fast = _load_fast()
 
-__all__ = ["M", "C", "g", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy", "n", "joint_names"]
+__all__ = ["M", "C", "g", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy", "regressor", "n", "joint_names", "inertial_parameter_names", "inertial_parameters"]
 
 n = 3
 joint_names = ("theta1", "theta2", "d3", )
+inertial_parameter_names = ("m_theta1", "mcx_theta1", "mcy_theta1", "mcz_theta1", "Ixx_theta1", "Ixy_theta1", "Iyy_theta1", "Ixz_theta1", "Iyz_theta1", "Izz_theta1", "m_theta2", "mcx_theta2", "mcy_theta2", "mcz_theta2", "Ixx_theta2", "Ixy_theta2", "Iyy_theta2", "Ixz_theta2", "Iyz_theta2", "Izz_theta2", "m_d3", "mcx_d3", "mcy_d3", "mcz_d3", "Ixx_d3", "Ixy_d3", "Iyy_d3", "Ixz_d3", "Iyz_d3", "Izz_d3", )
+"""The parameters pi of ``regressor``: per link m, m c, I about the link frame's origin (Pinocchio's order), then friction and armature."""
+inertial_parameters = _np.array([4.0, 0.0, 0.0, -0.8, 0.22000000000000003, 0.0, 0.22000000000000003, 0.0, 0.0, 0.02, 2.5, 0.0, 0.0, -0.1875, 0.0240625, 0.0, 0.0260625, 0.0, 0.0, 0.008, 1.5, 0.0, 0.0, -0.375, 0.12575, 0.0, 0.12575, 0.0, 0.0, 0.002])
+inertial_parameters.setflags(write=False)
 
 _ndarray = _np.ndarray
 _float64 = _np.dtype(_np.float64)
@@ -199,3 +203,15 @@ def potential_energy(q, *, out=None, threads: int = 1):
         if result is not None:
             return result
     return _call(_lib.rrp_potential_energy, _lib.rrp_potential_energy_batch, (), ('q',), (q,), out, threads)
+
+
+_fast_regressor = _fast.regressor
+
+
+def regressor(q, qd, qdd, *, out=None, threads: int = 1):
+    """Inertial-parameter regressor Y(q, qd, qdd), row-major (n, p): tau = Y pi for the parameters pi (inertial_parameter_names)."""
+    if out is None and threads is _ONE:
+        result = _fast_regressor(q, qd, qdd)
+        if result is not None:
+            return result
+    return _call(_lib.rrp_regressor, _lib.rrp_regressor_batch, (3, 30), ('q', 'qd', 'qdd'), (q, qd, qdd,), out, threads)

@@ -15,6 +15,7 @@
 #include <stddef.h>
 
 #define RRP_N 3
+#define RRP_N_INERTIAL 30 /* columns of the regressor Y */
 #define RRP_SPEC_SHA256 "acd932ccbf9e5f32ddbc3f872d1af08f37fc1e3d15d9e461a44fc4c22ad3aa2c"
 
 #ifdef __cplusplus
@@ -55,6 +56,11 @@ void rrp_kinetic_energy_batch(size_t count, const double *q, const double *qd, d
  * Inputs: q[3]; output: P[1]. */
 void rrp_potential_energy(const double *q, double *P);
 void rrp_potential_energy_batch(size_t count, const double *q, double *P);
+
+/* Inertial-parameter regressor Y(q, qd, qdd), row-major (n, p): tau = Y pi for the parameters pi (inertial_parameter_names).
+ * Inputs: q[3], qd[3], qdd[3]; output: Y[90]. */
+void rrp_regressor(const double *q, const double *qd, const double *qdd, double *Y);
+void rrp_regressor_batch(size_t count, const double *q, const double *qd, const double *qdd, double *Y);
 
 #ifdef __cplusplus
 }
