@@ -40,7 +40,7 @@ def bench(name: str, path: Path, batch: int) -> list[str]:
     import rrpgen
 
     spec = rrpgen.load_spec(path)
-    module, arm = rrpgen.build(path), PinocchioArm(spec)
+    module, arm = rrpgen.build(path, regressor=True), PinocchioArm(spec)
     n = module.n
     rng = np.random.default_rng(0)
     Q, QD, QDD = (rng.uniform(-1, 1, (batch, n)) for _ in range(3))

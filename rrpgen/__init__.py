@@ -21,12 +21,13 @@ __all__ = ["build", "load_robot", "load_spec", "parse_spec", "Robot", "RobotSpec
 
 def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", force: bool = False, *,
           base: str | None = None, tip: str | None = None, lock: dict[str, float] | None = None,
-          name: str | None = None, strict: bool = False) -> ModuleType:
+          name: str | None = None, strict: bool = False, regressor: bool = False) -> ModuleType:
     """Compile ``robot`` (a YAML spec or URDF file, a ``Robot`` or a ``RobotSpec``) and return the
     generated module.
 
     For a URDF, ``base`` and ``tip`` choose the chain and ``lock`` holds other joints at values
-    (default 0); ``name`` names the module; ``strict`` refuses inertias that no rigid body has.
+    (default 0); ``name`` names the module; ``strict`` refuses inertias that no rigid body has;
+    ``regressor`` adds ``regressor(q, qd, qdd)``, the Y of τ = Y π.
     Front-end warnings (and a mass matrix found singular) are issued as ``RuntimeWarning``.
     Built once, then served from the cache (``$RRPGEN_CACHE_DIR``, default ``~/.cache/rrpgen``);
     ``force`` rebuilds.  Raises ``SpecError`` for a bad description.
@@ -38,7 +39,8 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
     from .extension import load_package
 
     choices = {"base": base, "tip": tip, "lock": lock, "name": name, "strict": strict}
-    result = compile_build(robot, Options(method=method), force=force, **choices)
+    options = Options(method=method, regressor=regressor)
+    result = compile_build(robot, options, force=force, **choices)
     try:
         module = load_package(result.package, result.key)
     except (ImportError, OSError) as error:
@@ -46,7 +48,7 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
             raise
         warnings.warn(f"the cached build {result.package} does not import ({error}); rebuilt", RuntimeWarning,
                       stacklevel=2)
-        result = compile_build(result.robot, Options(method=method), force=True)
+        result = compile_build(result.robot, options, force=True)
         module = load_package(result.package, result.key)
     for line in result.warnings(module):
         warnings.warn(line, RuntimeWarning, stacklevel=2)

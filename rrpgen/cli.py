@@ -67,6 +67,8 @@ def _parser() -> argparse.ArgumentParser:
     build.add_argument("--method", choices=METHODS, default="newton_euler",
                        help="derivation: newton_euler (default, fast) or lagrange (the seed paper's)")
     build.add_argument("--force", action="store_true", help="rebuild even if the cache holds this build")
+    build.add_argument("--regressor", action="store_true",
+                       help="also emit regressor(q, qd, qdd): Y with tau = Y pi (identification, adaptive control)")
     build.set_defaults(run=_build)
 
     show = commands.add_parser(
@@ -151,7 +153,8 @@ def _build(args: argparse.Namespace) -> int:
     from .extension import load_package
 
     progress = _progress if sys.stderr.isatty() else None
-    result = compile_build(_load(args), Options(method=args.method), progress=progress, force=args.force)
+    result = compile_build(_load(args), Options(method=args.method, regressor=args.regressor), progress=progress,
+                           force=args.force)
     if progress:
         print("\r\033[K", end="", file=sys.stderr, flush=True)
     for line in result.warnings(load_package(result.package, result.key)):

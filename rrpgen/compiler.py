@@ -22,10 +22,12 @@ from .spec import RobotSpec
 
 @dataclass(frozen=True)
 class Options:
-    """How to compile: the derivation method and whether to run the final CSE pass."""
+    """How to compile: the derivation method, whether to run the final CSE pass, and whether to
+    add the inertial-parameter regressor."""
 
     method: str = "newton_euler"
     cse: bool = True
+    regressor: bool = False
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -89,7 +91,7 @@ def generate(robot: Robot | RobotSpec, options: Options = Options(), progress: P
         return value
 
     chain = stage("model", robot.numeric)
-    dynamics = stage("dynamics", derive, chain, options.method)
+    dynamics = stage("dynamics", derive, chain, options.method, options.regressor)
     kernels = stage("optimize", optimize, dynamics, options.cse)
     sources = stage("emit", emit, kernels, robot.key)
     return kernels, sources
@@ -116,7 +118,8 @@ def build(robot: Robot | RobotSpec | str | Path, options: Options = Options(), p
         start = time.perf_counter()
         robot = load_robot(robot, **choices)
         timings.append(("read", time.perf_counter() - start))
-    key = cache_key(robot.key, options.method, str(options.cse), __version__, sympy.__version__, _fingerprint())
+    key = cache_key(robot.key, options.method, str(options.cse), str(options.regressor), __version__, sympy.__version__,
+                    _fingerprint())
     lookup = Lookup(None) if force else cached_package(robot.name, key)
     if lookup.package:
         return Result(robot, lookup.package, key, True, timings)

@@ -36,9 +36,9 @@ class Dynamics:
     ``M`` mass matrix (armature included), ``C`` Christoffel Coriolis matrix, ``g`` gravity vector,
     ``friction`` the joint friction Fv q̇ + Fc sign(q̇), ``tau`` inverse dynamics (over q̈),
     ``bias`` = C q̇ + g + friction, ``qdd`` forward dynamics (over ``tau_in``),
-    ``kinetic``/``potential`` energies (the rotors' ½ Ia q̇² included), ``regressor`` Y with
-    τ = Y π for the inertial parameters π named ``parameter_names`` with values
-    ``parameter_values``.  All are expressions in q, q̇, q̈, ``tau_in`` and temps.
+    ``kinetic``/``potential`` energies (the rotors' ½ Ia q̇² included), ``regressor`` Y (None
+    unless asked for) with τ = Y π for the inertial parameters π named ``parameter_names`` with
+    values ``parameter_values``.  All are expressions in q, q̇, q̈, ``tau_in`` and temps.
     """
 
     chain: Chain
@@ -54,7 +54,7 @@ class Dynamics:
     qdd: Vector
     kinetic: Expr
     potential: Expr
-    regressor: Matrix
+    regressor: Matrix | None
     parameter_names: tuple[str, ...]
     parameter_values: Vector
 
@@ -72,8 +72,9 @@ class Derived:
     potential: Expr
 
 
-def derive(chain: Chain, method: str = "newton_euler") -> Dynamics:
-    """Derive every dynamics quantity of ``chain`` with ``method`` (one of ``METHODS``)."""
+def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = False) -> Dynamics:
+    """Derive every dynamics quantity of ``chain`` with ``method`` (one of ``METHODS``); the
+    regressor only ``with_regressor`` (it costs build time that most users do not need)."""
     from . import lagrange, newton_euler, regressor
 
     derivations = {"newton_euler": newton_euler.derive, "lagrange": lagrange.derive}
@@ -91,7 +92,7 @@ def derive(chain: Chain, method: str = "newton_euler") -> Dynamics:
     tau_in = tuple(sympy.Symbol(f"_tau{i}", real=True) for i in range(chain.n))
     solution = solve_spd(tape, M, [tape.let(t - b) for t, b in zip(tau_in, bias)])
     names, values = regressor.inertial_parameters(chain)
-    Y = regressor.regressor(chain, tape, newton_euler.frames(chain, tape))
+    Y = regressor.regressor(chain, tape, newton_euler.frames(chain, tape)) if with_regressor else None
     return Dynamics(chain, method, tape, tau_in, M, derived.C, derived.g, friction, tau, bias, tuple(solution),
                     kinetic, derived.potential, Y, names, values)
 

@@ -104,7 +104,8 @@ def optimize(dynamics: Dynamics, shared: bool = True) -> Kernels:
     input_names: dict[sympy.Symbol, str] = {}
     for array, symbols in (("q", chain.q), ("qd", chain.qd), ("qdd", chain.qdd), ("tau", dynamics.tau_in)):
         input_names.update({symbol: f"{array}[{i}]" for i, symbol in enumerate(symbols)})
-    kernels = tuple(_kernel(dynamics, spec, shared) for spec in KERNEL_SPECS)
+    specs = [spec for spec in KERNEL_SPECS if spec.name != "regressor" or dynamics.regressor is not None]
+    kernels = tuple(_kernel(dynamics, spec, shared) for spec in specs)
     return Kernels(chain.name, chain.n, tuple(j.name for j in chain.joints), dynamics.method, kernels, input_names,
                    dynamics.parameter_names, tuple(float(v) for v in dynamics.parameter_values))
 

@@ -18,7 +18,7 @@ EXAMPLES = ROOT / "examples"
 def build(text: str, tmp_path):
     path = tmp_path / "arm.yaml"
     path.write_text(text)
-    return rrpgen.build(path)
+    return rrpgen.build(path, regressor=True)
 
 
 @pytest.mark.parametrize("seed", [21, 22])
@@ -37,7 +37,7 @@ def test_agrees_with_pinocchio_column_for_column(seed, tmp_path):
 
 @pytest.mark.parametrize("path", ["rrp.yaml", "puma560.yaml", "stanford.yaml", "panda.yaml", "ur5.urdf", "rrp.urdf"])
 def test_times_the_parameters_is_inverse_dynamics(path):
-    module = rrpgen.build(EXAMPLES / path)
+    module = rrpgen.build(EXAMPLES / path, regressor=True)
     n, p = module.n, len(module.inertial_parameter_names)
     assert module.inertial_parameters.shape == (p,) and p >= 10 * n
     rng = np.random.default_rng(1)
@@ -75,3 +75,13 @@ def test_friction_and_armature_columns(tmp_path):
     Y = module.regressor(q, qd, qdd)
     np.testing.assert_array_equal(Y[:, 20:], [[-1.5, -1.0, 0.0], [0.0, 0.0, -0.2]])
     np.testing.assert_allclose(Y @ module.inertial_parameters, module.inverse_dynamics(q, qd, qdd), rtol=0, atol=1e-13)
+
+
+def test_only_on_request(capsys, tmp_path):
+    """A default build has no regressor (and no extra build time); --regressor adds it."""
+    from rrpgen.cli import main
+
+    plain = rrpgen.build(EXAMPLES / "rrp.yaml")
+    assert not hasattr(plain, "regressor") and plain.inertial_parameters.shape == (30,)
+    assert main(["build", str(EXAMPLES / "rrp.yaml"), "--regressor", "-o", str(tmp_path)]) == 0
+    assert "void rrp_regressor(" in (tmp_path / "rrp" / "rrp.h").read_text()

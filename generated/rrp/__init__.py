@@ -36,7 +36,7 @@ def _load_fast():
 
 _fast = _load_fast()
 
-__all__ = ["M", "C", "g", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy", "regressor", "n", "joint_names", "inertial_parameter_names", "inertial_parameters"]
+__all__ = ["M", "C", "g", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy", "n", "joint_names", "inertial_parameter_names", "inertial_parameters"]
 
 n = 3
 joint_names = ("theta1", "theta2", "d3", )
@@ -203,15 +203,3 @@ def potential_energy(q, *, out=None, threads: int = 1):
         if result is not None:
             return result
     return _call(_lib.rrp_potential_energy, _lib.rrp_potential_energy_batch, (), ('q',), (q,), out, threads)
-
-
-_fast_regressor = _fast.regressor
-
-
-def regressor(q, qd, qdd, *, out=None, threads: int = 1):
-    """Inertial-parameter regressor Y(q, qd, qdd), row-major (n, p): tau = Y pi for the parameters pi (inertial_parameter_names)."""
-    if out is None and threads is _ONE:
-        result = _fast_regressor(q, qd, qdd)
-        if result is not None:
-            return result
-    return _call(_lib.rrp_regressor, _lib.rrp_regressor_batch, (3, 30), ('q', 'qd', 'qdd'), (q, qd, qdd,), out, threads)

@@ -57,11 +57,6 @@ void rrp_kinetic_energy_batch(size_t count, const double *q, const double *qd, d
 void rrp_potential_energy(const double *q, double *P);
 void rrp_potential_energy_batch(size_t count, const double *q, double *P);
 
-/* Inertial-parameter regressor Y(q, qd, qdd), row-major (n, p): tau = Y pi for the parameters pi (inertial_parameter_names).
- * Inputs: q[3], qd[3], qdd[3]; output: Y[90]. */
-void rrp_regressor(const double *q, const double *qd, const double *qdd, double *Y);
-void rrp_regressor_batch(size_t count, const double *q, const double *qd, const double *qdd, double *Y);
-
 #ifdef __cplusplus
 }
 #endif

@@ -130,22 +130,6 @@ static PyObject *fast_potential_energy(PyObject *self, PyObject *const *args, Py
     return PyFloat_FromDouble(result);
 }
 
-static PyObject *fast_regressor(PyObject *self, PyObject *const *args, Py_ssize_t count)
-{
-    npy_intp dims[2] = { 3, 30 };
-    PyObject *result;
-    (void)self;
-    if (count != 3 || !is_state(args[0]) || !is_state(args[1]) || !is_state(args[2])) {
-        Py_RETURN_NONE;
-    }
-    result = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
-    if (result == NULL) {
-        return NULL;
-    }
-    rrp_regressor(data(args[0]), data(args[1]), data(args[2]), (double *)PyArray_DATA((PyArrayObject *)result));
-    return result;
-}
-
 static PyMethodDef methods[] = {
     {"M", (PyCFunction)(void (*)(void))fast_M, METH_FASTCALL, NULL},
     {"C", (PyCFunction)(void (*)(void))fast_C, METH_FASTCALL, NULL},
@@ -154,7 +138,6 @@ static PyMethodDef methods[] = {
     {"forward_dynamics", (PyCFunction)(void (*)(void))fast_forward_dynamics, METH_FASTCALL, NULL},
     {"kinetic_energy", (PyCFunction)(void (*)(void))fast_kinetic_energy, METH_FASTCALL, NULL},
     {"potential_energy", (PyCFunction)(void (*)(void))fast_potential_energy, METH_FASTCALL, NULL},
-    {"regressor", (PyCFunction)(void (*)(void))fast_regressor, METH_FASTCALL, NULL},
     {NULL, NULL, 0, NULL}
 };
 
