@@ -107,7 +107,7 @@ def agree_with_pinocchio(module, oracle):
         assert_close(module.g(q[k]), oracle.g(q[k]))
         tau = oracle.tau(q[k], qd[k], qdd[k])
         assert_close(module.inverse_dynamics(q[k], qd[k], qdd[k]), tau)
-        assert_close(module.forward_dynamics(q[k], qd[k], tau), qdd[k], 1e-9)
+        assert_close(module.forward_dynamics(q[k], qd[k], tau), qdd[k])
         assert_close(module.kinetic_energy(q[k], qd[k]), oracle.kinetic(q[k], qd[k]))
 
 
