@@ -9,6 +9,7 @@ revolute joint, θ for a prismatic one) joins the placement, so every joint move
 - standard: placement Tx(a_{i-1}) Rx(α_{i-1}) (identity for the first joint); DH frame i is
   body frame i moved by Tx(a_i) Rx(α_i), so the link's inertial data are carried over here.
 
+The tool frame is the spec's ``tool`` (xyz, then roll-pitch-yaw as in URDF) in DH frame n.
 Everything stays exact sympy over the spec's parameters (``Chain.numeric`` substitutes them).
 """
 
@@ -17,7 +18,7 @@ from __future__ import annotations
 import sympy
 from sympy import ImmutableMatrix as Matrix
 
-from .model import Chain, Joint, homogeneous, inertia_matrix, rot_x, rot_z
+from .model import Chain, Joint, compose, homogeneous, inertia_matrix, rot_x, rot_z, rpy_rotation
 from .spec import Link, RobotSpec
 
 E_Z = Matrix([0, 0, 1])
@@ -48,8 +49,10 @@ def chain_from_dh(spec: RobotSpec) -> Chain:
         joints.append(Joint(link.name, link.joint, rotation, translation, E_Z, offset, link.mass, com, inertia,
                             link.viscous, link.coulomb, link.armature, link_frame))
         previous = link
+    xyz, rpy = spec.tool
+    tool = compose(joints[-1].link_frame, (rpy_rotation(*rpy), Matrix(xyz)))
     return Chain(spec.name, tuple(joints), Matrix(spec.gravity), f"{spec.convention} DH", spec.text_hash,
-                 spec.parameters)
+                 spec.parameters, tool)
 
 
 def dh_transform(link: Link, convention: str, variable: sympy.Expr) -> Matrix:

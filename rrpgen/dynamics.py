@@ -57,6 +57,10 @@ class Dynamics:
     regressor: Matrix | None
     parameter_names: tuple[str, ...]
     parameter_values: Vector
+    tool_pose: Vector
+    link_poses: Vector
+    jacobian: Matrix
+    jacobian_dot_qd: Vector
 
 
 @dataclass(frozen=True)
@@ -75,7 +79,7 @@ class Derived:
 def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = False) -> Dynamics:
     """Derive every dynamics quantity of ``chain`` with ``method`` (one of ``METHODS``); the
     regressor only ``with_regressor`` (it costs build time that most users do not need)."""
-    from . import lagrange, newton_euler, regressor
+    from . import kinematics, lagrange, newton_euler, regressor
 
     derivations = {"newton_euler": newton_euler.derive, "lagrange": lagrange.derive}
     if method not in derivations:
@@ -92,9 +96,14 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     tau_in = tuple(sympy.Symbol(f"_tau{i}", real=True) for i in range(chain.n))
     solution = solve_spd(tape, M, [tape.let(t - b) for t, b in zip(tau_in, bias)])
     names, values = regressor.inertial_parameters(chain)
-    Y = regressor.regressor(chain, tape, newton_euler.frames(chain, tape)) if with_regressor else None
+    kin = newton_euler.frames(chain, tape)
+    Y = regressor.regressor(chain, tape, kin) if with_regressor else None
+    poses = kinematics.body_poses(chain, tape, kin)
+    tool = kinematics.tool_pose(chain, tape, poses)
+    J = kinematics.jacobian(chain, tape, poses, tool)
     return Dynamics(chain, method, tape, tau_in, M, derived.C, derived.g, friction, tau, bias, tuple(solution),
-                    kinetic, derived.potential, Y, names, values)
+                    kinetic, derived.potential, Y, names, values, kinematics.flat(tool),
+                    kinematics.link_poses(chain, tape, poses), J, kinematics.jacobian_dot_qd(chain, tape, J))
 
 
 def solve_spd(tape: Tape, matrix: Matrix, rhs: list[Expr]) -> list[Expr]:

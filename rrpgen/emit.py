@@ -168,14 +168,20 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
         inputs=kernel.inputs,
         output=kernel.output,
         size=len(kernel.results),
-        shape={"matrix": (kernels.n, kernels.n), "vector": (kernels.n,), "scalar": (),
-               "regressor": (kernels.n, len(kernels.parameter_names))}[kernel.shape],
+        shape=_shape(kernels, kernel.shape),
         doc=kernel.doc,
         unused=tuple(name for name in kernel.inputs if name not in used),
         temps=tuple((symbol.name, printer.doprint(expr)) for symbol, expr in kernel.temps),
         results=tuple(printer.doprint(expr) for expr in kernel.results),
         ops=kernel.ops,
     )
+
+
+def _shape(kernels: Kernels, shape: str) -> tuple[int, ...]:
+    """The array shape of one result of a kernel of the given kind."""
+    n = kernels.n
+    return {"matrix": (n, n), "vector": (n,), "scalar": (), "pose": (4, 4), "poses": (n + 1, 4, 4),
+            "jacobian": (6, n), "twist": (6,), "regressor": (n, len(kernels.parameter_names))}[shape]
 
 
 def _template_source(name: str) -> str:

@@ -59,7 +59,8 @@ class Chain:
 
     ``gravity`` is the base-frame gravitational acceleration; ``parameters`` maps the symbols the
     values may use to their exact values; ``source`` says which front end and format it came from
-    (``"modified DH"``, ``"URDF"``); ``source_hash`` is the SHA-256 of what was read.
+    (``"modified DH"``, ``"URDF"``); ``source_hash`` is the SHA-256 of what was read; ``tool`` is
+    the tool frame as (R, p) in the last body frame.
     """
 
     name: str
@@ -68,6 +69,7 @@ class Chain:
     source: str
     source_hash: str
     parameters: tuple[tuple[sympy.Symbol, sympy.Expr], ...] = ()
+    tool: tuple[Matrix, Matrix] = (Matrix.eye(3), Matrix.zeros(3, 1))
 
     @property
     def n(self) -> int:
@@ -104,7 +106,8 @@ class Chain:
                     link_frame=tuple(sub(part) for part in joint.link_frame))
             for joint in self.joints
         )
-        return replace(self, joints=joints, gravity=sub(self.gravity), parameters=())
+        return replace(self, joints=joints, gravity=sub(self.gravity), parameters=(),
+                       tool=tuple(sub(part) for part in self.tool))
 
     def motion(self, i: int) -> tuple[Matrix, Matrix]:
         """(R, p): body frame i in body frame i-1, as functions of q_i (0-based i)."""
@@ -131,6 +134,17 @@ def axis_rotation(axis: Matrix, angle: sympy.Expr) -> Matrix:
         return (rot_x, rot_y, rot_z)[k](angle * axis[k])
     c, s = sympy.cos(angle), sympy.sin(angle)
     return Matrix(c * sympy.eye(3) + s * skew(axis) + (1 - c) * axis * axis.T)
+
+
+def rpy_rotation(roll: sympy.Expr, pitch: sympy.Expr, yaw: sympy.Expr) -> Matrix:
+    """URDF's fixed-axis roll, pitch, yaw: Rz(yaw) Ry(pitch) Rx(roll)."""
+    return Matrix(rot_z(yaw) * rot_y(pitch) * rot_x(roll))
+
+
+def compose(first: tuple[Matrix, Matrix], second: tuple[Matrix, Matrix]) -> tuple[Matrix, Matrix]:
+    """The frame ``second``, given in frame ``first``, in ``first``'s parent frame."""
+    (r1, p1), (r2, p2) = first, second
+    return Matrix(r1 * r2), Matrix(r1 * p2 + p1)
 
 
 def rot_x(angle: sympy.Expr) -> Matrix:

@@ -27,7 +27,8 @@ from .expressions import RESERVED, ExpressionError, parse_expression
 JOINT_TYPES = ("revolute", "prismatic")
 CONVENTIONS = ("standard", "modified")
 INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
-_TOP_KEYS = ("name", "convention", "gravity", "parameters", "links", "strict")
+_TOP_KEYS = ("name", "convention", "gravity", "parameters", "links", "strict", "tool")
+_TOOL_KEYS = ("xyz", "rpy")
 _URDF_KEYS = ("urdf", "name", "base", "tip", "lock", "gravity", "strict")
 _LINK_KEYS = ("name", "joint", "a", "alpha", "d", "theta", "mass", "com", "inertia", "friction", "armature", "motor")
 _FRICTION_KEYS = ("viscous", "coulomb")
@@ -84,6 +85,7 @@ class RobotSpec:
     links: tuple[Link, ...]
     text_hash: str
     warnings: tuple[str, ...] = ()
+    tool: tuple[tuple[sympy.Expr, ...], tuple[sympy.Expr, ...]] = ((0, 0, 0), (0, 0, 0))
 
     @property
     def n(self) -> int:
@@ -118,7 +120,8 @@ class RobotSpec:
             for link in self.links
         )
         return RobotSpec(
-            self.name, self.convention, tuple(sub(g) for g in self.gravity), (), links, self.text_hash, self.warnings
+            self.name, self.convention, tuple(sub(g) for g in self.gravity), (), links, self.text_hash, self.warnings,
+            tuple(tuple(sub(v) for v in part) for part in self.tool),
         )
 
 
@@ -314,8 +317,10 @@ class _Validator:
             for derived in (link_name, f"{link_name}_dot", f"{link_name}_ddot"):
                 if derived in self.symbols:
                     raise SpecError(f"links[{index}].name: {derived!r} (this joint's variable or rate) is also a parameter name")
+        tool = self.mapping(top.get("tool", {}), "tool", _TOOL_KEYS, ())
+        tool = tuple(self.vector(tool.get(key, [0, 0, 0]), f"tool.{key}") for key in _TOOL_KEYS)
         return RobotSpec(name, convention, gravity, tuple(self.values.items()), parsed, self.text_hash,
-                         tuple(self.warnings))
+                         tuple(self.warnings), tool)
 
     def urdf_reference(self, document: dict) -> UrdfReference:
         top = self.mapping(document, "", _URDF_KEYS, ("urdf",))

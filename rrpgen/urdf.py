@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import sympy
 from sympy import ImmutableMatrix as Matrix
 
-from .model import Chain, Joint, axis_rotation, inertia_matrix, rot_x, rot_y, rot_z
+from .model import Chain, Joint, axis_rotation, compose, inertia_matrix, rpy_rotation
 from .spec import SpecError, printable, check_inertia, check_mass, is_reserved
 
 MAX_BYTES = 16 * 2**20
@@ -175,7 +175,7 @@ class _Reader:
         origin = element.find("origin")
         xyz = self.numbers(origin, "xyz", 3, what, "0 0 0")
         roll, pitch, yaw = (_angle(v) for v in self.numbers(origin, "rpy", 3, what, "0 0 0"))
-        return rot_z(yaw) * rot_y(pitch) * rot_x(roll), Matrix([_exact(v) for v in xyz])
+        return rpy_rotation(roll, pitch, yaw), Matrix([_exact(v) for v in xyz])
 
     # -- elements -------------------------------------------------------------------------------
 
@@ -268,9 +268,9 @@ class _Reader:
         fixed = [j.name for j in path if j.kind == "fixed"]
         if fixed:
             notes.append("fixed joints merged on the chain: " + _names(fixed))
-        model_joints = self.model_joints(path, movable, values)
+        model_joints, tool = self.model_joints(path, movable, values)
         robot_name = name or robot_identifier(robot.attributes.get("name", "robot"))
-        chain = Chain(robot_name, tuple(model_joints), Matrix([_exact(v) for v in gravity]), "URDF", digest)
+        chain = Chain(robot_name, tuple(model_joints), Matrix([_exact(v) for v in gravity]), "URDF", digest, tool=tool)
         return UrdfChain(chain, tuple(notes), tuple(self.warnings))
 
     def tree(self, robot: _Element) -> str:
@@ -383,12 +383,14 @@ class _Reader:
             values[joint_name] = multiplier * lock.get(leader, 0.0) + offset
         return values
 
-    def model_joints(self, path: list[_Joint], movable: list[_Joint], values: dict[str, float]) -> list[Joint]:
-        """One model joint per chain joint, with its placement and the merged body it moves."""
+    def model_joints(self, path: list[_Joint], movable: list[_Joint],
+                     values: dict[str, float]) -> tuple[list[Joint], tuple[Matrix, Matrix]]:
+        """One model joint per chain joint, with its placement and the merged body it moves; and the
+        tip link's frame in the last body frame (the tool frame)."""
         placement = _IDENTITY
         result = []
         for joint in path:
-            placement = _compose(placement, joint.origin)
+            placement = compose(placement, joint.origin)
             if joint in movable:
                 body_links = self.rigid(joint.child, path, values)
                 body = _merge([(self.transform_body(link, frame)) for link, frame in body_links])
@@ -396,8 +398,8 @@ class _Reader:
                                     body.mass, body.com, body.inertia, joint.viscous, joint.coulomb))
                 placement = _IDENTITY
             else:
-                placement = _compose(placement, self.held(joint, values))
-        return result
+                placement = compose(placement, self.held(joint, values))
+        return result, placement
 
     def rigid(self, link: str, path: list[_Joint], values: dict[str, float]) -> list[tuple[str, tuple[Matrix, Matrix]]]:
         """The links moving rigidly with ``link`` (held joints included) and their frames in its frame."""
@@ -408,7 +410,7 @@ class _Reader:
             found.append((current, frame))
             for joint in sorted(self.children[current], key=lambda j: j.name, reverse=True):
                 if joint.name not in chain_joints:
-                    stack.append((joint.child, _compose(_compose(frame, joint.origin), self.held(joint, values))))
+                    stack.append((joint.child, compose(compose(frame, joint.origin), self.held(joint, values))))
         return found
 
     def held(self, joint: _Joint, values: dict[str, float]) -> tuple[Matrix, Matrix]:
@@ -431,12 +433,6 @@ class _Reader:
 def _names(names: list[str]) -> str:
     """Names for a one-line message: as they are when printable, else as reprs."""
     return ", ".join(printable(name) for name in names)
-
-
-def _compose(first: tuple[Matrix, Matrix], second: tuple[Matrix, Matrix]) -> tuple[Matrix, Matrix]:
-    """The frame ``second`` given in frame ``first``, in ``first``'s parent frame."""
-    (r1, p1), (r2, p2) = first, second
-    return Matrix(r1 * r2), Matrix(r1 * p2 + p1)
 
 
 def _merge(bodies: list[_Body | None]) -> _Body:

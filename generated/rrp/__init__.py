@@ -36,7 +36,7 @@ def _load_fast():
 
 _fast = _load_fast()
 
-__all__ = ["M", "C", "g", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy", "n", "joint_names", "inertial_parameter_names", "inertial_parameters"]
+__all__ = ["M", "C", "g", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy", "forward_kinematics", "link_poses", "jacobian", "jacobian_dot_qd", "n", "joint_names", "inertial_parameter_names", "inertial_parameters"]
 
 n = 3
 joint_names = ("theta1", "theta2", "d3", )
@@ -203,3 +203,51 @@ def potential_energy(q, *, out=None, threads: int = 1):
         if result is not None:
             return result
     return _call(_lib.rrp_potential_energy, _lib.rrp_potential_energy_batch, (), ('q',), (q,), out, threads)
+
+
+_fast_forward_kinematics = _fast.forward_kinematics
+
+
+def forward_kinematics(q, *, out=None, threads: int = 1):
+    """Pose of the tool frame in the base frame, 4x4 row-major."""
+    if out is None and threads is _ONE:
+        result = _fast_forward_kinematics(q)
+        if result is not None:
+            return result
+    return _call(_lib.rrp_forward_kinematics, _lib.rrp_forward_kinematics_batch, (4, 4), ('q',), (q,), out, threads)
+
+
+_fast_link_poses = _fast.link_poses
+
+
+def link_poses(q, *, out=None, threads: int = 1):
+    """Poses of the base frame and of every link frame in the base frame, (n + 1) 4x4, row-major."""
+    if out is None and threads is _ONE:
+        result = _fast_link_poses(q)
+        if result is not None:
+            return result
+    return _call(_lib.rrp_link_poses, _lib.rrp_link_poses_batch, (4, 4, 4), ('q',), (q,), out, threads)
+
+
+_fast_jacobian = _fast.jacobian
+
+
+def jacobian(q, *, out=None, threads: int = 1):
+    """Geometric Jacobian of the tool frame, 6 x n row-major: rows linear velocity of the tool origin, then angular velocity, in base-frame axes (Pinocchio's LOCAL_WORLD_ALIGNED)."""
+    if out is None and threads is _ONE:
+        result = _fast_jacobian(q)
+        if result is not None:
+            return result
+    return _call(_lib.rrp_jacobian, _lib.rrp_jacobian_batch, (6, 3), ('q',), (q,), out, threads)
+
+
+_fast_jacobian_dot_qd = _fast.jacobian_dot_qd
+
+
+def jacobian_dot_qd(q, qd, *, out=None, threads: int = 1):
+    """dJ/dt qd (6): classical acceleration of the tool origin, then angular acceleration, at qdd = 0, in base-frame axes."""
+    if out is None and threads is _ONE:
+        result = _fast_jacobian_dot_qd(q, qd)
+        if result is not None:
+            return result
+    return _call(_lib.rrp_jacobian_dot_qd, _lib.rrp_jacobian_dot_qd_batch, (6,), ('q', 'qd'), (q, qd,), out, threads)

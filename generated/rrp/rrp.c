@@ -460,3 +460,243 @@ void rrp_potential_energy_batch(size_t count, const double *q, double *P)
         rrp_potential_energy(q + 3 * k, P + 1 * k);
     }
 }
+
+/* Pose of the tool frame in the base frame, 4x4 row-major. 16 operations. */
+void rrp_forward_kinematics(const double *q, double *T)
+{
+    const double x0 = cos(q[0]);
+    const double x1 = cos(q[1]);
+    const double x2 = x0*x1;
+    const double x3 = sin(q[0]);
+    const double x4 = sin(q[1]);
+    const double x5 = -x0*x4;
+    const double x6 = 0.15*x3;
+    const double x7 = q[2]*x5 + x6;
+    const double x8 = x1*x3;
+    const double x9 = -x3*x4;
+    const double x10 = -0.15*x0;
+    const double x11 = q[2]*x9 + x10;
+    const double x12 = q[2]*x1 + 0.4;
+    T[0] = x2;
+    T[1] = -x3;
+    T[2] = x5;
+    T[3] = x7;
+    T[4] = x8;
+    T[5] = x0;
+    T[6] = x9;
+    T[7] = x11;
+    T[8] = x4;
+    T[9] = 0.0;
+    T[10] = x1;
+    T[11] = x12;
+    T[12] = 0.0;
+    T[13] = 0.0;
+    T[14] = 0.0;
+    T[15] = 1.0;
+}
+
+void rrp_forward_kinematics_batch(size_t count, const double *q, double *T)
+{
+    size_t k;
+    for (k = 0; k < count; ++k) {
+        rrp_forward_kinematics(q + 3 * k, T + 16 * k);
+    }
+}
+
+/* Poses of the base frame and of every link frame in the base frame, (n + 1) 4x4, row-major. 16 operations. */
+void rrp_link_poses(const double *q, double *T)
+{
+    const double x0 = cos(q[0]);
+    const double x1 = sin(q[0]);
+    const double x2 = -x1;
+    const double x3 = cos(q[1]);
+    const double x4 = x0*x3;
+    const double x5 = sin(q[1]);
+    const double x6 = -x0*x5;
+    const double x7 = 0.15*x1;
+    const double x8 = x1*x3;
+    const double x9 = -x1*x5;
+    const double x10 = -0.15*x0;
+    const double x11 = q[2]*x6 + x7;
+    const double x12 = q[2]*x9 + x10;
+    const double x13 = q[2]*x3 + 0.4;
+    T[0] = 1.0;
+    T[1] = 0.0;
+    T[2] = 0.0;
+    T[3] = 0.0;
+    T[4] = 0.0;
+    T[5] = 1.0;
+    T[6] = 0.0;
+    T[7] = 0.0;
+    T[8] = 0.0;
+    T[9] = 0.0;
+    T[10] = 1.0;
+    T[11] = 0.0;
+    T[12] = 0.0;
+    T[13] = 0.0;
+    T[14] = 0.0;
+    T[15] = 1.0;
+    T[16] = x0;
+    T[17] = x2;
+    T[18] = 0.0;
+    T[19] = 0.0;
+    T[20] = x1;
+    T[21] = x0;
+    T[22] = 0.0;
+    T[23] = 0.0;
+    T[24] = 0.0;
+    T[25] = 0.0;
+    T[26] = 1.0;
+    T[27] = 0.4;
+    T[28] = 0.0;
+    T[29] = 0.0;
+    T[30] = 0.0;
+    T[31] = 1.0;
+    T[32] = x4;
+    T[33] = x6;
+    T[34] = x1;
+    T[35] = x7;
+    T[36] = x8;
+    T[37] = x9;
+    T[38] = -x0;
+    T[39] = x10;
+    T[40] = x5;
+    T[41] = x3;
+    T[42] = 0.0;
+    T[43] = 0.4;
+    T[44] = 0.0;
+    T[45] = 0.0;
+    T[46] = 0.0;
+    T[47] = 1.0;
+    T[48] = x4;
+    T[49] = x2;
+    T[50] = x6;
+    T[51] = x11;
+    T[52] = x8;
+    T[53] = x0;
+    T[54] = x9;
+    T[55] = x12;
+    T[56] = x5;
+    T[57] = 0.0;
+    T[58] = x3;
+    T[59] = x13;
+    T[60] = 0.0;
+    T[61] = 0.0;
+    T[62] = 0.0;
+    T[63] = 1.0;
+}
+
+void rrp_link_poses_batch(size_t count, const double *q, double *T)
+{
+    size_t k;
+    for (k = 0; k < count; ++k) {
+        rrp_link_poses(q + 3 * k, T + 64 * k);
+    }
+}
+
+/* Geometric Jacobian of the tool frame, 6 x n row-major: rows linear velocity of the tool origin, then angular velocity, in base-frame axes (Pinocchio's LOCAL_WORLD_ALIGNED). 22 operations. */
+void rrp_jacobian(const double *q, double *J)
+{
+    const double x0 = cos(q[0]);
+    const double x1 = -0.15*x0;
+    const double x2 = sin(q[0]);
+    const double x3 = sin(q[1]);
+    const double x4 = -x2*x3;
+    const double x5 = q[2]*x4 + x1;
+    const double x6 = -x5;
+    const double x7 = cos(q[1]);
+    const double x8 = q[2]*x7 + 0.4;
+    const double x9 = x8 - 0.4;
+    const double x10 = -x0*x9;
+    const double x11 = -x0*x3;
+    const double x12 = 0.15*x2;
+    const double x13 = q[2]*x11 + x12;
+    const double x14 = -x2*x9;
+    const double x15 = -x12 + x13;
+    const double x16 = -x1 - x6;
+    const double x17 = x0*x15 + x16*x2;
+    J[0] = x6;
+    J[1] = x10;
+    J[2] = x11;
+    J[3] = x13;
+    J[4] = x14;
+    J[5] = x4;
+    J[6] = 0.0;
+    J[7] = x17;
+    J[8] = x7;
+    J[9] = 0.0;
+    J[10] = x2;
+    J[11] = 0.0;
+    J[12] = 0.0;
+    J[13] = -x0;
+    J[14] = 0.0;
+    J[15] = 1.0;
+    J[16] = 0.0;
+    J[17] = 0.0;
+}
+
+void rrp_jacobian_batch(size_t count, const double *q, double *J)
+{
+    size_t k;
+    for (k = 0; k < count; ++k) {
+        rrp_jacobian(q + 3 * k, J + 18 * k);
+    }
+}
+
+/* dJ/dt qd (6): classical acceleration of the tool origin, then angular acceleration, at qdd = 0, in base-frame axes. 70 operations. */
+void rrp_jacobian_dot_qd(const double *q, const double *qd, double *a)
+{
+    const double x0 = cos(q[0]);
+    const double x1 = x0;
+    const double x2 = sin(q[1]);
+    const double x3 = x2;
+    const double x4 = sin(q[0]);
+    const double x5 = -qd[0]*x4;
+    const double x6 = cos(q[1]);
+    const double x7 = qd[1]*x6;
+    const double x8 = -x1*x7 - x3*x5;
+    const double x9 = x4;
+    const double x10 = -x3*x9;
+    const double x11 = -0.15*x5;
+    const double x12 = qd[0]*x0;
+    const double x13 = -x12*x3 - x7*x9;
+    const double x14 = q[2]*x13 + qd[2]*x10 + x11;
+    const double x15 = x6;
+    const double x16 = q[2]*x15 + 0.4;
+    const double x17 = x16 - 0.4;
+    const double x18 = -qd[1]*x2;
+    const double x19 = q[2]*x18 + qd[2]*x15;
+    const double x20 = -x1*x19 - x17*x5;
+    const double x21 = qd[2]*x8 - qd[0]*x14 + qd[1]*x20;
+    const double x22 = -x1*x3;
+    const double x23 = 0.15*x12;
+    const double x24 = q[2]*x8 + qd[2]*x22 + x23;
+    const double x25 = -x12*x17 - x19*x9;
+    const double x26 = qd[2]*x13 + qd[0]*x24 + qd[1]*x25;
+    const double x27 = 0.15*x9;
+    const double x28 = q[2]*x22 + x27;
+    const double x29 = -x27 + x28;
+    const double x30 = -0.15*x1;
+    const double x31 = q[2]*x10 + x30;
+    const double x32 = -x30 + x31;
+    const double x33 = -x23 + x24;
+    const double x34 = -x11 + x14;
+    const double x35 = x1*x33 + x12*x32 + x29*x5 + x34*x9;
+    const double x36 = qd[2]*x18 + qd[1]*x35;
+    const double x37 = qd[1]*x12;
+    const double x38 = -qd[1]*x5;
+    a[0] = x21;
+    a[1] = x26;
+    a[2] = x36;
+    a[3] = x37;
+    a[4] = x38;
+    a[5] = 0.0;
+}
+
+void rrp_jacobian_dot_qd_batch(size_t count, const double *q, const double *qd, double *a)
+{
+    size_t k;
+    for (k = 0; k < count; ++k) {
+        rrp_jacobian_dot_qd(q + 3 * k, qd + 3 * k, a + 6 * k);
+    }
+}

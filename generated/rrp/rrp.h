@@ -57,6 +57,26 @@ void rrp_kinetic_energy_batch(size_t count, const double *q, const double *qd, d
 void rrp_potential_energy(const double *q, double *P);
 void rrp_potential_energy_batch(size_t count, const double *q, double *P);
 
+/* Pose of the tool frame in the base frame, 4x4 row-major.
+ * Inputs: q[3]; output: T[16]. */
+void rrp_forward_kinematics(const double *q, double *T);
+void rrp_forward_kinematics_batch(size_t count, const double *q, double *T);
+
+/* Poses of the base frame and of every link frame in the base frame, (n + 1) 4x4, row-major.
+ * Inputs: q[3]; output: T[64]. */
+void rrp_link_poses(const double *q, double *T);
+void rrp_link_poses_batch(size_t count, const double *q, double *T);
+
+/* Geometric Jacobian of the tool frame, 6 x n row-major: rows linear velocity of the tool origin, then angular velocity, in base-frame axes (Pinocchio's LOCAL_WORLD_ALIGNED).
+ * Inputs: q[3]; output: J[18]. */
+void rrp_jacobian(const double *q, double *J);
+void rrp_jacobian_batch(size_t count, const double *q, double *J);
+
+/* dJ/dt qd (6): classical acceleration of the tool origin, then angular acceleration, at qdd = 0, in base-frame axes.
+ * Inputs: q[3], qd[3]; output: a[6]. */
+void rrp_jacobian_dot_qd(const double *q, const double *qd, double *a);
+void rrp_jacobian_dot_qd_batch(size_t count, const double *q, const double *qd, double *a);
+
 #ifdef __cplusplus
 }
 #endif

@@ -130,6 +130,70 @@ static PyObject *fast_potential_energy(PyObject *self, PyObject *const *args, Py
     return PyFloat_FromDouble(result);
 }
 
+static PyObject *fast_forward_kinematics(PyObject *self, PyObject *const *args, Py_ssize_t count)
+{
+    npy_intp dims[2] = { 4, 4 };
+    PyObject *result;
+    (void)self;
+    if (count != 1 || !is_state(args[0])) {
+        Py_RETURN_NONE;
+    }
+    result = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    if (result == NULL) {
+        return NULL;
+    }
+    rrp_forward_kinematics(data(args[0]), (double *)PyArray_DATA((PyArrayObject *)result));
+    return result;
+}
+
+static PyObject *fast_link_poses(PyObject *self, PyObject *const *args, Py_ssize_t count)
+{
+    npy_intp dims[3] = { 4, 4, 4 };
+    PyObject *result;
+    (void)self;
+    if (count != 1 || !is_state(args[0])) {
+        Py_RETURN_NONE;
+    }
+    result = PyArray_SimpleNew(3, dims, NPY_DOUBLE);
+    if (result == NULL) {
+        return NULL;
+    }
+    rrp_link_poses(data(args[0]), (double *)PyArray_DATA((PyArrayObject *)result));
+    return result;
+}
+
+static PyObject *fast_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t count)
+{
+    npy_intp dims[2] = { 6, 3 };
+    PyObject *result;
+    (void)self;
+    if (count != 1 || !is_state(args[0])) {
+        Py_RETURN_NONE;
+    }
+    result = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    if (result == NULL) {
+        return NULL;
+    }
+    rrp_jacobian(data(args[0]), (double *)PyArray_DATA((PyArrayObject *)result));
+    return result;
+}
+
+static PyObject *fast_jacobian_dot_qd(PyObject *self, PyObject *const *args, Py_ssize_t count)
+{
+    npy_intp dims[1] = { 6 };
+    PyObject *result;
+    (void)self;
+    if (count != 2 || !is_state(args[0]) || !is_state(args[1])) {
+        Py_RETURN_NONE;
+    }
+    result = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (result == NULL) {
+        return NULL;
+    }
+    rrp_jacobian_dot_qd(data(args[0]), data(args[1]), (double *)PyArray_DATA((PyArrayObject *)result));
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"M", (PyCFunction)(void (*)(void))fast_M, METH_FASTCALL, NULL},
     {"C", (PyCFunction)(void (*)(void))fast_C, METH_FASTCALL, NULL},
@@ -138,6 +202,10 @@ static PyMethodDef methods[] = {
     {"forward_dynamics", (PyCFunction)(void (*)(void))fast_forward_dynamics, METH_FASTCALL, NULL},
     {"kinetic_energy", (PyCFunction)(void (*)(void))fast_kinetic_energy, METH_FASTCALL, NULL},
     {"potential_energy", (PyCFunction)(void (*)(void))fast_potential_energy, METH_FASTCALL, NULL},
+    {"forward_kinematics", (PyCFunction)(void (*)(void))fast_forward_kinematics, METH_FASTCALL, NULL},
+    {"link_poses", (PyCFunction)(void (*)(void))fast_link_poses, METH_FASTCALL, NULL},
+    {"jacobian", (PyCFunction)(void (*)(void))fast_jacobian, METH_FASTCALL, NULL},
+    {"jacobian_dot_qd", (PyCFunction)(void (*)(void))fast_jacobian_dot_qd, METH_FASTCALL, NULL},
     {NULL, NULL, 0, NULL}
 };
 
