@@ -232,7 +232,7 @@ def report(results: dict[str, list[dict]], repeat: int) -> str:
                "measured inside the child; process: the child's whole wall time, interpreter start included.")
 
     out.append("\n## Operations per kernel as generated (rrpgen's count / independent count of the C bodies)\n")
-    headers = ["arm", *KERNELS, "all 7 kernels", "counts agree"]
+    headers = ["arm", *KERNELS, "all kernels", "counts agree"]
     rows = []
     for name, runs in results.items():
         r = runs[0]
@@ -264,7 +264,7 @@ def report(results: dict[str, list[dict]], repeat: int) -> str:
                      f"{sum(r['ops'][k] for k in SYMPYBOTICS_PANDA) / sum(v[0] for v in SYMPYBOTICS_PANDA.values()):.2f}"])
         peer_time = sum(v[1] for v in SYMPYBOTICS_PANDA.values())
         rows.append(["Panda generation time", "SymPyBotics (derive M, C, g, tau)", f"~{peer_time:.1f} s",
-                     f"{total:.2f} s (all 7 kernels, compiled)", f"{total / peer_time:.2f}"])
+                     f"{total:.2f} s (all kernels, compiled)", f"{total / peer_time:.2f}"])
         verdict = ("target met" if total < TARGETS["panda_cold_s"] else "target NOT met") + (
             ", goal met" if total < TARGETS["panda_cold_goal_s"] else ", goal not met")
         rows.append(["Panda cold build", "issue target",
@@ -281,7 +281,7 @@ def report(results: dict[str, list[dict]], repeat: int) -> str:
         seconds, ops = NAIVE_LAGRANGE_PUMA
         rows.append(["PUMA 560 M+C+g ops", "naive sympy Lagrange + cse", f"{ops} ops", str(mcg), f"{mcg / ops:.2f}"])
         rows.append(["PUMA 560 generation time", "naive sympy Lagrange + cse", f"~{seconds:.0f} s",
-                     f"{total:.2f} s (all 7 kernels, compiled)", f"{total / seconds:.2f}"])
+                     f"{total:.2f} s (all kernels, compiled)", f"{total / seconds:.2f}"])
     else:
         rows.append(["PUMA 560", "naive sympy Lagrange", "~45 s, 10491 ops", "no PUMA spec (examples/puma560.yaml missing)", "-"])
     out.append(table(headers, rows))
