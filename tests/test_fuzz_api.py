@@ -318,7 +318,7 @@ class Case:
         return f"Case({self.name}: {'; '.join(self.story)}; bad={sorted(self.bad)} maybe={sorted(self.maybe)})"
 
 
-GOOD_THREADS = [1, 1, 1, 2, 3, 8, 64, 2**70, True, np.int64(4)]
+GOOD_THREADS = [None, None, 1, 1, 2, 3, 8, 64, 2**70, True, np.int64(4)]
 MAYBE_THREADS = [1.5, 2.9, "2", "3", np.float64(2.0)]
 
 
@@ -446,7 +446,7 @@ def test_the_functions_and_their_signatures(rrp):
         assert [p.name for p in parameters] == [*inputs, "out", "threads"]
         assert all(p.kind is p.POSITIONAL_OR_KEYWORD for p in parameters[:-2])
         assert [(p.kind, p.default) for p in parameters[-2:]] == [(inspect.Parameter.KEYWORD_ONLY, None),
-                                                                  (inspect.Parameter.KEYWORD_ONLY, 1)]
+                                                                  (inspect.Parameter.KEYWORD_ONLY, None)]
         with pytest.raises(TypeError):
             getattr(rrp, name)(*states(None, inputs=len(inputs)), np.empty(0))  # out is keyword-only
 
@@ -644,8 +644,9 @@ def test_out_aliasing_an_input_exactly(rrp):
             check_call(rrp, name, values, meanings, set(), {"out"}, out=values[0], aliased=0)
 
 
-@pytest.mark.parametrize("threads", [1, 2, 3, 7, 64, 2**31, 2**70, True, np.int64(2), np.uint8(3)])
+@pytest.mark.parametrize("threads", [None, 1, 2, 3, 7, 64, 2**31, 2**70, True, np.int64(2), np.uint8(3)])
 def test_threads_counts(rrp, threads):
+    """Every count >= 1, and None (every core, the default), gives the result of threads=1."""
     for name, (inputs, _) in FUNCTIONS.items():
         for count in (None, 0, 1, 100, BIG, 3 * 2048):
             values = states(count, seed=11, inputs=len(inputs))
@@ -654,11 +655,11 @@ def test_threads_counts(rrp, threads):
                        threads=threads)
 
 
-@pytest.mark.parametrize("threads", [1.5, 2.9, "2", np.float64(2.0), None, "abc", math.nan, math.inf, 1j, [2],
+@pytest.mark.parametrize("threads", [1.5, 2.9, "2", np.float64(2.0), "abc", math.nan, math.inf, 1j, [2],
                                      "", object()], ids=repr)
 def test_threads_not_an_int_single_state(rrp, threads):
-    """A single state ignores threads= today: the result is right (or, once threads= is checked
-    everywhere, the call is refused naming threads)."""
+    """A single state with a threads= that is not an int: refused naming threads (or, were it
+    ever taken, the right result)."""
     for name, (inputs, _) in FUNCTIONS.items():
         values = states(None, inputs=len(inputs))
         check_call(rrp, name, values, values, set(), {"threads"}, threads=threads)
@@ -675,7 +676,7 @@ def test_threads_int_like_batch(rrp, threads):
 
 
 @pytest.mark.parametrize("threads", [
-    None, "abc",
+    "abc",
     "", math.nan,
     math.inf, 1j,
     pytest.param([2], id="list"),

@@ -6,10 +6,14 @@ generated: do not edit.  Needs only numpy and the cffi runtime.
 Every function takes one state, shape (3,), or a batch, shape (N, 3), per argument, and
 returns float64 arrays: (n, n) or (N, n, n) for matrices, (n,) or (N, n) for vectors, a float or
 (N,) for energies.  ``out=`` takes a preallocated float64 C-contiguous array of the result's shape;
-``threads=`` spreads a batch over that many threads (the GIL is released inside C).
+``threads=`` spreads a batch over that many threads (the GIL is released inside C); by default
+every core this process may use, but never fewer than 2048 states a thread (so small batches run
+on one).
 """
 
 from __future__ import annotations
+
+import os as _os
 
 import numpy as _np
 
@@ -51,7 +55,8 @@ _empty = _np.empty
 _from_buffer = _ffi.from_buffer
 _doubles = _ffi.typeof("double[]")
 _MIN_PER_THREAD = 2048
-_ONE = 1  # the default threads=, compared by identity (CPython shares small ints); others are checked in _call
+_ONE = 1  # threads=1 compared by identity (CPython shares small ints); others are checked in _call
+_CORES = len(_os.sched_getaffinity(0)) if hasattr(_os, "sched_getaffinity") else (_os.cpu_count() or 1)
 
 
 def _states(label: str, value) -> _np.ndarray:
@@ -81,7 +86,9 @@ def _result(out, shape: tuple) -> _np.ndarray:
 
 
 def _threads(threads) -> int:
-    """``threads`` checked: an int >= 1."""
+    """``threads`` checked: an int >= 1, or None for every core."""
+    if threads is None:
+        return _CORES
     if not isinstance(threads, (int, _np.integer)):
         raise TypeError(f"threads must be an int >= 1, got {threads!r}")
     if threads < 1:
@@ -89,7 +96,7 @@ def _threads(threads) -> int:
     return int(threads)
 
 
-def _call(single, batch, shape: tuple, labels: tuple, values: tuple, out, threads: int):
+def _call(single, batch, shape: tuple, labels: tuple, values: tuple, out, threads: int | None):
     threads = _threads(threads)
     arrays = [_states(label, value) for label, value in zip(labels, values)]
     if out is not None:  # an out= that overlaps an input must not be read after it is written
@@ -124,9 +131,9 @@ def _call(single, batch, shape: tuple, labels: tuple, values: tuple, out, thread
 _fast_M = _fast.M
 
 
-def M(q, *, out=None, threads: int = 1):
+def M(q, *, out=None, threads: int | None = None):
     """Joint-space mass matrix M(q), row-major."""
-    if out is None and threads is _ONE:
+    if out is None and (threads is None or threads is _ONE):
         result = _fast_M(q)
         if result is not None:
             return result
@@ -136,9 +143,9 @@ def M(q, *, out=None, threads: int = 1):
 _fast_C = _fast.C
 
 
-def C(q, qd, *, out=None, threads: int = 1):
+def C(q, qd, *, out=None, threads: int | None = None):
     """Coriolis/centrifugal matrix C(q, qd) of Christoffel symbols (dM/dt - 2C is skew), row-major."""
-    if out is None and threads is _ONE:
+    if out is None and (threads is None or threads is _ONE):
         result = _fast_C(q, qd)
         if result is not None:
             return result
@@ -148,9 +155,9 @@ def C(q, qd, *, out=None, threads: int = 1):
 _fast_g = _fast.g
 
 
-def g(q, *, out=None, threads: int = 1):
+def g(q, *, out=None, threads: int | None = None):
     """Gravity torques g(q) = dP/dq."""
-    if out is None and threads is _ONE:
+    if out is None and (threads is None or threads is _ONE):
         result = _fast_g(q)
         if result is not None:
             return result
@@ -160,9 +167,9 @@ def g(q, *, out=None, threads: int = 1):
 _fast_inverse_dynamics = _fast.inverse_dynamics
 
 
-def inverse_dynamics(q, qd, qdd, *, out=None, threads: int = 1):
+def inverse_dynamics(q, qd, qdd, *, out=None, threads: int | None = None):
     """Joint forces tau = M(q) qdd + C(q, qd) qd + g(q)."""
-    if out is None and threads is _ONE:
+    if out is None and (threads is None or threads is _ONE):
         result = _fast_inverse_dynamics(q, qd, qdd)
         if result is not None:
             return result
@@ -172,9 +179,9 @@ def inverse_dynamics(q, qd, qdd, *, out=None, threads: int = 1):
 _fast_forward_dynamics = _fast.forward_dynamics
 
 
-def forward_dynamics(q, qd, tau, *, out=None, threads: int = 1):
+def forward_dynamics(q, qd, tau, *, out=None, threads: int | None = None):
     """Joint accelerations qdd solving M(q) qdd = tau - C(q, qd) qd - g(q) (LDL^T)."""
-    if out is None and threads is _ONE:
+    if out is None and (threads is None or threads is _ONE):
         result = _fast_forward_dynamics(q, qd, tau)
         if result is not None:
             return result
@@ -184,9 +191,9 @@ def forward_dynamics(q, qd, tau, *, out=None, threads: int = 1):
 _fast_kinetic_energy = _fast.kinetic_energy
 
 
-def kinetic_energy(q, qd, *, out=None, threads: int = 1):
+def kinetic_energy(q, qd, *, out=None, threads: int | None = None):
     """Kinetic energy T = qd^T M(q) qd / 2."""
-    if out is None and threads is _ONE:
+    if out is None and (threads is None or threads is _ONE):
         result = _fast_kinetic_energy(q, qd)
         if result is not None:
             return result
@@ -196,9 +203,9 @@ def kinetic_energy(q, qd, *, out=None, threads: int = 1):
 _fast_potential_energy = _fast.potential_energy
 
 
-def potential_energy(q, *, out=None, threads: int = 1):
+def potential_energy(q, *, out=None, threads: int | None = None):
     """Potential energy P(q) in the gravity field."""
-    if out is None and threads is _ONE:
+    if out is None and (threads is None or threads is _ONE):
         result = _fast_potential_energy(q)
         if result is not None:
             return result
@@ -208,9 +215,9 @@ def potential_energy(q, *, out=None, threads: int = 1):
 _fast_forward_kinematics = _fast.forward_kinematics
 
 
-def forward_kinematics(q, *, out=None, threads: int = 1):
+def forward_kinematics(q, *, out=None, threads: int | None = None):
     """Pose of the tool frame in the base frame, 4x4 row-major."""
-    if out is None and threads is _ONE:
+    if out is None and (threads is None or threads is _ONE):
         result = _fast_forward_kinematics(q)
         if result is not None:
             return result
@@ -220,9 +227,9 @@ def forward_kinematics(q, *, out=None, threads: int = 1):
 _fast_link_poses = _fast.link_poses
 
 
-def link_poses(q, *, out=None, threads: int = 1):
+def link_poses(q, *, out=None, threads: int | None = None):
     """Poses of the base frame and of every link frame in the base frame, (n + 1) 4x4, row-major."""
-    if out is None and threads is _ONE:
+    if out is None and (threads is None or threads is _ONE):
         result = _fast_link_poses(q)
         if result is not None:
             return result
@@ -232,9 +239,9 @@ def link_poses(q, *, out=None, threads: int = 1):
 _fast_jacobian = _fast.jacobian
 
 
-def jacobian(q, *, out=None, threads: int = 1):
+def jacobian(q, *, out=None, threads: int | None = None):
     """Geometric Jacobian of the tool frame, 6 x n row-major: rows linear velocity of the tool origin, then angular velocity, in base-frame axes (Pinocchio's LOCAL_WORLD_ALIGNED)."""
-    if out is None and threads is _ONE:
+    if out is None and (threads is None or threads is _ONE):
         result = _fast_jacobian(q)
         if result is not None:
             return result
@@ -244,9 +251,9 @@ def jacobian(q, *, out=None, threads: int = 1):
 _fast_jacobian_dot_qd = _fast.jacobian_dot_qd
 
 
-def jacobian_dot_qd(q, qd, *, out=None, threads: int = 1):
+def jacobian_dot_qd(q, qd, *, out=None, threads: int | None = None):
     """dJ/dt qd (6): classical acceleration of the tool origin, then angular acceleration, at qdd = 0, in base-frame axes."""
-    if out is None and threads is _ONE:
+    if out is None and (threads is None or threads is _ONE):
         result = _fast_jacobian_dot_qd(q, qd)
         if result is not None:
             return result
