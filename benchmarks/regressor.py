@@ -52,8 +52,8 @@ def bench(name: str, path: Path, batch: int) -> list[str]:
     out = np.empty((batch, n, len(module.inertial_parameter_names)))
     single = per_call(lambda: module.regressor(q, qd, qdd), 20000)
     pin_single = per_call(lambda: pin.computeJointTorqueRegressor(arm.model, arm.data, q, qd, qdd), 20000)
-    per_state = per_call(lambda: module.regressor(Q, QD, QDD), 3, 5) / batch
-    per_state_out = per_call(lambda: module.regressor(Q, QD, QDD, out=out), 3, 5) / batch
+    per_state = per_call(lambda: module.regressor(Q, QD, QDD, threads=1), 3, 5) / batch
+    per_state_out = per_call(lambda: module.regressor(Q, QD, QDD, out=out, threads=1), 3, 5) / batch
     count = min(batch, 2000)
 
     def loop():

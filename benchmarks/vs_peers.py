@@ -311,7 +311,7 @@ def bench_arm(name: str, path: Path, args, timer: Timer) -> dict:
         # Batches.
         arrays = [states[key] for key in inputs[f]]
         batch_call = tools["rrpgen"][f]
-        per_state["rrpgen", f] = timer.per_state(lambda: batch_call(*arrays), N)
+        per_state["rrpgen", f] = timer.per_state(lambda: batch_call(*arrays, threads=1), N)
         pin_f = tools["pinocchio"][f]
         rows = list(zip(*arrays))
 
