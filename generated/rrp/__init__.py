@@ -5,7 +5,8 @@ generated: do not edit.  Needs only numpy and the cffi runtime.
 
 Every function takes one state, shape (3,), or a batch, shape (N, 3), per argument, and
 returns float64 arrays: (n, n) or (N, n, n) for matrices, (n,) or (N, n) for vectors, a float or
-(N,) for energies.  ``out=`` takes a preallocated float64 C-contiguous array of the result's shape;
+(N,) for energies, (4, 4) for the tool pose, (n + 1, 4, 4) for link poses, (6, n) for the
+Jacobian, (6,) for J-dot qd (each with a leading N for a batch).  ``out=`` takes a preallocated float64 C-contiguous array of the result's shape;
 ``threads=`` spreads a batch over that many threads (the GIL is released inside C); by default
 every core this process may use, but never fewer than 2048 states a thread (so small batches run
 on one).
