@@ -64,6 +64,10 @@ FUNCTIONS: dict[str, tuple[tuple[str, ...], tuple[int, ...]]] = {
     "forward_dynamics": (("q", "qd", "tau"), (N,)),
     "kinetic_energy": (("q", "qd"), ()),
     "potential_energy": (("q",), ()),
+    "forward_kinematics": (("q",), (4, 4)),
+    "link_poses": (("q",), (N + 1, 4, 4)),
+    "jacobian": (("q",), (6, N)),
+    "jacobian_dot_qd": (("q", "qd"), (6,)),
 }
 BIG = 2 * 2048 + 3  # a batch the wrapper really splits over 2 threads (2048 states a thread at least)
 
@@ -700,9 +704,10 @@ def test_threads_below_one_refused(rrp, threads, count):
 # --- NaN and inf --------------------------------------------------------------------------------------
 
 def test_nan_in_gives_nan_out(rrp):
-    """The decision, numpy's habit: a NaN input entry gives NaN in exactly the result entries that
-    depend on it; no exception, no warning; the other states of a batch are unaffected; a single
-    state gives what its row of a batch gives."""
+    """The decision, numpy's habit: a NaN input entry gives NaN in every result entry that depends
+    on it (and in entries whose arithmetic uses it even where it cancels, as in a Jacobian entry
+    with sin² + cos²); entries that never read it keep their value; no exception, no warning; the
+    other states of a batch are unaffected; a single state gives what its row of a batch gives."""
     rng = np.random.default_rng(21)
     for name, (inputs, _) in FUNCTIONS.items():
         f = getattr(rrp, name)
@@ -722,8 +727,9 @@ def test_nan_in_gives_nan_out(rrp):
                     threaded = f(*[np.tile(p, (800, 1)) for p in poisoned], threads=2)
                 assert np.array_equal(np.delete(batch, 2, 0), np.delete(reference_batch, 2, 0)), (name, i, j)
                 row = np.asarray(batch[2])
-                assert np.array_equal(np.isnan(row), depends), (name, inputs[i], j, row, depends)
-                assert np.array_equal(row[~depends], np.asarray(reference_batch[2])[~depends])
+                assert np.all(np.isnan(row)[depends]), (name, inputs[i], j, row, depends)
+                kept = ~np.isnan(row)
+                assert np.array_equal(row[kept], np.asarray(reference_batch[2])[kept])
                 assert_same(single, float(row) if row.ndim == 0 else row, f"{name} single NaN")
                 assert np.array_equal(threaded, np.tile(batch, (800,) + (1,) * (batch.ndim - 1)), equal_nan=True)
             nan_state = [np.full(N, np.nan) if k == i else c[0] for k, c in enumerate(clean)]
@@ -815,8 +821,9 @@ def test_batches_too_large_for_memory_raise_memory_error_before_any_c(rrp):
     for name, (_, shape) in FUNCTIONS.items():
         for case in ("broadcast", "broadcast threads", "lie", "lie threads"):
             assert outcome[f"{name} {case}"].endswith("/MemoryError"), (name, case, outcome[f"{name} {case}"])
-        # (2**23, 3, 3) results (576 MiB) do not fit in 400 MiB; vectors and energies do
-        expected = "/MemoryError" if len(shape) == 2 else "right"
+        # results of more than n doubles a state ((2**23, 6) and up: 384 MiB and more, with the
+        # inputs) do not fit in 400 MiB; vectors and energies do
+        expected = "/MemoryError" if int(np.prod(shape)) > N else "right"
         assert outcome[f"{name} real"].endswith(expected), (name, outcome[f"{name} real"])
 
 

@@ -49,7 +49,8 @@ RUN_ENV = {
     "UBSAN_OPTIONS": "print_stacktrace=1:halt_on_error=1",
 }
 REPORTS = ("AddressSanitizer", "UndefinedBehaviorSanitizer", "runtime error:", "LeakSanitizer", "SUMMARY:")
-KERNELS = ("M", "C", "g", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy")
+KERNELS = ("M", "C", "g", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy",
+           "forward_kinematics", "link_poses", "jacobian", "jacobian_dot_qd")
 
 # (id, how to get the robot): the example arms, then random arms of our own, prismatic joints in each.
 EXAMPLES = [("panda", "panda.yaml"), ("ur5", "ur5.urdf"), ("puma560", "puma560.yaml"),
@@ -66,11 +67,12 @@ DRIVER = r"""
 #include "@NAME@.h"
 
 #define N @UPPER@_N
-#define KERNELS 7
+#define KERNELS 11
 
-static const size_t SIZE[KERNELS] = {N * N, N * N, N, N, N, 1, 1};
+static const size_t SIZE[KERNELS] = {N * N, N * N, N, N, N, 1, 1, 16, (N + 1) * 16, 6 * N, 6};
 static const char *const NAME[KERNELS] = {
-    "M", "C", "g", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy"
+    "M", "C", "g", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy",
+    "forward_kinematics", "link_poses", "jacobian", "jacobian_dot_qd"
 };
 static int failures = 0;
 
@@ -124,7 +126,11 @@ static void single(int k, const double *q, const double *qd, const double *qdd, 
     case 3: @NAME@_inverse_dynamics(q, qd, qdd, out); break;
     case 4: @NAME@_forward_dynamics(q, qd, tau, out); break;
     case 5: @NAME@_kinetic_energy(q, qd, out); break;
-    default: @NAME@_potential_energy(q, out); break;
+    case 6: @NAME@_potential_energy(q, out); break;
+    case 7: @NAME@_forward_kinematics(q, out); break;
+    case 8: @NAME@_link_poses(q, out); break;
+    case 9: @NAME@_jacobian(q, out); break;
+    default: @NAME@_jacobian_dot_qd(q, qd, out); break;
     }
 }
 
@@ -138,7 +144,11 @@ static void batch(int k, size_t count, const double *q, const double *qd, const 
     case 3: @NAME@_inverse_dynamics_batch(count, q, qd, qdd, out); break;
     case 4: @NAME@_forward_dynamics_batch(count, q, qd, tau, out); break;
     case 5: @NAME@_kinetic_energy_batch(count, q, qd, out); break;
-    default: @NAME@_potential_energy_batch(count, q, out); break;
+    case 6: @NAME@_potential_energy_batch(count, q, out); break;
+    case 7: @NAME@_forward_kinematics_batch(count, q, out); break;
+    case 8: @NAME@_link_poses_batch(count, q, out); break;
+    case 9: @NAME@_jacobian_batch(count, q, out); break;
+    default: @NAME@_jacobian_dot_qd_batch(count, q, qd, out); break;
     }
 }
 
@@ -409,7 +419,7 @@ def test_kernels_under_address_and_undefined_sanitizers(arm_id, programs, tmp_pa
 
     S = len(data)
     flat = np.fromfile(results, dtype="<f8")
-    sizes = [n * n, n * n, n, n, n, 1, 1]
+    sizes = [n * n, n * n, n, n, n, 1, 1, 16, (n + 1) * 16, 6 * n, 6]
     assert flat.size == S * sum(sizes)
     out, start = {}, 0
     for kernel, size in zip(KERNELS, sizes):
