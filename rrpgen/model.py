@@ -14,6 +14,7 @@ all e_z is the DH case and costs no more than it.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import sympy
 from sympy import ImmutableMatrix as Matrix
@@ -79,17 +80,21 @@ class Chain:
     def joint_names(self) -> tuple[str, ...]:
         return tuple(joint.name for joint in self.joints)
 
+    @cached_property
+    def _symbols(self) -> tuple[tuple[sympy.Symbol, ...], ...]:
+        return joint_symbols(self.joint_names)
+
     @property
     def q(self) -> tuple[sympy.Symbol, ...]:
-        return joint_symbols(self.joint_names)[0]
+        return self._symbols[0]
 
     @property
     def qd(self) -> tuple[sympy.Symbol, ...]:
-        return joint_symbols(self.joint_names)[1]
+        return self._symbols[1]
 
     @property
     def qdd(self) -> tuple[sympy.Symbol, ...]:
-        return joint_symbols(self.joint_names)[2]
+        return self._symbols[2]
 
     def numeric(self) -> Chain:
         """The same chain with every parameter replaced by its value."""
