@@ -87,6 +87,8 @@ def _parser() -> argparse.ArgumentParser:
     show.add_argument("--tau", action="store_true", help="also print the inverse dynamics tau")
     show.add_argument("--method", choices=METHODS, default="lagrange",
                       help="derivation: lagrange (default, the seed paper's) or newton_euler")
+    show.add_argument("--base-parameters", action="store_true",
+                      help="print the base inertial parameters instead, as combinations of the regressor's (text)")
     show.set_defaults(run=_show)
 
     new = commands.add_parser(
@@ -186,8 +188,13 @@ def _summary(result: Result, target: Path) -> str:
 
 
 def _show(args: argparse.Namespace) -> int:
-    from .show import show
+    from .show import base_parameters, show
 
+    if args.base_parameters:
+        if args.format != "text":
+            raise SpecError("--base-parameters prints text only; leave out --format")
+        print(base_parameters(_load(args)), end="")
+        return 0
     _, text = show(_load(args), args.format, numeric=args.numeric, tau=args.tau, fragment=args.fragment,
                    method=args.method)
     print(text, end="")

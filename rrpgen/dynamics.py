@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import sympy
 
+from .base_parameters import BaseParameters
 from .model import Chain
 from .tape import Tape
 
@@ -38,7 +39,8 @@ class Dynamics:
     ``bias`` = C q̇ + g + friction, ``qdd`` forward dynamics (over ``tau_in``),
     ``kinetic``/``potential`` energies (the rotors' ½ Ia q̇² included), ``regressor`` Y (None
     unless asked for) with τ = Y π for the inertial parameters π named ``parameter_names`` with
-    values ``parameter_values``.  All are expressions in q, q̇, q̈, ``tau_in`` and temps.
+    values ``parameter_values``, and ``base`` its base parameters (None without the regressor).
+    All are expressions in q, q̇, q̈, ``tau_in`` and temps.
     """
 
     chain: Chain
@@ -55,6 +57,7 @@ class Dynamics:
     kinetic: Expr
     potential: Expr
     regressor: Matrix | None
+    base: BaseParameters | None
     parameter_names: tuple[str, ...]
     parameter_values: Vector
     tool_pose: Vector
@@ -79,7 +82,7 @@ class Derived:
 def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = False) -> Dynamics:
     """Derive every dynamics quantity of ``chain`` with ``method`` (one of ``METHODS``); the
     regressor only ``with_regressor`` (it costs build time that most users do not need)."""
-    from . import kinematics, lagrange, newton_euler, regressor
+    from . import base_parameters, kinematics, lagrange, newton_euler, regressor
 
     derivations = {"newton_euler": newton_euler.derive, "lagrange": lagrange.derive}
     if method not in derivations:
@@ -98,11 +101,12 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     names, values = regressor.inertial_parameters(chain)
     kin = newton_euler.frames(chain, tape)
     Y = regressor.regressor(chain, tape, kin) if with_regressor else None
+    base = base_parameters.find(chain, tape, Y, names) if with_regressor else None
     poses = kinematics.body_poses(chain, tape, kin)
     tool = kinematics.tool_pose(chain, tape, poses)
     J = kinematics.jacobian(chain, tape, poses, tool)
     return Dynamics(chain, method, tape, tau_in, M, derived.C, derived.g, friction, tau, bias, tuple(solution),
-                    kinetic, derived.potential, Y, names, values, kinematics.flat(tool),
+                    kinetic, derived.potential, Y, base, names, values, kinematics.flat(tool),
                     kinematics.link_poses(chain, tape, poses), J, kinematics.jacobian_dot_qd(chain, tape, J))
 
 

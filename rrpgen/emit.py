@@ -134,6 +134,8 @@ def emit(kernels: Kernels, text_hash: str) -> Sources:
         "joint_names": kernels.joint_names,
         "parameter_names": kernels.parameter_names,
         "parameter_values": [_literal(v) for v in kernels.parameter_values],
+        "base_parameters": [(name, ", ".join(f"({k}, {_literal(v)})" for k, v in enumerate(row) if v != 0))
+                            for name, row in zip(kernels.base_parameter_names, kernels.base_parameter_map)],
         "method": kernels.method,
         "functions": functions,
         "version": __version__,
@@ -181,7 +183,8 @@ def _shape(kernels: Kernels, shape: str) -> tuple[int, ...]:
     """The array shape of one result of a kernel of the given kind."""
     n = kernels.n
     return {"matrix": (n, n), "vector": (n,), "scalar": (), "pose": (4, 4), "poses": (n + 1, 4, 4),
-            "jacobian": (6, n), "twist": (6,), "regressor": (n, len(kernels.parameter_names))}[shape]
+            "jacobian": (6, n), "twist": (6,), "regressor": (n, len(kernels.parameter_names)),
+            "base_regressor": (n, len(kernels.base_parameter_names))}[shape]
 
 
 def _template_source(name: str) -> str:

@@ -28,7 +28,7 @@ class KernelSpec:
     inputs: tuple[str, ...]
     output: str
     shape: str  # "matrix" (n, n), "vector" (n,), "scalar" (), "pose" (4, 4), "poses" (n + 1, 4, 4),
-    #             "jacobian" (6, n), "twist" (6,) or "regressor" (n, p)
+    #             "jacobian" (6, n), "twist" (6,), "regressor" (n, p) or "base_regressor" (n, r)
     doc: str
     select: Callable[[Dynamics], list[Expr]]
 
@@ -74,6 +74,12 @@ KERNEL_SPECS = (
         "Inertial-parameter regressor Y(q, qd, qdd), row-major (n, p): tau = Y pi for the parameters pi "
         "(inertial_parameter_names).", lambda d: _flat(d.regressor),
     ),
+    KernelSpec(
+        "base_regressor", ("q", "qd", "qdd"), "Y", "base_regressor",
+        "Base-parameter regressor Y_b(q, qd, qdd), row-major (n, r): tau = Y_b beta for the base parameters "
+        "beta = base_parameter_map pi (base_parameter_names).",
+        lambda d: [row[k] for row in d.regressor for k in d.base.columns],
+    ),
 )
 
 
@@ -108,6 +114,8 @@ class Kernels:
     input_names: dict[sympy.Symbol, str]
     parameter_names: tuple[str, ...]
     parameter_values: tuple[float, ...]
+    base_parameter_names: tuple[str, ...] = ()
+    base_parameter_map: tuple[tuple[float, ...], ...] = ()
 
 
 def optimize(dynamics: Dynamics, shared: bool = True) -> Kernels:
@@ -116,10 +124,12 @@ def optimize(dynamics: Dynamics, shared: bool = True) -> Kernels:
     input_names: dict[sympy.Symbol, str] = {}
     for array, symbols in (("q", chain.q), ("qd", chain.qd), ("qdd", chain.qdd), ("tau", dynamics.tau_in)):
         input_names.update({symbol: f"{array}[{i}]" for i, symbol in enumerate(symbols)})
-    specs = [spec for spec in KERNEL_SPECS if spec.name != "regressor" or dynamics.regressor is not None]
+    specs = [spec for spec in KERNEL_SPECS if "regressor" not in spec.name or dynamics.regressor is not None]
     kernels = tuple(_kernel(dynamics, spec, shared) for spec in specs)
+    base = dynamics.base
     return Kernels(chain.name, chain.n, tuple(j.name for j in chain.joints), dynamics.method, kernels, input_names,
-                   dynamics.parameter_names, tuple(float(v) for v in dynamics.parameter_values))
+                   dynamics.parameter_names, tuple(float(v) for v in dynamics.parameter_values),
+                   base.names if base else (), base.map if base else ())
 
 
 def _kernel(dynamics: Dynamics, spec: KernelSpec, shared: bool) -> Kernel:

@@ -110,6 +110,42 @@ def show(robot: Robot | str | Path, format: str = "text", numeric: bool = False,
     return result, render(result, format, fragment)
 
 
+def base_parameters(robot: Robot) -> str:
+    """The base parameters of ``robot`` as text: β_k = π_i + Σ c_kj π_j in the regressor's names, with
+    β_k's value for the spec's parameters, and the standard parameters that no β contains."""
+    from .base_parameters import TOLERANCE, find
+    from .newton_euler import frames
+    from .regressor import inertial_parameters, regressor
+
+    chain = robot.chain.numeric()
+    tape = Tape()
+    names, values = inertial_parameters(chain)
+    base = find(chain, tape, regressor(chain, tape, frames(chain, tape)), names)
+    pi = [float(v) for v in values]
+    lines = [f"{chain.name}: {len(base.names)} base parameters of {len(names)} (β = π_b + K π_d: the columns of the "
+             f"regressor that are combinations of earlier ones, to {TOLERANCE:g} of their norm, regrouped)"]
+    width = max(len(name) for name in base.names)
+    for name, row in zip(base.names, base.map):
+        terms = " ".join(_term(coefficient, names[k], first=not i)
+                         for i, (k, coefficient) in enumerate((k, c) for k, c in enumerate(row) if c != 0))
+        value = sum(c * v for c, v in zip(row, pi))
+        lines.append(f"  {name:<{width}} = {terms} = {value:.6g}")
+    lost = [names[k] for k in range(len(names)) if not any(row[k] for row in base.map)]
+    if lost:
+        lines.append(f"  not identifiable (no effect on τ): {', '.join(lost)}")
+    return "\n".join(lines) + "\n"
+
+
+def _term(coefficient: float, name: str, first: bool) -> str:
+    """``+ c name`` (or ``name``, ``- name``) of one β's sum."""
+    sign = "-" if coefficient < 0 else "+"
+    size = abs(coefficient)
+    text = name if size == 1 else f"{size:.12g} {name}"
+    if first:
+        return text if sign == "+" else f"-{text}"
+    return f"{sign} {text}"
+
+
 def model(robot: Robot | RobotSpec, tau: bool = False, method: str = "lagrange", numeric: bool = False,
           size_budget: int = SIZE_BUDGET, time_budget: float = TIME_BUDGET) -> Model:
     """Derive the transforms, M, C, g (and τ if ``tau``) of ``robot``, tidied within the budgets;
