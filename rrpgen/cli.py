@@ -67,6 +67,9 @@ def _parser() -> argparse.ArgumentParser:
     build.add_argument("--method", choices=METHODS, default="newton_euler",
                        help="derivation: newton_euler (default, fast) or lagrange (the seed paper's)")
     build.add_argument("--force", action="store_true", help="rebuild even if the cache holds this build")
+    build.add_argument("--runtime", metavar="NAMES", type=_names, default=(),
+                       help="make these spec parameters (comma-separated, or all) inputs of the generated code "
+                            "instead of constants: every function then takes params=")
     build.add_argument("--regressor", action="store_true",
                        help="also emit regressor(q, qd, qdd): Y with tau = Y pi (identification, adaptive control)")
     build.set_defaults(run=_build)
@@ -119,6 +122,14 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _names(text: str) -> tuple[str, ...]:
+    """``--runtime`` NAMES: comma-separated parameter names."""
+    names = tuple(name.strip() for name in text.split(","))
+    if not all(names):
+        raise argparse.ArgumentTypeError(f"expected comma-separated parameter names, got {text!r}")
+    return names
+
+
 def _frontend_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("URDF choices (a YAML spec may record them too)")
     group.add_argument("--base", metavar="LINK", help="first link of the chain (default: the root link)")
@@ -155,7 +166,7 @@ def _build(args: argparse.Namespace) -> int:
     from .extension import load_package
 
     progress = _progress if sys.stderr.isatty() else None
-    result = compile_build(_load(args), Options(method=args.method, regressor=args.regressor), progress=progress,
+    result = compile_build(_load(args), Options(method=args.method, regressor=args.regressor, runtime=args.runtime), progress=progress,
                            force=args.force)
     if progress:
         print("\r\033[K", end="", file=sys.stderr, flush=True)

@@ -16,18 +16,21 @@ from .extension import Lookup, build_package, cache_key, cached_package
 from .dynamics import METHODS, derive
 from .emit import Sources, emit
 from .optimize import Kernels, optimize
+from .model import Chain
 from .robot import Robot, from_spec, load_robot
-from .spec import RobotSpec
+from .spec import RobotSpec, SpecError
 
 
 @dataclass(frozen=True)
 class Options:
-    """How to compile: the derivation method, whether to run the final CSE pass, and whether to
-    add the inertial-parameter regressor."""
+    """How to compile: the derivation method, whether to run the final CSE pass, whether to add
+    the inertial-parameter regressor, and the parameters to take at run time besides the spec's
+    ``runtime`` list (``("all",)`` for every one)."""
 
     method: str = "newton_euler"
     cse: bool = True
     regressor: bool = False
+    runtime: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -90,11 +93,27 @@ def generate(robot: Robot | RobotSpec, options: Options = Options(), progress: P
         timings.append((label, time.perf_counter() - start))
         return value
 
-    chain = stage("model", robot.numeric)
+    runtime = robot.runtime_parameters(options.runtime)
+    chain = stage("model", robot.numeric, runtime)
+    if options.regressor:
+        _check_regressor_inputs(chain)
     dynamics = stage("dynamics", derive, chain, options.method, options.regressor)
     kernels = stage("optimize", optimize, dynamics, options.cse)
     sources = stage("emit", emit, kernels, robot.key)
     return kernels, sources
+
+
+def _check_regressor_inputs(chain: Chain) -> None:
+    """Refuse runtime parameters in the geometry or gravity of a build with the regressor: its base
+    parameters are combinations whose coefficients depend on them."""
+    runtime = {symbol for symbol, _ in chain.parameters}
+    fixed = [chain.gravity, *(part for joint in chain.joints
+                              for part in (joint.rotation, joint.translation, joint.axis, joint.offset, *joint.link_frame))]
+    found = set().union(*(sympy.sympify(part).free_symbols for part in fixed)) & runtime
+    if found:
+        raise SpecError(f"--regressor: runtime parameter {sorted(s.name for s in found)[0]!r} sets the geometry or gravity, "
+                        "on which the base parameters depend; only masses, centres of mass, inertias, friction and "
+                        "armature may be runtime in a build with the regressor")
 
 
 @functools.cache
@@ -118,8 +137,9 @@ def build(robot: Robot | RobotSpec | str | Path, options: Options = Options(), p
         start = time.perf_counter()
         robot = load_robot(robot, **choices)
         timings.append(("read", time.perf_counter() - start))
-    key = cache_key(robot.key, options.method, str(options.cse), str(options.regressor), __version__, sympy.__version__,
-                    _fingerprint())
+    runtime = robot.runtime_parameters(options.runtime)
+    key = cache_key(robot.key, options.method, str(options.cse), str(options.regressor), ",".join(runtime), __version__,
+                    sympy.__version__, _fingerprint())
     lookup = Lookup(None) if force else cached_package(robot.name, key)
     if lookup.package:
         return Result(robot, lookup.package, key, True, timings)

@@ -113,15 +113,17 @@ class Function:
     temps: tuple[tuple[str, str], ...]
     results: tuple[str, ...]
     ops: int
+    runtime: bool  # takes the runtime parameters in ``params``
 
     @property
     def signature(self) -> str:
-        arguments = ", ".join(f"const double *{name}" for name in self.inputs)
+        arguments = ", ".join(f"const double *{name}" for name in (*self.inputs, *("params",) * self.runtime))
         return f"void {self.symbol}({arguments}, double *{self.output})"
 
     @property
     def batch_signature(self) -> str:
-        arguments = ", ".join(f"const double *{name}" for name in self.inputs)
+        arguments = ", ".join([*(f"const double *{name}" for name in self.inputs),
+                               *("const double *params", "size_t params_step") * self.runtime])
         return f"void {self.symbol}_batch(size_t count, {arguments}, double *{self.output})"
 
 
@@ -136,6 +138,8 @@ def emit(kernels: Kernels, text_hash: str) -> Sources:
         "parameter_values": [_literal(v) for v in kernels.parameter_values],
         "base_parameters": [(name, ", ".join(f"({k}, {_literal(v)})" for k, v in enumerate(row) if v != 0))
                             for name, row in zip(kernels.base_parameter_names, kernels.base_parameter_map)],
+        "runtime_names": kernels.runtime_names,
+        "runtime_values": [_literal(v) for v in kernels.runtime_values],
         "method": kernels.method,
         "functions": functions,
         "version": __version__,
@@ -172,10 +176,11 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
         size=len(kernel.results),
         shape=_shape(kernels, kernel.shape),
         doc=kernel.doc,
-        unused=tuple(name for name in kernel.inputs if name not in used),
+        unused=tuple(name for name in (*kernel.inputs, *("params",) * bool(kernels.runtime_names)) if name not in used),
         temps=tuple((symbol.name, printer.doprint(expr)) for symbol, expr in kernel.temps),
         results=tuple(printer.doprint(expr) for expr in kernel.results),
         ops=kernel.ops,
+        runtime=bool(kernels.runtime_names),
     )
 
 

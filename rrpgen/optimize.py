@@ -104,7 +104,9 @@ class Kernel:
 
 @dataclass(frozen=True)
 class Kernels:
-    """All kernels of one robot and the C name of each input symbol (``q[0]``, ``qd[2]``...)."""
+    """All kernels of one robot and the C name of each input symbol (``q[0]``, ``qd[2]``,
+    ``params[1]``...); ``runtime_names``/``runtime_values`` the parameters every kernel takes in
+    ``params`` and their spec values; ``parameter_values`` the inertial parameters π at those."""
 
     name: str
     n: int
@@ -116,6 +118,8 @@ class Kernels:
     parameter_values: tuple[float, ...]
     base_parameter_names: tuple[str, ...] = ()
     base_parameter_map: tuple[tuple[float, ...], ...] = ()
+    runtime_names: tuple[str, ...] = ()
+    runtime_values: tuple[float, ...] = ()
 
 
 def optimize(dynamics: Dynamics, shared: bool = True) -> Kernels:
@@ -124,12 +128,15 @@ def optimize(dynamics: Dynamics, shared: bool = True) -> Kernels:
     input_names: dict[sympy.Symbol, str] = {}
     for array, symbols in (("q", chain.q), ("qd", chain.qd), ("qdd", chain.qdd), ("tau", dynamics.tau_in)):
         input_names.update({symbol: f"{array}[{i}]" for i, symbol in enumerate(symbols)})
+    input_names.update({symbol: f"params[{i}]" for i, (symbol, _) in enumerate(chain.parameters)})
+    defaults = dict(chain.parameters)
     specs = [spec for spec in KERNEL_SPECS if "regressor" not in spec.name or dynamics.regressor is not None]
     kernels = tuple(_kernel(dynamics, spec, shared) for spec in specs)
     base = dynamics.base
     return Kernels(chain.name, chain.n, tuple(j.name for j in chain.joints), dynamics.method, kernels, input_names,
-                   dynamics.parameter_names, tuple(float(v) for v in dynamics.parameter_values),
-                   base.names if base else (), base.map if base else ())
+                   dynamics.parameter_names, tuple(float(v.xreplace(defaults)) for v in dynamics.parameter_values),
+                   base.names if base else (), base.map if base else (),
+                   tuple(symbol.name for symbol, _ in chain.parameters), tuple(float(v) for _, v in chain.parameters))
 
 
 def _kernel(dynamics: Dynamics, spec: KernelSpec, shared: bool) -> Kernel:
@@ -162,7 +169,7 @@ def _kernel(dynamics: Dynamics, spec: KernelSpec, shared: bool) -> Kernel:
 def _temp_prefix(dynamics: Dynamics) -> str:
     """``x`` for temps x0, x1, ..., or the first other letter that no input symbol is named like."""
     chain = dynamics.chain
-    names = {symbol.name for symbol in (*chain.q, *chain.qd, *chain.qdd)}
+    names = {symbol.name for symbol in (*chain.q, *chain.qd, *chain.qdd, *(s for s, _ in chain.parameters))}
     return next(p for p in ("x", "t", "u", "w", "v", "xt") if not any(re.fullmatch(p + r"\d+", n) for n in names))
 
 

@@ -41,11 +41,26 @@ class Robot:
         """The content hash of what was read and every choice that shapes the model."""
         return self.chain.source_hash
 
-    def numeric(self) -> Chain:
-        """The chain with every parameter replaced by its value."""
+    def numeric(self, runtime: tuple[str, ...] = ()) -> Chain:
+        """The chain with every parameter replaced by its value, but the ``runtime`` ones (checked
+        by ``runtime_parameters``), which stay symbols (``Chain.parameters`` holds them, in order)."""
         if self.spec is not None:
-            return replace(chain_from_dh(self.spec.numeric()), name=self.chain.name, source_hash=self.chain.source_hash)
+            return replace(chain_from_dh(self.spec.numeric(runtime)), name=self.chain.name,
+                           source_hash=self.chain.source_hash)
         return self.chain.numeric()
+
+    def runtime_parameters(self, extra: tuple[str, ...] = ()) -> tuple[str, ...]:
+        """The spec's runtime parameters followed by those of ``extra`` (``--runtime``; ``all``
+        for every parameter) that it does not list already, checked."""
+        if not extra:
+            return self.spec.runtime if self.spec else ()
+        if self.spec is None:
+            raise SpecError(f"--runtime: {self.name} is read from a URDF, which has no named parameters; "
+                            "write a YAML spec with parameters to make values runtime")
+        if list(extra) == ["all"]:
+            return self.spec.check_runtime(["all"], "--runtime")
+        return self.spec.check_runtime([*self.spec.runtime, *(e for e in extra if e not in self.spec.runtime)],
+                                       "--runtime")
 
 
 def from_spec(spec: RobotSpec, name: str | None = None, strict: bool = False) -> Robot:

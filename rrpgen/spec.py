@@ -15,6 +15,7 @@ import hashlib
 import keyword
 import math
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -27,7 +28,7 @@ from .expressions import RESERVED, ExpressionError, parse_expression
 JOINT_TYPES = ("revolute", "prismatic")
 CONVENTIONS = ("standard", "modified")
 INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
-_TOP_KEYS = ("name", "convention", "gravity", "parameters", "links", "strict", "tool")
+_TOP_KEYS = ("name", "convention", "gravity", "parameters", "runtime", "links", "strict", "tool")
 _TOOL_KEYS = ("xyz", "rpy")
 _URDF_KEYS = ("urdf", "name", "base", "tip", "lock", "gravity", "strict")
 _LINK_KEYS = ("name", "joint", "a", "alpha", "d", "theta", "mass", "com", "inertia", "friction", "armature", "motor")
@@ -74,8 +75,10 @@ class Link:
 class RobotSpec:
     """A validated robot description.
 
-    ``parameters`` maps each parameter symbol to its exact value; ``text_hash`` is the SHA-256 of
-    the spec's text, named in generated preambles and used in cache keys.
+    ``parameters`` maps each parameter symbol to its exact value; ``uses`` names, per parameter
+    defined from others, the ones its definition reads; ``runtime`` names the parameters that the
+    generated code takes as inputs; ``text_hash`` is the SHA-256 of the spec's text, named in
+    generated preambles and used in cache keys.
     """
 
     name: str
@@ -86,18 +89,42 @@ class RobotSpec:
     text_hash: str
     warnings: tuple[str, ...] = ()
     tool: tuple[tuple[sympy.Expr, ...], tuple[sympy.Expr, ...]] = ((0, 0, 0), (0, 0, 0))
+    runtime: tuple[str, ...] = ()
+    uses: tuple[tuple[str, tuple[str, ...]], ...] = ()
 
     @property
     def n(self) -> int:
         return len(self.links)
 
+    def check_runtime(self, names: Iterable[str], path: str) -> tuple[str, ...]:
+        """``names`` (``all``: every parameter) checked to be parameters that no other parameter's
+        definition reads (it would keep the value it was defined with); ``path`` names the source."""
+        declared = [symbol.name for symbol, _ in self.parameters]
+        names = declared if list(names) == ["all"] else list(names)
+        for index, name in enumerate(names):
+            where = f"{path}[{index}]" if path == "runtime" else path
+            if name not in declared:
+                close = difflib.get_close_matches(str(name), declared, n=1)
+                hint = f"did you mean {close[0]!r}?" if close else (
+                    f"expected one of {', '.join(declared)}" if declared else "the spec has no parameters")
+                raise SpecError(f"{where}: {printable(str(name))!r} is not a parameter; {hint}")
+            if name in names[:index]:
+                raise SpecError(f"{where}: parameter {name!r} is listed twice")
+        for dependent, used in self.uses:
+            late = [name for name in used if name in names]
+            if late and dependent not in names:
+                raise SpecError(f"{path}: parameter {dependent!r} is defined from runtime parameter {late[0]!r}; "
+                                f"make {dependent!r} runtime too, or give it a value of its own")
+        return tuple(names)
+
     @property
     def joint_names(self) -> tuple[str, ...]:
         return tuple(link.name for link in self.links)
 
-    def numeric(self) -> RobotSpec:
-        """The same robot with every parameter replaced by its value."""
-        values = dict(self.parameters)
+    def numeric(self, keep: tuple[str, ...] = ()) -> RobotSpec:
+        """The same robot with every parameter but those named in ``keep`` replaced by its value."""
+        values = {symbol: value for symbol, value in self.parameters if symbol.name not in keep}
+        kept = tuple((symbol, value) for name in keep for symbol, value in self.parameters if symbol.name == name)
 
         def sub(expr: sympy.Expr) -> sympy.Expr:
             return sympy.sympify(expr).xreplace(values) if values else expr
@@ -120,8 +147,8 @@ class RobotSpec:
             for link in self.links
         )
         return RobotSpec(
-            self.name, self.convention, tuple(sub(g) for g in self.gravity), (), links, self.text_hash, self.warnings,
-            tuple(tuple(sub(v) for v in part) for part in self.tool),
+            self.name, self.convention, tuple(sub(g) for g in self.gravity), kept, links, self.text_hash, self.warnings,
+            tuple(tuple(sub(v) for v in part) for part in self.tool), keep,
         )
 
 
@@ -215,6 +242,7 @@ class _Validator:
         self.text_hash = hashlib.sha256(text.encode("utf-8")).hexdigest()
         self.symbols: dict[str, sympy.Symbol] = {}
         self.values: dict[sympy.Symbol, sympy.Expr] = {}
+        self.uses: dict[str, tuple[str, ...]] = {}
         self.strict = False
         self.warnings: list[str] = []
 
@@ -319,8 +347,12 @@ class _Validator:
                     raise SpecError(f"links[{index}].name: {derived!r} (this joint's variable or rate) is also a parameter name")
         tool = self.mapping(top.get("tool", {}), "tool", _TOOL_KEYS, ())
         tool = tuple(self.vector(tool.get(key, [0, 0, 0]), f"tool.{key}") for key in _TOOL_KEYS)
-        return RobotSpec(name, convention, gravity, tuple(self.values.items()), parsed, self.text_hash,
-                         tuple(self.warnings), tool)
+        spec = RobotSpec(name, convention, gravity, tuple(self.values.items()), parsed, self.text_hash,
+                         tuple(self.warnings), tool, (), tuple(self.uses.items()))
+        runtime = top.get("runtime", [])
+        if runtime != "all" and not (isinstance(runtime, list) and all(isinstance(item, str) for item in runtime)):
+            raise SpecError(f"runtime: expected a list of parameter names or all, got {_show(runtime)}")
+        return replace(spec, runtime=spec.check_runtime(["all"] if runtime == "all" else runtime, "runtime"))
 
     def urdf_reference(self, document: dict) -> UrdfReference:
         top = self.mapping(document, "", _URDF_KEYS, ("urdf",))
@@ -358,6 +390,9 @@ class _Validator:
             name = self.identifier(key, path)
             expr = self.scalar(item, path)
             symbol = sympy.Symbol(name, real=True)
+            used = tuple(sorted(s.name for s in sympy.sympify(expr).free_symbols))
+            if used:
+                self.uses[name] = used
             self.values[symbol] = sympy.sympify(expr).xreplace(self.values)
             self.symbols[name] = symbol
 

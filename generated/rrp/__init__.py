@@ -41,13 +41,19 @@ def _load_fast():
 
 _fast = _load_fast()
 
-__all__ = ["M", "C", "g", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy", "forward_kinematics", "link_poses", "jacobian", "jacobian_dot_qd", "n", "joint_names", "inertial_parameter_names", "inertial_parameters"]
+__all__ = ["M", "C", "g", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy", "forward_kinematics", "link_poses", "jacobian", "jacobian_dot_qd", "n", "joint_names", "parameter_names", "parameter_values", "inertial_parameter_names", "inertial_parameters"]
 
 n = 3
 joint_names = ("theta1", "theta2", "d3", )
+parameter_names = ()
+"""The runtime parameters that every function takes in ``params=`` (none: all are compiled in)."""
+parameter_values = _np.array([])
+"""The spec's values of ``parameter_names``, the default of ``params=``."""
+parameter_values.setflags(write=False)
 inertial_parameter_names = ("m_theta1", "mcx_theta1", "mcy_theta1", "mcz_theta1", "Ixx_theta1", "Ixy_theta1", "Iyy_theta1", "Ixz_theta1", "Iyz_theta1", "Izz_theta1", "m_theta2", "mcx_theta2", "mcy_theta2", "mcz_theta2", "Ixx_theta2", "Ixy_theta2", "Iyy_theta2", "Ixz_theta2", "Iyz_theta2", "Izz_theta2", "m_d3", "mcx_d3", "mcy_d3", "mcz_d3", "Ixx_d3", "Ixy_d3", "Iyy_d3", "Ixz_d3", "Iyz_d3", "Izz_d3", )
 """The parameters pi of ``regressor``: per link m, m c, I about the link frame's origin (Pinocchio's order), then friction and armature."""
 inertial_parameters = _np.array([4.0, 0.0, 0.0, -0.8, 0.22000000000000003, 0.0, 0.22000000000000003, 0.0, 0.0, 0.02, 2.5, 0.0, 0.0, -0.1875, 0.0240625, 0.0, 0.0260625, 0.0, 0.0, 0.008, 1.5, 0.0, 0.0, -0.375, 0.12575, 0.0, 0.12575, 0.0, 0.0, 0.002])
+"""pi at the spec's parameter values."""
 inertial_parameters.setflags(write=False)
 
 _ndarray = _np.ndarray
