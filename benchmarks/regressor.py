@@ -1,9 +1,12 @@
-"""The regressor Y(q, qd, qdd) against Pinocchio's ``computeJointTorqueRegressor``, from Python.
+"""The regressor Y(q, qd, qdd) and base regressor Y_b against Pinocchio's
+``computeJointTorqueRegressor``, and what runtime parameters cost, from Python.
 
-For each arm (default panda, from ``examples/``): rrpgen's ``regressor`` on one state, and per
-state in one batched call of N states (``threads=1``, with and without a preallocated ``out=``);
-Pinocchio's call on one state and in a Python loop over the states, with a model built from the
-same DH rows (``tests/oracle.py``).  Medians over repeats; ratio = Pinocchio / rrpgen (> 1: rrpgen
+For each arm (default panda, from ``examples/``): rrpgen's ``regressor`` and ``base_regressor``
+on one state, and per state in one batched call of N states (``threads=1``, with and without a
+preallocated ``out=``); Pinocchio's call on one state and in a Python loop over the states, with a
+model built from the same DH rows (``tests/oracle.py``).  Then ``inverse_dynamics`` of the
+constant build against a build with every spec parameter at run time (``runtime: all``, for the
+Panda its lengths: the kernels keep them as inputs), single call and per state in a batch.  Medians over repeats; ratio = Pinocchio / rrpgen (> 1: rrpgen
 is faster).  The two are checked against each other first (modified DH: column for column).
 Timings are printed, never asserted.
 
@@ -61,12 +64,48 @@ def bench(name: str, path: Path, batch: int) -> list[str]:
             pin.computeJointTorqueRegressor(arm.model, arm.data, Q[k], QD[k], QDD[k])
 
     pin_loop = per_call(loop, 1, 5) / count
+    base_out = np.empty((batch, n, len(module.base_parameter_names)))
+    base_single = per_call(lambda: module.base_regressor(q, qd, qdd), 20000)
+    base_state = per_call(lambda: module.base_regressor(Q, QD, QDD, out=base_out, threads=1), 3, 5) / batch
+    ops = {kernel: _ops(module, kernel) for kernel in ("regressor", "base_regressor")}
     return [
         f"{name}: n = {n}, p = {len(module.inertial_parameter_names)}, rrpgen vs Pinocchio max |diff| {same}",
         f"  single call:      rrpgen {single * 1e9:8.0f} ns   Pinocchio {pin_single * 1e9:8.0f} ns   ratio {pin_single / single:5.1f}",
         f"  per state, batch: rrpgen {per_state * 1e9:8.0f} ns   (out= {per_state_out * 1e9:6.0f} ns)   "
         f"Pinocchio loop {pin_loop * 1e9:8.0f} ns   rrpgen/Pinocchio {per_state / pin_loop:5.3f} (out= {per_state_out / pin_loop:5.3f})",
+        f"  base regressor (r = {len(module.base_parameter_names)}, {ops['base_regressor']:,} ops vs {ops['regressor']:,}): "
+        f"single {base_single * 1e9:6.0f} ns (ratio {pin_single / base_single:4.1f}), per state with out= "
+        f"{base_state * 1e9:5.0f} ns ({base_state / pin_loop:5.3f} of Pinocchio's regressor)",
+        *runtime_cost(name, path, batch),
     ]
+
+
+def _ops(module, kernel: str) -> int:
+    """The operation count that the generated C states for ``kernel``."""
+    import re
+
+    source = next(p for p in Path(module.__file__).parent.glob("*.c") if not p.name.endswith("_python.c")).read_text()
+    return int(re.search(rf"\. (\d+) operations\. \*/\nvoid \w+?_{kernel}\(", source).group(1))
+
+
+def runtime_cost(name: str, path: Path, batch: int) -> list[str]:
+    """inverse_dynamics of the constant build against one with every parameter at run time."""
+    import rrpgen
+
+    constant, runtime = rrpgen.build(path), rrpgen.build(path, runtime="all")
+    if not runtime.parameter_names:
+        return [f"  runtime parameters: {name} has none"]
+    n = constant.n
+    rng = np.random.default_rng(1)
+    Q, QD, QDD = (rng.uniform(-1, 1, (batch, n)) for _ in range(3))
+    out = np.empty((batch, n))
+    rows = []
+    for label, module in (("constant", constant), (f"runtime ({', '.join(runtime.parameter_names)})", runtime)):
+        single = per_call(lambda: module.inverse_dynamics(Q[0], QD[0], QDD[0]), 20000)
+        state = per_call(lambda: module.inverse_dynamics(Q, QD, QDD, out=out, threads=1), 3, 5) / batch
+        rows.append(f"  inverse_dynamics, {label}: {_ops(module, 'inverse_dynamics'):,} ops, single {single * 1e9:5.0f} ns, "
+                    f"per state {state * 1e9:5.0f} ns")
+    return rows
 
 
 def main(argv: list[str] | None = None) -> int:
