@@ -22,13 +22,15 @@ __all__ = ["build", "load_robot", "load_spec", "parse_spec", "Robot", "RobotSpec
 def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", force: bool = False, *,
           base: str | None = None, tip: str | None = None, lock: dict[str, float] | None = None,
           name: str | None = None, strict: bool = False, regressor: bool = False,
-          runtime: tuple[str, ...] | list[str] | str = ()) -> ModuleType:
+          derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = ()) -> ModuleType:
     """Compile ``robot`` (a YAML spec or URDF file, a ``Robot`` or a ``RobotSpec``) and return the
     generated module.
 
     For a URDF, ``base`` and ``tip`` choose the chain and ``lock`` holds other joints at values
     (default 0); ``name`` names the module; ``strict`` refuses inertias that no rigid body has;
     ``regressor`` adds ``regressor(q, qd, qdd)``, the Y of τ = Y π, and the base regressor;
+    ``derivatives`` adds the derivatives of inverse and forward dynamics and ``mass_matrix_inverse``;
+    ``terms`` adds ``terms(q, qd)``, M, C and g in one call;
     ``runtime`` names spec parameters (or ``"all"``) that the functions take in ``params=``.
     Front-end warnings (and a mass matrix found singular) are issued as ``RuntimeWarning``.
     Built once, then served from the cache (``$RRPGEN_CACHE_DIR``, default ``~/.cache/rrpgen``);
@@ -41,7 +43,7 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
     from .extension import load_package
 
     choices = {"base": base, "tip": tip, "lock": lock, "name": name, "strict": strict}
-    options = Options(method=method, regressor=regressor, runtime=(runtime,) if isinstance(runtime, str) else tuple(runtime))
+    options = Options(method=method, regressor=regressor, derivatives=derivatives, terms=terms, runtime=(runtime,) if isinstance(runtime, str) else tuple(runtime))
     result = compile_build(robot, options, force=force, **choices)
     try:
         module = load_package(result.package, result.key)

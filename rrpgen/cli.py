@@ -70,6 +70,11 @@ def _parser() -> argparse.ArgumentParser:
     build.add_argument("--runtime", metavar="NAMES", type=_names, default=(),
                        help="make these spec parameters (comma-separated, or all) inputs of the generated code "
                             "instead of constants: every function then takes params=")
+    build.add_argument("--derivatives", action="store_true",
+                       help="also emit inverse_dynamics_derivatives, forward_dynamics_derivatives and "
+                            "mass_matrix_inverse (trajectory optimisation, MPC)")
+    build.add_argument("--terms", action="store_true",
+                       help="also emit terms(q, qd): M, C and g in one call (a computed-torque loop)")
     build.add_argument("--regressor", action="store_true",
                        help="also emit regressor(q, qd, qdd): Y with tau = Y pi (identification, adaptive control)")
     build.set_defaults(run=_build)
@@ -166,7 +171,8 @@ def _build(args: argparse.Namespace) -> int:
     from .extension import load_package
 
     progress = _progress if sys.stderr.isatty() else None
-    result = compile_build(_load(args), Options(method=args.method, regressor=args.regressor, runtime=args.runtime), progress=progress,
+    result = compile_build(_load(args), Options(method=args.method, regressor=args.regressor, derivatives=args.derivatives,
+                                                   terms=args.terms, runtime=args.runtime), progress=progress,
                            force=args.force)
     if progress:
         print("\r\033[K", end="", file=sys.stderr, flush=True)
@@ -191,9 +197,10 @@ def _summary(result: Result, target: Path) -> str:
         total = sum(seconds for _, seconds in result.timings)
         stages = ", ".join(f"{label} {seconds:.2f} s" for label, seconds in result.timings)
         lines.append(f"  stages: {stages}; total {total:.2f} s")
-        lines.append(f"  {'kernel':<18} {'ops unshared':>14} {'ops after CSE':>14}")
+        width = max(len(kernel.name) for kernel in result.kernels.kernels)
+        lines.append(f"  {'kernel':<{width}} {'ops unshared':>14} {'ops after CSE':>14}")
         for kernel in result.kernels.kernels:
-            lines.append(f"  {kernel.name:<18} {kernel.ops_unshared:>14,} {kernel.ops:>14,}")
+            lines.append(f"  {kernel.name:<{width}} {kernel.ops_unshared:>14,} {kernel.ops:>14,}")
     lines.append(f"  package: {target}/  (import {spec.name} with {target.parent} on sys.path)")
     return "\n".join(lines)
 

@@ -24,12 +24,14 @@ from .spec import RobotSpec, SpecError
 @dataclass(frozen=True)
 class Options:
     """How to compile: the derivation method, whether to run the final CSE pass, whether to add
-    the inertial-parameter regressor, and the parameters to take at run time besides the spec's
-    ``runtime`` list (``("all",)`` for every one)."""
+    the inertial-parameter regressor, the derivatives of the dynamics and ``terms``, and the
+    parameters to take at run time besides the spec's ``runtime`` list (``("all",)`` for every one)."""
 
     method: str = "newton_euler"
     cse: bool = True
     regressor: bool = False
+    derivatives: bool = False
+    terms: bool = False
     runtime: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
@@ -97,8 +99,8 @@ def generate(robot: Robot | RobotSpec, options: Options = Options(), progress: P
     chain = stage("model", robot.numeric, runtime)
     if options.regressor:
         _check_regressor_inputs(chain)
-    dynamics = stage("dynamics", derive, chain, options.method, options.regressor)
-    kernels = stage("optimize", optimize, dynamics, options.cse)
+    dynamics = stage("dynamics", derive, chain, options.method, options.regressor, options.derivatives)
+    kernels = stage("optimize", optimize, dynamics, options.cse, options.terms)
     sources = stage("emit", emit, kernels, robot.key)
     return kernels, sources
 
@@ -138,7 +140,7 @@ def build(robot: Robot | RobotSpec | str | Path, options: Options = Options(), p
         robot = load_robot(robot, **choices)
         timings.append(("read", time.perf_counter() - start))
     runtime = robot.runtime_parameters(options.runtime)
-    key = cache_key(robot.key, options.method, str(options.cse), str(options.regressor), ",".join(runtime), __version__,
+    key = cache_key(robot.key, options.method, str(options.cse), str(options.regressor), str(options.derivatives), str(options.terms), ",".join(runtime), __version__,
                     sympy.__version__, _fingerprint())
     lookup = Lookup(None) if force else cached_package(robot.name, key)
     if lookup.package:

@@ -39,7 +39,8 @@ class Dynamics:
     ``bias`` = C q̇ + g + friction, ``qdd`` forward dynamics (over ``tau_in``),
     ``kinetic``/``potential`` energies (the rotors' ½ Ia q̇² included), ``regressor`` Y (None
     unless asked for) with τ = Y π for the inertial parameters π named ``parameter_names`` with
-    values ``parameter_values``, and ``base`` its base parameters (None without the regressor).
+    values ``parameter_values``, and ``base`` its base parameters (None without the regressor);
+    ``derivatives`` (None unless asked for) holds ∂τ/∂q, ∂τ/∂q̇, ∂q̈/∂q, ∂q̈/∂q̇ and M⁻¹.
     All are expressions in q, q̇, q̈, ``tau_in`` and temps.
     """
 
@@ -58,6 +59,7 @@ class Dynamics:
     potential: Expr
     regressor: Matrix | None
     base: BaseParameters | None
+    derivatives: tuple[Matrix, Matrix, Matrix, Matrix, Matrix] | None
     parameter_names: tuple[str, ...]
     parameter_values: Vector
     tool_pose: Vector
@@ -79,10 +81,12 @@ class Derived:
     potential: Expr
 
 
-def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = False) -> Dynamics:
+def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = False,
+           with_derivatives: bool = False) -> Dynamics:
     """Derive every dynamics quantity of ``chain`` with ``method`` (one of ``METHODS``); the
-    regressor only ``with_regressor`` (it costs build time that most users do not need)."""
-    from . import base_parameters, kinematics, lagrange, newton_euler, regressor
+    regressor only ``with_regressor`` and the derivatives only ``with_derivatives`` (they cost
+    build time that most users do not need)."""
+    from . import base_parameters, derivatives, kinematics, lagrange, newton_euler, regressor
 
     derivations = {"newton_euler": newton_euler.derive, "lagrange": lagrange.derive}
     if method not in derivations:
@@ -102,11 +106,16 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     kin = newton_euler.frames(chain, tape)
     Y = regressor.regressor(chain, tape, kin) if with_regressor else None
     base = base_parameters.find(chain, tape, Y, names) if with_regressor else None
+    if with_derivatives:
+        dtau = derivatives.inverse_dynamics_derivatives(chain, tape, tau)
+        derived_derivatives = (*dtau, *derivatives.forward_dynamics_derivatives(chain, tape, M, dtau, solution))
+    else:
+        derived_derivatives = None
     poses = kinematics.body_poses(chain, tape, kin)
     tool = kinematics.tool_pose(chain, tape, poses)
     J = kinematics.jacobian(chain, tape, poses, tool)
     return Dynamics(chain, method, tape, tau_in, M, derived.C, derived.g, friction, tau, bias, tuple(solution),
-                    kinetic, derived.potential, Y, base, names, values, kinematics.flat(tool),
+                    kinetic, derived.potential, Y, base, derived_derivatives, names, values, kinematics.flat(tool),
                     kinematics.link_poses(chain, tape, poses), J, kinematics.jacobian_dot_qd(chain, tape, J))
 
 

@@ -108,12 +108,25 @@ class Function:
     output: str
     size: int
     shape: tuple[int, ...]
+    parts: tuple[tuple[int, ...], ...]  # the shapes of the results, one after another in the output; () for one
     doc: str
     unused: tuple[str, ...]
     temps: tuple[tuple[str, str], ...]
     results: tuple[str, ...]
     ops: int
     runtime: bool  # takes the runtime parameters in ``params``
+
+    @property
+    def part_slices(self) -> list[tuple[tuple[int, ...], int, int]]:
+        """(shape, offset, size) of each result in the output array of a kernel with parts."""
+        slices, offset = [], 0
+        for shape in self.parts:
+            size = 1
+            for extent in shape:
+                size *= extent
+            slices.append((shape, offset, size))
+            offset += size
+        return slices
 
     @property
     def signature(self) -> str:
@@ -174,7 +187,8 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
         inputs=kernel.inputs,
         output=kernel.output,
         size=len(kernel.results),
-        shape=_shape(kernels, kernel.shape),
+        shape=(len(kernel.results),) if isinstance(kernel.shape, tuple) else _shape(kernels, kernel.shape),
+        parts=tuple(_shape(kernels, kind) for kind in kernel.shape) if isinstance(kernel.shape, tuple) else (),
         doc=kernel.doc,
         unused=tuple(name for name in (*kernel.inputs, *("params",) * bool(kernels.runtime_names)) if name not in used),
         temps=tuple((symbol.name, printer.doprint(expr)) for symbol, expr in kernel.temps),

@@ -11,11 +11,14 @@ folder that cannot be written falls back to a build in a temporary folder.
 from __future__ import annotations
 
 import fcntl
+import functools
 import hashlib
 import importlib.util
 import json
 import os
+import shlex
 import shutil
+import subprocess
 import sys
 import sysconfig
 import tempfile
@@ -31,6 +34,24 @@ COMPILE_FLAGS = ("-O2", "-g0", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-
 """Flags for the extension: strict on our source; cffi's own wrapper has unused parameters."""
 
 
+@functools.cache
+def machine_flags() -> tuple[tuple[str, ...], str]:
+    """The instruction-set flags for the machine that builds (``-march=native`` where the C
+    compiler takes it, else none) and what they resolve to (the compiler's expansion of them),
+    which goes into the cache key: a cache shared by different machines never serves one's
+    build to another.  ISO C mode keeps floating-point contraction off, so the results are the
+    same as a portable build's, bit for bit."""
+    compiler = shlex.split(sysconfig.get_config_var("CC") or "cc")
+    try:
+        probe = subprocess.run([*compiler, "-march=native", "-###", "-x", "c", "-c", os.devnull, "-o", os.devnull],
+                               capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.SubprocessError):
+        return (), ""
+    if probe.returncode != 0:
+        return (), ""
+    return ("-march=native",), hashlib.sha256(probe.stderr.encode()).hexdigest()
+
+
 class BuildError(RuntimeError):
     """The C compiler or the cffi build failed; the message carries the compiler's first error."""
 
@@ -44,12 +65,15 @@ def cache_root() -> Path:
 
 
 def cache_key(*parts: str) -> str:
-    """SHA-256 over ``parts`` plus the compiler flags, the Python ABI, cffi and numpy versions."""
+    """SHA-256 over ``parts`` plus the compiler flags, the machine's instruction set, the Python ABI,
+    cffi and numpy versions."""
     import cffi
     import numpy
 
     digest = hashlib.sha256()
-    for part in (*parts, *COMPILE_FLAGS, sysconfig.get_config_var("EXT_SUFFIX") or "", sys.version, cffi.__version__, numpy.__version__):
+    flags, machine = machine_flags()
+    for part in (*parts, *COMPILE_FLAGS, *flags, machine, sysconfig.get_config_var("EXT_SUFFIX") or "", sys.version,
+                 cffi.__version__, numpy.__version__):
         digest.update(part.encode("utf-8") + b"\0")
     return digest.hexdigest()
 
@@ -186,7 +210,7 @@ def _compile(sources: Sources, package: Path, work: Path) -> None:
         f'#include "{sources.name}.h"',
         sources=[str(package / f"{sources.name}.c"), str(package / f"{sources.name}_python.c")],
         include_dirs=[str(package), numpy.get_include()],
-        extra_compile_args=list(COMPILE_FLAGS),
+        extra_compile_args=[*COMPILE_FLAGS, *machine_flags()[0]],
         libraries=["m"],
     )
     work.mkdir()

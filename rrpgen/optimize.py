@@ -27,10 +27,12 @@ class KernelSpec:
     name: str
     inputs: tuple[str, ...]
     output: str
-    shape: str  # "matrix" (n, n), "vector" (n,), "scalar" (), "pose" (4, 4), "poses" (n + 1, 4, 4),
-    #             "jacobian" (6, n), "twist" (6,), "regressor" (n, p) or "base_regressor" (n, r)
+    shape: str | tuple[str, ...]  # "matrix" (n, n), "vector" (n,), "scalar" (), "pose" (4, 4), "poses"
+    # (n + 1, 4, 4), "jacobian" (6, n), "twist" (6,), "regressor" (n, p) or "base_regressor" (n, r);
+    # a tuple for several results written one after another into one output array
     doc: str
     select: Callable[[Dynamics], list[Expr]]
+    group: str = ""  # "": always; "terms", "regressor", "derivatives": only in builds that ask for them
 
 
 def _flat(matrix) -> list[Expr]:
@@ -69,17 +71,35 @@ KERNEL_SPECS = (
     KernelSpec("jacobian_dot_qd", ("q", "qd"), "a", "twist",
                "dJ/dt qd (6): classical acceleration of the tool origin, then angular acceleration, at qdd = 0, "
                "in base-frame axes.", lambda d: list(d.jacobian_dot_qd)),
+    KernelSpec("terms", ("q", "qd"), "MCg", ("matrix", "matrix", "vector"),
+               "M(q){armature}, C(q, qd) and g(q) in one call that shares their trigonometry and kinematics: "
+               "M then C (each n x n row-major), then g.", lambda d: _flat(d.M) + _flat(d.C) + list(d.g), "terms"),
     KernelSpec(
         "regressor", ("q", "qd", "qdd"), "Y", "regressor",
         "Inertial-parameter regressor Y(q, qd, qdd), row-major (n, p): tau = Y pi for the parameters pi "
-        "(inertial_parameter_names).", lambda d: _flat(d.regressor),
+        "(inertial_parameter_names).", lambda d: _flat(d.regressor), "regressor",
     ),
     KernelSpec(
         "base_regressor", ("q", "qd", "qdd"), "Y", "base_regressor",
         "Base-parameter regressor Y_b(q, qd, qdd), row-major (n, r): tau = Y_b beta for the base parameters "
         "beta = base_parameter_map pi (base_parameter_names).",
-        lambda d: [row[k] for row in d.regressor for k in d.base.columns],
+        lambda d: [row[k] for row in d.regressor for k in d.base.columns], "regressor",
     ),
+    KernelSpec(
+        "inverse_dynamics_derivatives", ("q", "qd", "qdd"), "dtau", ("matrix", "matrix"),
+        "Derivatives of inverse dynamics: dtau/dq, then dtau/dqd, each n x n row-major (dtau/dqdd is M); "
+        "sign(qd) of Coulomb friction counts as constant.", lambda d: _flat(d.derivatives[0]) + _flat(d.derivatives[1]),
+        "derivatives",
+    ),
+    KernelSpec(
+        "forward_dynamics_derivatives", ("q", "qd", "tau"), "dqdd", ("matrix", "matrix", "matrix"),
+        "Derivatives of forward dynamics: dqdd/dq, dqdd/dqd, then dqdd/dtau = M^-1, each n x n row-major "
+        "(-M^-1 dtau/dx at qdd = forward_dynamics(q, qd, tau), from its LDL^T factors).",
+        lambda d: _flat(d.derivatives[2]) + _flat(d.derivatives[3]) + _flat(d.derivatives[4]), "derivatives",
+    ),
+    KernelSpec("mass_matrix_inverse", ("q",), "Minv", "matrix",
+               "Inverse mass matrix M(q)^-1 from the LDL^T factors of M, row-major.",
+               lambda d: _flat(d.derivatives[4]), "derivatives"),
 )
 
 
@@ -94,7 +114,7 @@ class Kernel:
     name: str
     inputs: tuple[str, ...]
     output: str
-    shape: str
+    shape: str | tuple[str, ...]
     doc: str
     temps: tuple[tuple[sympy.Symbol, Expr], ...]
     results: tuple[Expr, ...]
@@ -122,15 +142,17 @@ class Kernels:
     runtime_values: tuple[float, ...] = ()
 
 
-def optimize(dynamics: Dynamics, shared: bool = True) -> Kernels:
-    """Kernels for every public function; ``shared=False`` skips the final ``sympy.cse`` pass."""
+def optimize(dynamics: Dynamics, shared: bool = True, terms: bool = False) -> Kernels:
+    """Kernels for every public function (``terms`` only if asked for, the regressor and the
+    derivatives where the dynamics has them); ``shared=False`` skips the final ``sympy.cse`` pass."""
     chain = dynamics.chain
     input_names: dict[sympy.Symbol, str] = {}
     for array, symbols in (("q", chain.q), ("qd", chain.qd), ("qdd", chain.qdd), ("tau", dynamics.tau_in)):
         input_names.update({symbol: f"{array}[{i}]" for i, symbol in enumerate(symbols)})
     input_names.update({symbol: f"params[{i}]" for i, (symbol, _) in enumerate(chain.parameters)})
     defaults = dict(chain.parameters)
-    specs = [spec for spec in KERNEL_SPECS if "regressor" not in spec.name or dynamics.regressor is not None]
+    present = {"": True, "terms": terms, "regressor": dynamics.regressor is not None, "derivatives": dynamics.derivatives is not None}
+    specs = [spec for spec in KERNEL_SPECS if present[spec.group]]
     kernels = tuple(_kernel(dynamics, spec, shared) for spec in specs)
     base = dynamics.base
     return Kernels(chain.name, chain.n, tuple(j.name for j in chain.joints), dynamics.method, kernels, input_names,

@@ -58,8 +58,23 @@ class Tape:
 
     @staticmethod
     def _differentiate(expr: Expr, tangent: Mapping[sympy.Symbol, Expr]) -> Expr:
+        """Σ_s ∂expr/∂s · tangent[s]; sign(x) has derivative 0 (Coulomb friction is piecewise
+        constant: the derivative a solver can use, not sympy's DiracDelta)."""
         terms = [sympy.diff(expr, s) * tangent[s] for s in expr.free_symbols if s in tangent]
-        return sympy.Add(*terms)
+        result = sympy.Add(*terms)
+        if result.has(sympy.DiracDelta):
+            result = result.replace(sympy.DiracDelta, lambda *args: sympy.S.Zero)
+        return result
+
+    def substitute(self, exprs: Sequence[Expr], values: Mapping[sympy.Symbol, Expr]) -> list[Expr]:
+        """``exprs`` with the input symbols of ``values`` replaced by those values: the temps that
+        depend on them are recorded again with the values in (the others are shared)."""
+        mapping: dict[sympy.Symbol, Expr] = dict(values)
+        for symbol in self.dependencies(exprs):
+            definition = self.definitions[symbol]
+            if not definition.free_symbols.isdisjoint(mapping):
+                mapping[symbol] = self.let(definition.xreplace(mapping))
+        return [self.let(sympy.sympify(e).xreplace(mapping)) for e in exprs]
 
     def dependencies(self, exprs: Iterable[Expr]) -> list[sympy.Symbol]:
         """The temps that ``exprs`` need, in tape order."""

@@ -242,3 +242,26 @@ def test_c_example_runs_on_another_robot(arm6, tmp_path):
     assert result.returncode == 0, result.stdout + result.stderr
     assert "robot ctest_arm6, 6 joints" in result.stdout
     assert "all checks passed" in result.stdout
+
+
+def test_the_machine_tuned_module_equals_the_portable_library_bit_for_bit(tmp_path):
+    """The extension is built for the building machine's instruction set (-march=native where the
+    compiler takes it); with contraction off in ISO C that changes speed, not one bit of a result."""
+    import ctypes
+
+    from rrpgen.extension import machine_flags
+
+    module = rrpgen.build(ROOT / "examples" / "panda.yaml")
+    library = tmp_path / "libpanda.so"
+    source = Path(module.__file__).parent / "panda.c"
+    subprocess.run([GCC, *STRICT, "-shared", "-fPIC", "-o", str(library), str(source), "-lm"], check=True)
+    plain = ctypes.CDLL(str(library))
+    rng = np.random.default_rng(7)
+    Q, QD, X = (rng.uniform(-3, 3, (500, 7)) for _ in range(3))
+    pointer = lambda a: a.ctypes.data_as(ctypes.c_void_p)  # noqa: E731
+    for name, args in (("M", (Q,)), ("C", (Q, QD)), ("inverse_dynamics", (Q, QD, X)), ("forward_dynamics", (Q, QD, X)),
+                       ("jacobian_dot_qd", (Q, QD))):
+        ours = getattr(module, name)(*args, threads=1)
+        theirs = np.empty_like(ours)
+        getattr(plain, f"panda_{name}_batch")(ctypes.c_size_t(500), *map(pointer, args), pointer(theirs))
+        np.testing.assert_array_equal(ours, theirs, err_msg=f"{name} with {machine_flags()[0]}")

@@ -13,6 +13,8 @@
 #define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
 #include <numpy/arrayobject.h>
 
+#include <string.h>
+
 #include "rrp.h"
 
 static int is_state(PyObject *x)
