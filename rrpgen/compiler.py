@@ -14,7 +14,7 @@ import sympy
 from . import __version__
 from .extension import Lookup, build_package, cache_key, cached_package
 from .dynamics import METHODS, derive
-from .emit import Sources, emit
+from .emit_c import Sources, emit
 from .optimize import Kernels, optimize
 from .model import Chain
 from .robot import Robot, from_spec, load_robot
@@ -123,7 +123,7 @@ def _fingerprint() -> str:
     """A hash of rrpgen's own code and templates, so that a changed generator never hits old builds."""
     digest = hashlib.sha256()
     root = Path(__file__).parent
-    for path in sorted([*root.glob("*.py"), *root.glob("templates/*.jinja")]):
+    for path in sorted([*root.glob("*.py"), *root.glob("templates/**/*.jinja")]):
         digest.update(path.name.encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()
 

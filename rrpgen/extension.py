@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
 
-from .emit import Sources
+from .emit_c import Sources
 
 COMPILE_FLAGS = ("-O2", "-g0", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter")
 """Flags for the extension: strict on our source; cffi's own wrapper has unused parameters."""
@@ -49,7 +49,8 @@ def machine_flags() -> tuple[tuple[str, ...], str]:
         return (), ""
     if probe.returncode != 0:
         return (), ""
-    return ("-march=native",), hashlib.sha256(probe.stderr.encode()).hexdigest()
+    expansion = " ".join(token for token in probe.stderr.split() if "/" not in token)  # temp file names vary
+    return ("-march=native",), hashlib.sha256(expansion.encode()).hexdigest()
 
 
 class BuildError(RuntimeError):

@@ -1,8 +1,8 @@
-"""Stage 5, emit: ``Kernels`` → ``Sources`` (C99 header and source, Python wrapper and its fast
-path, cffi cdef).
+"""Stage 5, emit (the C back end): ``Kernels`` → ``Sources`` (C99 header and source, Python wrapper
+and its fast path, cffi cdef).
 
 Expressions are printed here, in Python, by ``KernelPrinter`` (a ``C99CodePrinter``); the jinja2
-templates in ``templates/`` only lay out structure.  Output is deterministic: no timestamps, fixed
+templates in ``templates/c/`` only lay out structure.  Output is deterministic: no timestamps, fixed
 temp names, kernels in a fixed order; the preamble names the spec's hash and the rrpgen version.
 """
 
@@ -207,4 +207,4 @@ def _shape(kernels: Kernels, shape: str) -> tuple[int, ...]:
 
 
 def _template_source(name: str) -> str:
-    return resources.files("rrpgen.templates").joinpath(name).read_text(encoding="utf-8")
+    return resources.files("rrpgen.templates").joinpath("c").joinpath(name).read_text(encoding="utf-8")
