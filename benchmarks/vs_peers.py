@@ -28,6 +28,14 @@ C time per state (from the batch).  Before timing, every same-rows peer is check
 at a few random states (max abs difference; the RTB stock models have other inertial data and are
 not compared, a same-rows RTB model is compared instead).  Timings are never asserted.
 
+A second table, for the kernels controllers and optimizers call (a build with ``derivatives=True,
+terms=True``): ``jacobian`` against Pinocchio's ``computeFrameJacobian`` (LOCAL_WORLD_ALIGNED, a
+frame at the tool), ``inverse_dynamics_derivatives`` against ``computeRNEADerivatives``,
+``forward_dynamics_derivatives`` against ``computeABADerivatives``, ``mass_matrix_inverse``
+against ``computeMinverse``, and ``terms`` against ``computeAllTerms`` and against rrpgen's own M,
+C and g called one after another; single call and per state in a batch (rrpgen ``threads=1``,
+Pinocchio a Python loop).  Skip it with ``--no-controllers``.
+
 Run from the repository root::
 
     python benchmarks/vs_peers.py                         # rrp, puma560, panda; batch of 20,000
@@ -370,6 +378,66 @@ def bench_arm(name: str, path: Path, args, timer: Timer) -> dict:
 # Report and plot
 # ----------------------------------------------------------------------------------------------
 
+def bench_controllers(name: str, path: Path, args, timer: Timer) -> list[list[str]]:
+    """Rows of the controller-kernel table for one arm (DH specs only: Pinocchio from the same rows)."""
+    import pinocchio as pin
+    from oracle import PinocchioArm
+
+    import rrpgen
+
+    spec = rrpgen.load_spec(path)
+    if not isinstance(spec, rrpgen.RobotSpec):
+        return []
+    module = rrpgen.build(path, derivatives=True, terms=True)
+    arm = PinocchioArm(spec)
+    model, data = arm.model, arm.data
+    tool = module.forward_kinematics(np.zeros(module.n))
+    pin.forwardKinematics(model, data, np.zeros(module.n))
+    placement = data.oMi[model.njoints - 1].inverse() * pin.SE3(tool[:3, :3], tool[:3, 3])
+    frame = model.addFrame(pin.Frame("tool", model.njoints - 1, 0, placement, pin.FrameType.OP_FRAME))
+    data = model.createData()
+    n, count = module.n, min(args.batch, 2000)
+    rng = np.random.default_rng(3)
+    Q, QD, X = (rng.uniform(-1, 1, (args.batch, n)) for _ in range(3))
+    q, qd, x = Q[0], QD[0], X[0]
+    J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
+    assert np.abs(module.jacobian(q) - J).max() < 1e-9, "the tool frames differ"
+    assert np.abs(module.inverse_dynamics_derivatives(q, qd, x)[0]
+                  - pin.computeRNEADerivatives(model, data, q, qd, x)[0]).max() < 1e-8
+    cases = [
+        ("jacobian", lambda: module.jacobian(q), lambda: pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED),
+         lambda: module.jacobian(Q, threads=1), lambda k: pin.computeFrameJacobian(model, data, Q[k], frame, pin.LOCAL_WORLD_ALIGNED)),
+        ("ID derivatives", lambda: module.inverse_dynamics_derivatives(q, qd, x),
+         lambda: pin.computeRNEADerivatives(model, data, q, qd, x),
+         lambda: module.inverse_dynamics_derivatives(Q, QD, X, threads=1),
+         lambda k: pin.computeRNEADerivatives(model, data, Q[k], QD[k], X[k])),
+        ("FD derivatives", lambda: module.forward_dynamics_derivatives(q, qd, x),
+         lambda: pin.computeABADerivatives(model, data, q, qd, x),
+         lambda: module.forward_dynamics_derivatives(Q, QD, X, threads=1),
+         lambda k: pin.computeABADerivatives(model, data, Q[k], QD[k], X[k])),
+        ("M^-1", lambda: module.mass_matrix_inverse(q), lambda: pin.computeMinverse(model, data, q),
+         lambda: module.mass_matrix_inverse(Q, threads=1), lambda k: pin.computeMinverse(model, data, Q[k])),
+        ("terms", lambda: module.terms(q, qd), lambda: pin.computeAllTerms(model, data, q, qd),
+         lambda: module.terms(Q, QD, threads=1), lambda k: pin.computeAllTerms(model, data, Q[k], QD[k])),
+        ("M, C, g apart", lambda: (module.M(q), module.C(q, qd), module.g(q)), lambda: pin.computeAllTerms(model, data, q, qd),
+         lambda: (module.M(Q, threads=1), module.C(Q, QD, threads=1), module.g(Q, threads=1)),
+         lambda k: pin.computeAllTerms(model, data, Q[k], QD[k])),
+    ]
+    rows = []
+    for label, ours, theirs, ours_batch, theirs_one in cases:
+        single, pin_single = timer.per_call(ours), timer.per_call(theirs)
+        batch = timer.per_state(ours_batch, args.batch)
+
+        def loop(theirs_one=theirs_one):
+            for k in range(count):
+                theirs_one(k)
+
+        pin_batch = timer.per_state(loop, count)
+        rows.append([name, label, fmt(pin_single), fmt(single), f"{pin_single / single:.2f}",
+                     fmt(pin_batch), fmt(batch), f"{pin_batch / batch:.1f}"])
+    return rows
+
+
 def ratio_cell(value: float | None, base: float | None, note: str = "") -> str:
     if value is None:
         return f"n/a ({note})" if note else "n/a"
@@ -471,6 +539,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="short run for smoke tests (small batch, short loops)")
     parser.add_argument("--plot", type=Path, default=DEFAULT_PLOT, metavar="PATH", help=f"PNG to write (default {DEFAULT_PLOT.relative_to(ROOT)})")
     parser.add_argument("--no-plot", action="store_true", help="write no plot")
+    parser.add_argument("--no-controllers", action="store_true", help="skip the table of controller kernels")
     parser.add_argument("--inline-limit", type=int, default=5000, metavar="OPS",
                         help="lambdify a kernel's fully inlined expressions when they have at most this many ops (default 5000)")
     parser.add_argument("--rtb-budget", type=float, default=2.0, metavar="S",
@@ -504,6 +573,13 @@ def main(argv: list[str] | None = None) -> int:
         versions.append("roboticstoolbox not installed")
     print(f"\nrrpgen vs peers, from Python {sys.version.split()[0]} ({', '.join(versions)}), {os.cpu_count()} cpus")
     print(report(results))
+    if not args.no_controllers:
+        rows = []
+        for name, path in specs:
+            print(f"benchmarking the controller kernels of {name} ...", file=sys.stderr, flush=True)
+            rows += bench_controllers(name, path, args, timer)
+        print("\nController kernels (single call, and per state in a batch; ratio = Pinocchio / rrpgen)")
+        print(table(["arm", "kernel", "Pinocchio", "rrpgen", "ratio", "Pin. batch", "rrpgen batch", "ratio"], rows))
     if not args.no_plot:
         plot(results, args.plot)
     return 0
