@@ -33,6 +33,8 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
     ``terms`` adds ``terms(q, qd)``, M, C and g in one call;
     ``runtime`` names spec parameters (or ``"all"``) that the functions take in ``params=``.
     Front-end warnings (and a mass matrix found singular) are issued as ``RuntimeWarning``.
+    A module built from a file, and its functions, pickle as the file's content and these options
+    (``rrpgen.remote``): another process (a Dask worker) builds the same robot from its own cache.
     Built once, then served from the cache (``$RRPGEN_CACHE_DIR``, default ``~/.cache/rrpgen``);
     ``force`` rebuilds.  Raises ``SpecError`` for a bad description.
     """
@@ -56,4 +58,9 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
         module = load_package(result.package, result.key)
     for line in result.warnings(module):
         warnings.warn(line, RuntimeWarning, stacklevel=2)
+    if isinstance(robot, (str, Path)):
+        from .remote import describe
+
+        module._bind(describe(Path(robot), {"method": method, **choices, "regressor": regressor, "derivatives": derivatives,
+                                            "terms": terms, "runtime": options.runtime}))
     return module

@@ -117,6 +117,34 @@ class Function:
     runtime: bool  # takes the runtime parameters in ``params``
 
     @property
+    def docstring(self) -> str:
+        """The Python docstring, after a text signature line that ``inspect.signature`` reads."""
+        keywords = ("params=None, " if self.runtime else "") + "out=None, threads=None"
+        doc = self.doc
+        if self.runtime:
+            doc += " ``params``: the runtime parameters (parameter_names), shape (p,) or (N, p); default parameter_values."
+        if self.parts:
+            doc += (f"\n\nReturns the {len(self.parts)} results, for a batch as views of one float64 array of shape "
+                    f"(N, {self.shape[0]}), which is what ``out=`` takes (shape ({self.shape[0]},) for one state).")
+        return f"{self.name}($robot, {', '.join(self.inputs)}, *, {keywords})\n--\n\n{doc}"
+
+    @property
+    def c_doc(self) -> str:
+        """``docstring`` as a C string literal (ASCII; other bytes as octal escapes)."""
+        out = []
+        for byte in self.docstring.encode("utf-8"):
+            char = chr(byte)
+            if char in '"\\':
+                out.append("\\" + char)
+            elif char == "\n":
+                out.append("\\n")
+            elif 32 <= byte < 127:
+                out.append(char)
+            else:
+                out.append(f"\\{byte:03o}")
+        return '"' + "".join(out) + '"'
+
+    @property
     def part_slices(self) -> list[tuple[tuple[int, ...], int, int]]:
         """(shape, offset, size) of each result in the output array of a kernel with parts."""
         slices, offset = [], 0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import inspect
 import subprocess
 import sys
 from pathlib import Path
@@ -150,19 +151,32 @@ def test_generated_package_needs_only_numpy_and_cffi(tmp_path):
 
 
 def test_fast_path_matches_the_general_path(rrp):
+    """The public functions are the C fast path; the general path (``_GENERAL``) gives the same bits."""
     rng = np.random.default_rng(5)
     q, qd, qdd = rng.uniform(-1, 1, (3, 3))
-    for name, args, shape in [("M", (q,), (3, 3)), ("C", (q, qd), (3, 3)), ("inverse_dynamics", (q, qd, qdd), (3,)),
-                              ("forward_dynamics", (q, qd, qdd), (3,))]:
-        general = np.empty(shape)
-        getattr(rrp, name)(*args, out=general)
-        assert np.array_equal(getattr(rrp._fast, name)(*args), general), name
-    assert rrp._fast.kinetic_energy(q, qd) == rrp.kinetic_energy(q[None], qd[None])[0]
+    general = dict(zip((f.__name__ for f in rrp._GENERAL), rrp._GENERAL))
+    for name, args in [("M", (q,)), ("C", (q, qd)), ("inverse_dynamics", (q, qd, qdd)), ("forward_dynamics", (q, qd, qdd)),
+                       ("jacobian", (q,)), ("link_poses", (q,))]:
+        assert np.array_equal(getattr(rrp, name)(*args), general[name](*args)), name
+    assert rrp.kinetic_energy(q, qd) == general["kinetic_energy"](q, qd) == rrp.kinetic_energy(q[None], qd[None])[0]
+    assert type(rrp.M).__name__ == "builtin_function_or_method" and rrp.M.__module__ == rrp.__name__
+    assert str(inspect.signature(rrp.M)) == "(q, *, out=None, threads=None)" and rrp.M.__doc__.startswith("Joint-space")
 
 
 @pytest.mark.parametrize("arguments", [
-    ([0.0, 0.0, 0.0],), (np.zeros(3, np.float32),), (np.zeros(6)[::2],), (np.zeros((1, 3)),), (np.zeros(4),), (),
-    (np.zeros(3), np.zeros(3)),
+    ([0.0, 0.0, 0.0],), (np.zeros(3, np.float32),), (np.zeros(6)[::2],), (np.zeros((1, 3)),),
 ])
-def test_fast_path_declines_what_it_cannot_take(rrp, arguments):
-    assert rrp._fast.M(*arguments) is None
+def test_fast_path_hands_on_what_it_cannot_take(rrp, arguments):
+    general = rrp._GENERAL[0]
+    assert general.__name__ == "M"
+    np.testing.assert_array_equal(rrp.M(*arguments), general(*arguments))
+
+
+@pytest.mark.parametrize("arguments, keywords, error", [
+    ((np.zeros(4),), {}, ValueError), ((), {}, TypeError), ((np.zeros(3), np.zeros(3)), {}, TypeError),
+    ((np.zeros(3),), {"bogus": 1}, TypeError),
+])
+def test_fast_path_hands_on_errors(rrp, arguments, keywords, error):
+    with pytest.raises(error) as raised:
+        rrp.M(*arguments, **keywords)
+    assert "_general" not in str(raised.value)

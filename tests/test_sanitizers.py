@@ -12,8 +12,8 @@
    finite for finite inputs (forward dynamics where M is regular), C = 0 and T = 0 at qd = 0, and
    the identities tau = M qdd + C qd + g, T = qd.M.qd / 2 and M symmetric at moderate states.
 2. The CPython fast path (``<name>_python.c``) of the RRP arm: a million calls, successes, fallbacks
-   and error paths (wrong shape, non-numeric data, mismatched batches, bad ``out``, the fast
-   functions called directly with wrong argument counts, types and keywords), with bounded growth
+   and error paths (wrong shape, non-numeric data, mismatched batches, bad ``out``, unknown
+   keywords: all that the C functions hand on to the Python general path), with bounded growth
    of RSS and of Python's allocated blocks, and unchanged reference counts of the inputs and of
    None, True and False (and of the interpreter's total in a debug build).
 """
@@ -474,19 +474,19 @@ def make_round(rrp):
     batch, other_batch = np.zeros((2, 3)), np.zeros((3, 3))
     strided = np.arange(6.0)[::2]
     bad_out, bad_out_dtype = np.empty((2, 2)), np.empty((3, 3), dtype=np.float32)
-    fast = rrp._fast
     M, C, g, ID, FD, T, P = (rrp.M, rrp.C, rrp.g, rrp.inverse_dynamics, rrp.forward_dynamics, rrp.kinetic_energy,
                              rrp.potential_energy)
-    fast_M, fast_C, fast_T = fast.M, fast.C, fast.kinetic_energy
+    general = dict(zip((f.__name__ for f in rrp._GENERAL), rrp._GENERAL))
+    general_M, general_C, general_T = general["M"], general["C"], general["kinetic_energy"]  # the Python general path
 
     def one_round() -> int:
-        # 60 fast-path successes
+        # 42 fast-path successes, 18 calls of the general path itself
         for _ in range(6):
             M(q); C(q, qd); g(q); ID(q, qd, qdd); FD(q, qd, tau); T(q, qd); P(q)
-            fast_M(q); fast_C(q, qd); fast_T(q, qd)
-        # 10 fallbacks through the general path (the fast path returns None first)
+            general_M(q); general_C(q, qd); general_T(q, qd)
+        # 10 calls that the C path hands on to the general path, or the general path itself
         M(floats32); g(strided); C(q, floats32); T([0.1, 0.2, 0.3], qd); P(strided)
-        fast_M(wide); fast_M(q, q); fast_C(q); fast_M(1.0); fast_T(q, narrow)
+        M(wide[:3]); general_M(strided); general_C(q, qd); M(floats32[None]); T(q[None], qd[None])
         # 10 error paths
         for call in ((M, (wide,)), (g, (narrow,)), (C, (q, wide)), (FD, (q, qd, words)), (P, (words,)),
                      (ID, (batch, other_batch, batch)), (M, (batch.reshape(1, 2, 3),))):
@@ -505,7 +505,7 @@ def make_round(rrp):
         except TypeError:
             pass
         try:
-            fast_M(q, key=1)
+            M(q, key=1)
         except TypeError:
             pass
         return 80
@@ -518,8 +518,7 @@ def test_fast_path_has_no_leaks_over_a_million_calls():
     one_round, inputs = make_round(rrp)
     q = inputs[0]
     assert isinstance(rrp.M(q), np.ndarray) and isinstance(rrp.kinetic_energy(q, inputs[1]), float)
-    assert rrp._fast.M(np.zeros(4)) is None
-    np.testing.assert_array_equal(rrp._fast.M(q), rrp.M(q, out=np.empty((3, 3))))
+    np.testing.assert_array_equal(rrp.M(q), rrp.M(q, out=np.empty((3, 3))))
 
     for _ in range(2000):  # warm-up: caches, free lists, arenas
         one_round()

@@ -15,6 +15,7 @@ on one).
 from __future__ import annotations
 
 import os as _os
+import sys as _sys
 
 import numpy as _np
 
@@ -62,7 +63,6 @@ _empty = _np.empty
 _from_buffer = _ffi.from_buffer
 _doubles = _ffi.typeof("double[]")
 _MIN_PER_THREAD = 2048
-_ONE = 1  # threads=1 compared by identity (CPython shares small ints); others are checked in _call
 _CORES = len(_os.sched_getaffinity(0)) if hasattr(_os, "sched_getaffinity") else (_os.cpu_count() or 1)
 
 
@@ -135,133 +135,60 @@ def _call(single, batch, shape: tuple, labels: tuple, values: tuple, out, thread
     return result
 
 
-_fast_M = _fast.M
-
-
 def M(q, *, out=None, threads: int | None = None):
-    """Joint-space mass matrix M(q), row-major."""
-    if out is None and (threads is None or threads is _ONE):
-        result = _fast_M(q)
-        if result is not None:
-            return result
     return _call(_lib.rrp_M, _lib.rrp_M_batch, (3, 3), ('q',), (q,), out, threads)
 
 
-_fast_C = _fast.C
-
-
 def C(q, qd, *, out=None, threads: int | None = None):
-    """Coriolis/centrifugal matrix C(q, qd) of Christoffel symbols (dM/dt - 2C is skew), row-major."""
-    if out is None and (threads is None or threads is _ONE):
-        result = _fast_C(q, qd)
-        if result is not None:
-            return result
     return _call(_lib.rrp_C, _lib.rrp_C_batch, (3, 3), ('q', 'qd'), (q, qd,), out, threads)
 
 
-_fast_g = _fast.g
-
-
 def g(q, *, out=None, threads: int | None = None):
-    """Gravity torques g(q) = dP/dq."""
-    if out is None and (threads is None or threads is _ONE):
-        result = _fast_g(q)
-        if result is not None:
-            return result
     return _call(_lib.rrp_g, _lib.rrp_g_batch, (3,), ('q',), (q,), out, threads)
 
 
-_fast_inverse_dynamics = _fast.inverse_dynamics
-
-
 def inverse_dynamics(q, qd, qdd, *, out=None, threads: int | None = None):
-    """Joint forces tau = M(q) qdd + C(q, qd) qd + g(q)."""
-    if out is None and (threads is None or threads is _ONE):
-        result = _fast_inverse_dynamics(q, qd, qdd)
-        if result is not None:
-            return result
     return _call(_lib.rrp_inverse_dynamics, _lib.rrp_inverse_dynamics_batch, (3,), ('q', 'qd', 'qdd'), (q, qd, qdd,), out, threads)
 
 
-_fast_forward_dynamics = _fast.forward_dynamics
-
-
 def forward_dynamics(q, qd, tau, *, out=None, threads: int | None = None):
-    """Joint accelerations qdd solving M(q) qdd = tau - C(q, qd) qd - g(q) (LDL^T)."""
-    if out is None and (threads is None or threads is _ONE):
-        result = _fast_forward_dynamics(q, qd, tau)
-        if result is not None:
-            return result
     return _call(_lib.rrp_forward_dynamics, _lib.rrp_forward_dynamics_batch, (3,), ('q', 'qd', 'tau'), (q, qd, tau,), out, threads)
 
 
-_fast_kinetic_energy = _fast.kinetic_energy
-
-
 def kinetic_energy(q, qd, *, out=None, threads: int | None = None):
-    """Kinetic energy T = qd^T M(q) qd / 2."""
-    if out is None and (threads is None or threads is _ONE):
-        result = _fast_kinetic_energy(q, qd)
-        if result is not None:
-            return result
     return _call(_lib.rrp_kinetic_energy, _lib.rrp_kinetic_energy_batch, (), ('q', 'qd'), (q, qd,), out, threads)
 
 
-_fast_potential_energy = _fast.potential_energy
-
-
 def potential_energy(q, *, out=None, threads: int | None = None):
-    """Potential energy P(q) in the gravity field."""
-    if out is None and (threads is None or threads is _ONE):
-        result = _fast_potential_energy(q)
-        if result is not None:
-            return result
     return _call(_lib.rrp_potential_energy, _lib.rrp_potential_energy_batch, (), ('q',), (q,), out, threads)
 
 
-_fast_forward_kinematics = _fast.forward_kinematics
-
-
 def forward_kinematics(q, *, out=None, threads: int | None = None):
-    """Pose of the tool frame in the base frame, 4x4 row-major."""
-    if out is None and (threads is None or threads is _ONE):
-        result = _fast_forward_kinematics(q)
-        if result is not None:
-            return result
     return _call(_lib.rrp_forward_kinematics, _lib.rrp_forward_kinematics_batch, (4, 4), ('q',), (q,), out, threads)
 
 
-_fast_link_poses = _fast.link_poses
-
-
 def link_poses(q, *, out=None, threads: int | None = None):
-    """Poses of the base frame and of every link frame in the base frame, (n + 1) 4x4, row-major."""
-    if out is None and (threads is None or threads is _ONE):
-        result = _fast_link_poses(q)
-        if result is not None:
-            return result
     return _call(_lib.rrp_link_poses, _lib.rrp_link_poses_batch, (4, 4, 4), ('q',), (q,), out, threads)
 
 
-_fast_jacobian = _fast.jacobian
-
-
 def jacobian(q, *, out=None, threads: int | None = None):
-    """Geometric Jacobian of the tool frame, 6 x n row-major: rows linear velocity of the tool origin, then angular velocity, in base-frame axes (Pinocchio's LOCAL_WORLD_ALIGNED)."""
-    if out is None and (threads is None or threads is _ONE):
-        result = _fast_jacobian(q)
-        if result is not None:
-            return result
     return _call(_lib.rrp_jacobian, _lib.rrp_jacobian_batch, (6, 3), ('q',), (q,), out, threads)
 
 
-_fast_jacobian_dot_qd = _fast.jacobian_dot_qd
-
-
 def jacobian_dot_qd(q, qd, *, out=None, threads: int | None = None):
-    """dJ/dt qd (6): classical acceleration of the tool origin, then angular acceleration, at qdd = 0, in base-frame axes."""
-    if out is None and (threads is None or threads is _ONE):
-        result = _fast_jacobian_dot_qd(q, qd)
-        if result is not None:
-            return result
     return _call(_lib.rrp_jacobian_dot_qd, _lib.rrp_jacobian_dot_qd_batch, (6,), ('q', 'qd'), (q, qd,), out, threads)
+
+
+_GENERAL = (M, C, g, inverse_dynamics, forward_dynamics, kinetic_energy, potential_energy, forward_kinematics, link_poses, jacobian, jacobian_dot_qd, )
+"""The general path of each public function (batches, conversions, out=, threads=, errors)."""
+
+
+def _bind(handle) -> None:
+    """Make the public functions: the fast path's C functions, bound to ``handle`` (what they pickle
+    through: this module, or the handle of the build that made it), handing the general path all
+    they cannot take."""
+    global M, C, g, inverse_dynamics, forward_dynamics, kinetic_energy, potential_energy, forward_kinematics, link_poses, jacobian, jacobian_dot_qd
+    M, C, g, inverse_dynamics, forward_dynamics, kinetic_energy, potential_energy, forward_kinematics, link_poses, jacobian, jacobian_dot_qd, = _fast.bind(handle, __name__, _GENERAL)
+
+
+_bind(_sys.modules[__name__])

@@ -1,0 +1,99 @@
+"""Built robots that travel: a module that ``rrpgen.build`` made, and each of its functions,
+pickle as what the build read (the description file's bytes, and those of a URDF that a YAML spec
+points at) and the build's options, and unpickle by building the same robot: from the cache of the
+process that unpickles (a Dask worker, a ``multiprocessing`` child), or compiled there once.
+
+The public functions of a generated module are C functions bound to a ``Build`` handle; pickle
+writes such a function as ``getattr(handle, name)``, and the handle as ``load(files, options)``,
+which gives the built module.  Nothing is pickled by reference to the module's own name, which
+exists only in the process that imported it.
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+import threading
+from dataclasses import dataclass
+from pathlib import Path, PurePosixPath
+from types import ModuleType
+
+from .spec import SpecError, UrdfReference, parse_spec
+
+
+@dataclass(frozen=True)
+class Build:
+    """What a build read, as (path relative to a common folder, bytes) with the description first,
+    and the keyword arguments of ``rrpgen.build`` it was made with."""
+
+    files: tuple[tuple[str, bytes], ...]
+    options: tuple[tuple[str, object], ...]
+
+    def __reduce__(self):
+        return load, (self.files, self.options)
+
+
+def describe(path: Path, options: dict) -> Build:
+    """The ``Build`` of the description at ``path`` (already read once by the build: it exists)."""
+    data = path.read_bytes()
+    files = [(path.name, data)]
+    if path.suffix.lower() not in (".urdf", ".xml") and data.lstrip()[:1] != b"<":
+        spec = parse_spec(data, source=str(path))
+        if isinstance(spec, UrdfReference):
+            reference = PurePosixPath(spec.urdf)
+            ups = sum(1 for part in reference.parts if part == "..")
+            base = PurePosixPath(*(["d"] * ups)) if ups else PurePosixPath()
+            files = [(str(base / path.name), data),
+                     (_normal(base / reference), (path.parent / spec.urdf).read_bytes())]
+    choices = tuple(sorted((key, _frozen(value)) for key, value in options.items()))
+    return Build(tuple(files), choices)
+
+
+_built: dict[tuple, ModuleType] = {}
+_lock = threading.Lock()
+
+
+def load(files: tuple[tuple[str, bytes], ...], options: tuple[tuple[str, object], ...]) -> ModuleType:
+    """The module of the robot that ``files`` describe, built with ``options`` (once per process)."""
+    from . import build
+
+    key = (files, options)
+    with _lock:
+        if key in _built:
+            return _built[key]
+        folder = Path(tempfile.mkdtemp(prefix="rrpgen-remote-"))
+        try:
+            for name, data in files:
+                target = folder / _normal(PurePosixPath(name))
+                target.parent.mkdir(parents=True, exist_ok=True)
+                target.write_bytes(data)
+            keywords = {key: dict(value) if key == "lock" and value is not None else value for key, value in options}
+            module = build(folder / files[0][0], **keywords)
+        finally:
+            shutil.rmtree(folder, ignore_errors=True)
+        _built[key] = module
+        return module
+
+
+def _normal(path: PurePosixPath) -> str:
+    """``path`` with ``..`` resolved, refused if it leaves the folder it is relative to."""
+    parts: list[str] = []
+    for part in path.parts:
+        if part == "..":
+            if not parts:
+                raise SpecError(f"{path}: a file of a pickled build lies outside its folder")
+            parts.pop()
+        elif part not in (".", "") and not part.startswith("/"):
+            parts.append(part)
+    if not parts:
+        raise SpecError(f"{path}: not a file name")
+    return str(PurePosixPath(*parts))
+
+
+def _frozen(value):
+    """Options as hashable values: a ``lock`` mapping as sorted pairs, lists as tuples."""
+    if isinstance(value, dict):
+        return tuple(sorted(value.items()))
+    if isinstance(value, list):
+        return tuple(value)
+    return value
