@@ -3,7 +3,8 @@ dynamics.
 
 ``rrpgen.build("robot.yaml")`` (or ``"robot.urdf"``) derives M(q), C(q, q̇), g(q), inverse and
 forward dynamics symbolically, emits C, compiles it with cffi and returns the imported module
-(cached by content).
+(cached by content).  ``rrpgen.build_casadi("robot.yaml")`` writes and imports the same kernels as
+``casadi.Function`` objects instead (the CasADi back end).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ __version__ = "0.1.0"
 from .robot import Robot, load_robot  # noqa: E402
 from .spec import RobotSpec, SpecError, load_spec, parse_spec  # noqa: E402
 
-__all__ = ["build", "load_robot", "load_spec", "parse_spec", "Robot", "RobotSpec", "SpecError", "__version__"]
+__all__ = ["build", "build_casadi", "load_robot", "load_spec", "parse_spec", "Robot", "RobotSpec", "SpecError", "__version__"]
 
 
 def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", force: bool = False, *,
@@ -63,4 +64,35 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
 
         module._bind(describe(Path(robot), {"method": method, **choices, "regressor": regressor, "derivatives": derivatives,
                                             "terms": terms, "runtime": options.runtime}))
+    return module
+
+
+def build_casadi(robot: Robot | RobotSpec | str | Path, out: str | Path = "generated", method: str = "newton_euler", *,
+                 base: str | None = None, tip: str | None = None, lock: dict[str, float] | None = None,
+                 name: str | None = None, strict: bool = False, regressor: bool = False,
+                 derivatives: bool = False, terms: bool = False,
+                 runtime: tuple[str, ...] | list[str] | str = ()) -> ModuleType:
+    """Generate the CasADi package of ``robot`` into ``out/<name>_casadi/`` and return it imported.
+
+    The options are those of ``build``.  The package needs only casadi: every kernel is a
+    ``casadi.Function`` (``M``, ``C``, ``g``, ``inverse_dynamics``, ``forward_dynamics``,
+    ``forward_kinematics``, ``jacobian``, ...) built on SX from the same straight-line program as
+    the C module's, with inputs q, qd, qdd, tau (and params, for runtime parameters) as column
+    vectors.  It is imported under a name unique to its contents, so two robots or two builds of
+    one robot in one process do not clash.  Warnings are issued as ``RuntimeWarning``.  No C
+    compiler and no cache are involved; every call generates afresh.
+    """
+    import warnings
+
+    from .compiler import Options
+    from .compiler import build_casadi as compile_build_casadi
+    from .extension import import_package
+
+    choices = {"base": base, "tip": tip, "lock": lock, "name": name, "strict": strict}
+    options = Options(method=method, regressor=regressor, derivatives=derivatives, terms=terms,
+                      runtime=(runtime,) if isinstance(runtime, str) else tuple(runtime))
+    result = compile_build_casadi(robot, Path(out), options, **choices)
+    module = import_package(result.package, f"{result.package.name}_{result.key[:12]}")
+    for line in result.warnings():
+        warnings.warn(line, RuntimeWarning, stacklevel=2)
     return module

@@ -11,21 +11,27 @@ from . import __version__
 from .extension import BuildError, install_package
 from .compiler import Options, Result
 from .compiler import build as compile_build
+from .compiler import build_casadi as compile_build_casadi
 from .dynamics import METHODS
 from .spec import SpecError
 
 DESCRIPTION = """\
 rrpgen compiles a robot description (a YAML file of Denavit-Hartenberg rows and inertial
 parameters, or a URDF) into a Python package of compiled C that evaluates M(q), C(q, qd), g(q),
-inverse and forward dynamics and the energies, for one state or a batch."""
+inverse and forward dynamics and the energies, for one state or a batch (or, with --target casadi,
+into a package of casadi.Function objects for optimal control)."""
+
+TARGETS = ("c", "casadi")
+"""The back ends of ``rrpgen build --target``."""
 
 BUILD_EPILOG = """\
 examples:
   rrpgen build examples/rrp.yaml            # writes generated/rrp/
   python -c "import sys; sys.path.insert(0, 'generated'); import rrp; print(rrp.M([0.1, 0.2, 0.3]))"
   rrpgen build examples/panda.urdf --tip panda_hand -o build   # fingers locked at 0
+  rrpgen build examples/rrp.yaml --target casadi   # writes generated/rrp_casadi/ (needs only casadi)
 
-Builds are cached by content in $RRPGEN_CACHE_DIR (default ~/.cache/rrpgen)."""
+C builds are cached by content in $RRPGEN_CACHE_DIR (default ~/.cache/rrpgen)."""
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -57,16 +63,20 @@ def _parser() -> argparse.ArgumentParser:
 
     build = commands.add_parser(
         "build", parents=[common], help="compile a spec into an importable package",
-        description="Derive the dynamics of SPEC, generate C and compile it into OUT/<name>/.",
+        description="Derive the dynamics of SPEC, generate C and compile it into OUT/<name>/ "
+                    "(or, with --target casadi, write the casadi package OUT/<name>_casadi/).",
         epilog=BUILD_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     build.add_argument("spec", metavar="SPEC", help="robot description: a YAML spec or a URDF file")
     _frontend_options(build)
     build.add_argument("-o", "--out", default="generated", metavar="OUT",
                        help="folder that receives the package OUT/<name>/ (default: generated)")
+    build.add_argument("--target", choices=TARGETS, default="c",
+                       help="back end: c (default; compiled C with a numpy API) or casadi (casadi.Function "
+                            "objects in OUT/<name>_casadi/, no C compiler needed)")
     build.add_argument("--method", choices=METHODS, default="newton_euler",
                        help="derivation: newton_euler (default, fast) or lagrange (the seed paper's)")
-    build.add_argument("--force", action="store_true", help="rebuild even if the cache holds this build")
+    build.add_argument("--force", action="store_true", help="rebuild even if the cache holds this build (C target)")
     build.add_argument("--runtime", metavar="NAMES", type=_names, default=(),
                        help="make these spec parameters (comma-separated, or all) inputs of the generated code "
                             "instead of constants: every function then takes params=")
@@ -171,14 +181,19 @@ def _build(args: argparse.Namespace) -> int:
     from .extension import load_package
 
     progress = _progress if sys.stderr.isatty() else None
-    result = compile_build(_load(args), Options(method=args.method, regressor=args.regressor, derivatives=args.derivatives,
-                                                   terms=args.terms, runtime=args.runtime), progress=progress,
-                           force=args.force)
+    options = Options(method=args.method, regressor=args.regressor, derivatives=args.derivatives, terms=args.terms,
+                      runtime=args.runtime)
+    if args.target == "casadi":  # generated straight into OUT: no compiler, no cache
+        result = compile_build_casadi(_load(args), Path(args.out), options, progress=progress)
+        warnings = result.warnings()
+    else:
+        result = compile_build(_load(args), options, progress=progress, force=args.force)
+        warnings = result.warnings(load_package(result.package, result.key))
     if progress:
         print("\r\033[K", end="", file=sys.stderr, flush=True)
-    for line in result.warnings(load_package(result.package, result.key)):
+    for line in warnings:
         print(f"rrpgen: warning: {line}", file=sys.stderr)
-    target = install_package(result.package, Path(args.out))
+    target = result.package if args.target == "casadi" else install_package(result.package, Path(args.out))
     print(_summary(result, target))
     return 0
 
@@ -201,7 +216,7 @@ def _summary(result: Result, target: Path) -> str:
         lines.append(f"  {'kernel':<{width}} {'ops unshared':>14} {'ops after CSE':>14}")
         for kernel in result.kernels.kernels:
             lines.append(f"  {kernel.name:<{width}} {kernel.ops_unshared:>14,} {kernel.ops:>14,}")
-    lines.append(f"  package: {target}/  (import {spec.name} with {target.parent} on sys.path)")
+    lines.append(f"  package: {target}/  (import {target.name} with {target.parent} on sys.path)")
     return "\n".join(lines)
 
 

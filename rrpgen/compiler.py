@@ -1,9 +1,13 @@
-"""The pipeline, stage by stage: robot file → chain (the model) → dynamics → kernels → sources → package."""
+"""The pipeline, stage by stage: robot file → chain (the model) → dynamics → kernels → sources → package.
+
+Two back ends read the same kernels: C (``emit_c``, then the cffi build and its cache: ``build``) and
+CasADi (``emit_casadi``, a pure-Python package: ``build_casadi``)."""
 
 from __future__ import annotations
 
 import functools
 import hashlib
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -11,8 +15,8 @@ from pathlib import Path
 
 import sympy
 
-from . import __version__
-from .extension import Lookup, build_package, cache_key, cached_package
+from . import __version__, emit_casadi
+from .extension import Lookup, build_package, cache_key, cached_package, install_package
 from .dynamics import METHODS, derive
 from .emit_c import Sources, emit
 from .optimize import Kernels, optimize
@@ -52,10 +56,11 @@ class Result:
     kernels: Kernels | None = None
     cache_notes: tuple[str, ...] = ()
 
-    def warnings(self, module) -> list[str]:
-        """The cache's and the front end's warnings, and one if the built ``module``'s M(q) is singular."""
+    def warnings(self, module=None) -> list[str]:
+        """The cache's and the front end's warnings, and one if M(q) is singular: of the built C
+        ``module``, or else of the kernels (a back end without a compiled module)."""
         lines = [*self.cache_notes, *self.robot.warnings]
-        joints = massless_joints(module)
+        joints = massless_joints(module) if module is not None else massless_joints_of(self.kernels) if self.kernels else []
         if joints:
             lines.append(f"{self.robot.name}: M(q) is singular at every sampled state: joint"
                          f"{'s' * (len(joints) > 1)} {', '.join(joints)} move{'s' * (len(joints) == 1)} no mass; "
@@ -69,40 +74,74 @@ def massless_joints(module, states: int = 16, tolerance: float = 1e-12) -> list[
     import numpy as np
 
     rng = np.random.default_rng(0)
-    matrices = module.M(rng.uniform(-np.pi, np.pi, (states, module.n)))
+    return _null_joints(module.M(rng.uniform(-np.pi, np.pi, (states, module.n))), module.joint_names, tolerance)
+
+
+def massless_joints_of(kernels: Kernels, states: int = 16, tolerance: float = 1e-12) -> list[str]:
+    """``massless_joints`` from the kernel ``M`` itself, evaluated with numpy at the same states."""
+    import numpy as np
+
+    from .tape import evaluate_expression
+
+    rng = np.random.default_rng(0)
+    arrays = {"q": rng.uniform(-np.pi, np.pi, (states, kernels.n)), "params": np.array(kernels.runtime_values)}
+    kernel = next(k for k in kernels.kernels if k.name == "M")
+    values = {}
+    for symbol, name in kernels.input_names.items():
+        array, _, index = name.partition("[")
+        if array in arrays:
+            values[symbol] = arrays[array][..., int(index[:-1])]
+    for symbol, expr in kernel.temps:
+        values[symbol] = evaluate_expression(expr, values)
+    entries = [np.broadcast_to(evaluate_expression(expr, values), (states,)) for expr in kernel.results]
+    return _null_joints(np.stack(entries, axis=-1).reshape(states, kernels.n, kernels.n), kernels.joint_names, tolerance)
+
+
+def _null_joints(matrices, joint_names, tolerance: float) -> list[str]:
+    import numpy as np
+
     values, vectors = np.linalg.eigh(matrices)
     scale = np.maximum(1.0, np.abs(values).max(axis=1))
     if not np.all(values[:, 0] <= tolerance * scale):
         return []
     weight = np.abs(vectors[0][:, values[0] <= tolerance * scale[0]]).max(axis=1)
-    return [name for name, w in zip(module.joint_names, weight) if w > 1e-6]
+    return [name for name, w in zip(joint_names, weight) if w > 1e-6]
 
 
 Progress = Callable[[str], None]
 
 
-def generate(robot: Robot | RobotSpec, options: Options = Options(), progress: Progress | None = None,
-             timings: list[tuple[str, float]] | None = None) -> tuple[Kernels, Sources]:
-    """Run the symbolic stages; return the kernels and the generated sources."""
+def derive_kernels(robot: Robot | RobotSpec, options: Options = Options(), progress: Progress | None = None,
+                   timings: list[tuple[str, float]] | None = None) -> Kernels:
+    """Run the symbolic stages that every back end shares (model, dynamics, optimize); return the kernels."""
     robot = from_spec(robot) if isinstance(robot, RobotSpec) else robot
     timings = [] if timings is None else timings
-
-    def stage(label: str, function, *args):
-        if progress:
-            progress(label)
-        start = time.perf_counter()
-        value = function(*args)
-        timings.append((label, time.perf_counter() - start))
-        return value
-
     runtime = robot.runtime_parameters(options.runtime)
-    chain = stage("model", robot.numeric, runtime)
+    chain = _stage(progress, timings, "model", robot.numeric, runtime)
     if options.regressor:
         _check_regressor_inputs(chain)
-    dynamics = stage("dynamics", derive, chain, options.method, options.regressor, options.derivatives)
-    kernels = stage("optimize", optimize, dynamics, options.cse, options.terms)
-    sources = stage("emit", emit, kernels, robot.key)
+    dynamics = _stage(progress, timings, "dynamics", derive, chain, options.method, options.regressor, options.derivatives)
+    return _stage(progress, timings, "optimize", optimize, dynamics, options.cse, options.terms)
+
+
+def generate(robot: Robot | RobotSpec, options: Options = Options(), progress: Progress | None = None,
+             timings: list[tuple[str, float]] | None = None) -> tuple[Kernels, Sources]:
+    """Run the symbolic stages and the C back end; return the kernels and the generated sources."""
+    robot = from_spec(robot) if isinstance(robot, RobotSpec) else robot
+    timings = [] if timings is None else timings
+    kernels = derive_kernels(robot, options, progress, timings)
+    sources = _stage(progress, timings, "emit", emit, kernels, robot.key)
     return kernels, sources
+
+
+def _stage(progress: Progress | None, timings: list[tuple[str, float]], label: str, function, *args):
+    """``function(*args)``, announced to ``progress`` and timed into ``timings`` under ``label``."""
+    if progress:
+        progress(label)
+    start = time.perf_counter()
+    value = function(*args)
+    timings.append((label, time.perf_counter() - start))
+    return value
 
 
 def _check_regressor_inputs(chain: Chain) -> None:
@@ -133,12 +172,7 @@ def build(robot: Robot | RobotSpec | str | Path, options: Options = Options(), p
     """Compile ``robot`` (a ``Robot``, a ``RobotSpec`` or a description file, read with the
     front-end ``choices`` of ``load_robot``: base, tip, lock, name, strict) into a cached package."""
     timings: list[tuple[str, float]] = []
-    if isinstance(robot, RobotSpec):
-        robot = from_spec(robot)
-    elif not isinstance(robot, Robot):
-        start = time.perf_counter()
-        robot = load_robot(robot, **choices)
-        timings.append(("read", time.perf_counter() - start))
+    robot = _read(robot, choices, timings)
     runtime = robot.runtime_parameters(options.runtime)
     key = cache_key(robot.key, options.method, str(options.cse), str(options.regressor), str(options.derivatives), str(options.terms), ",".join(runtime), __version__,
                     sympy.__version__, _fingerprint())
@@ -153,3 +187,36 @@ def build(robot: Robot | RobotSpec | str | Path, options: Options = Options(), p
     timings.append(("build", time.perf_counter() - start))
     cache_notes = tuple(note for note in (lookup.damage, fallback) if note)
     return Result(robot, package, key, False, timings, kernels, cache_notes)
+
+
+def build_casadi(robot: Robot | RobotSpec | str | Path, out: Path, options: Options = Options(),
+                 progress: Progress | None = None, **choices) -> Result:
+    """Generate the CasADi package of ``robot`` (read as by ``build``) and install it as
+    ``out/<name>_casadi/`` (staged, then moved into place); no C compiler and no cache.  The
+    result's ``key`` hashes the generated files."""
+    timings: list[tuple[str, float]] = []
+    robot = _read(robot, choices, timings)
+    kernels = derive_kernels(robot, options, progress, timings)
+    files = _stage(progress, timings, "emit", emit_casadi.emit, kernels, robot.key)
+    digest = hashlib.sha256()
+    for filename, text in sorted(files.items()):
+        digest.update(filename.encode() + b"\0" + text.encode("utf-8") + b"\0")
+    with tempfile.TemporaryDirectory(prefix="rrpgen-casadi-") as staging:
+        package = Path(staging) / emit_casadi.package_name(kernels)
+        package.mkdir()
+        for filename, text in files.items():
+            (package / filename).write_text(text, encoding="utf-8")
+        target = install_package(package, Path(out))
+    return Result(robot, target, digest.hexdigest(), False, timings, kernels)
+
+
+def _read(robot: Robot | RobotSpec | str | Path, choices: dict, timings: list[tuple[str, float]]) -> Robot:
+    """``robot`` as a ``Robot``: a description file is read (and timed as "read") with the front-end ``choices``."""
+    if isinstance(robot, RobotSpec):
+        return from_spec(robot)
+    if isinstance(robot, Robot):
+        return robot
+    start = time.perf_counter()
+    robot = load_robot(robot, **choices)
+    timings.append(("read", time.perf_counter() - start))
+    return robot

@@ -254,14 +254,23 @@ def load_package(package: Path, key: str) -> ModuleType:
     package = package.resolve()
     if package in _loaded:
         return _loaded[package]
-    module_name = f"{package.name}_{key[:12]}"
+    module = import_package(package, f"{package.name}_{key[:12]}")
+    _loaded[package] = module
+    return module
+
+
+def import_package(package: Path, module_name: str) -> ModuleType:
+    """Import the package folder ``package`` as ``module_name`` (afresh, replacing any module of that name)."""
     spec = importlib.util.spec_from_file_location(
-        module_name, package / "__init__.py", submodule_search_locations=[str(package)]
+        module_name, Path(package) / "__init__.py", submodule_search_locations=[str(package)]
     )
     module = importlib.util.module_from_spec(spec)
     sys.modules[module_name] = module
-    spec.loader.exec_module(module)
-    _loaded[package] = module
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[module_name]
+        raise
     return module
 
 

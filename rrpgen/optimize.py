@@ -33,6 +33,7 @@ class KernelSpec:
     doc: str
     select: Callable[[Dynamics], list[Expr]]
     group: str = ""  # "": always; "terms", "regressor", "derivatives": only in builds that ask for them
+    part_names: tuple[str, ...] = ()  # a name for each result of a kernel with several (back ends that return them apart)
 
 
 def _flat(matrix) -> list[Expr]:
@@ -73,7 +74,8 @@ KERNEL_SPECS = (
                "in base-frame axes.", lambda d: list(d.jacobian_dot_qd)),
     KernelSpec("terms", ("q", "qd"), "MCg", ("matrix", "matrix", "vector"),
                "M(q){armature}, C(q, qd) and g(q) in one call that shares their trigonometry and kinematics: "
-               "M then C (each n x n row-major), then g.", lambda d: _flat(d.M) + _flat(d.C) + list(d.g), "terms"),
+               "M then C (each n x n row-major), then g.", lambda d: _flat(d.M) + _flat(d.C) + list(d.g), "terms",
+               ("M", "C", "g")),
     KernelSpec(
         "regressor", ("q", "qd", "qdd"), "Y", "regressor",
         "Inertial-parameter regressor Y(q, qd, qdd), row-major (n, p): tau = Y pi for the parameters pi "
@@ -89,13 +91,14 @@ KERNEL_SPECS = (
         "inverse_dynamics_derivatives", ("q", "qd", "qdd"), "dtau", ("matrix", "matrix"),
         "Derivatives of inverse dynamics: dtau/dq, then dtau/dqd, each n x n row-major (dtau/dqdd is M); "
         "sign(qd) of Coulomb friction counts as constant.", lambda d: _flat(d.derivatives[0]) + _flat(d.derivatives[1]),
-        "derivatives",
+        "derivatives", ("dtau_dq", "dtau_dqd"),
     ),
     KernelSpec(
         "forward_dynamics_derivatives", ("q", "qd", "tau"), "dqdd", ("matrix", "matrix", "matrix"),
         "Derivatives of forward dynamics: dqdd/dq, dqdd/dqd, then dqdd/dtau = M^-1, each n x n row-major "
         "(-M^-1 dtau/dx at qdd = forward_dynamics(q, qd, tau), from its LDL^T factors).",
         lambda d: _flat(d.derivatives[2]) + _flat(d.derivatives[3]) + _flat(d.derivatives[4]), "derivatives",
+        ("dqdd_dq", "dqdd_dqd", "dqdd_dtau"),
     ),
     KernelSpec("mass_matrix_inverse", ("q",), "Minv", "matrix",
                "Inverse mass matrix M(q)^-1 from the LDL^T factors of M, row-major.",
@@ -108,7 +111,8 @@ class Kernel:
     """One function's straight-line program.
 
     ``temps`` are ``(symbol, expression)`` in evaluation order; ``results`` give each output entry;
-    ``ops`` counts operations as emitted, ``ops_unshared`` as if every temp were written out.
+    ``ops`` counts operations as emitted, ``ops_unshared`` as if every temp were written out;
+    ``part_names`` name the results of a kernel with several (a tuple ``shape``).
     """
 
     name: str
@@ -120,6 +124,7 @@ class Kernel:
     results: tuple[Expr, ...]
     ops: int
     ops_unshared: int
+    part_names: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -185,7 +190,7 @@ def _kernel(dynamics: Dynamics, spec: KernelSpec, shared: bool) -> Kernel:
     temps = tuple((renaming[old], expr.xreplace(renaming)) for old, expr in ordered)
     results = tuple(sympy.sympify(e).xreplace(renaming) for e in outputs)
     ops = sum(count_ops(e) for _, e in temps) + sum(count_ops(e) for e in results)
-    return Kernel(spec.name, spec.inputs, spec.output, spec.shape, doc, temps, results, ops, unshared)
+    return Kernel(spec.name, spec.inputs, spec.output, spec.shape, doc, temps, results, ops, unshared, spec.part_names)
 
 
 def _temp_prefix(dynamics: Dynamics) -> str:
