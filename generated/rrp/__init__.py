@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import os as _os
 import sys as _sys
+from types import ModuleType as _ModuleType
 
 import numpy as _np
 
@@ -185,10 +186,22 @@ _GENERAL = (M, C, g, inverse_dynamics, forward_dynamics, kinetic_energy, potenti
 
 def _bind(handle) -> None:
     """Make the public functions: the fast path's C functions, bound to ``handle`` (what they pickle
-    through: this module, or the handle of the build that made it), handing the general path all
-    they cannot take."""
-    global M, C, g, inverse_dynamics, forward_dynamics, kinetic_energy, potential_energy, forward_kinematics, link_poses, jacobian, jacobian_dot_qd
+    through: this module, by name, or the ``rrpgen.remote.Build`` that made it, by content), handing
+    the general path all they cannot take."""
+    global _handle, M, C, g, inverse_dynamics, forward_dynamics, kinetic_energy, potential_energy, forward_kinematics, link_poses, jacobian, jacobian_dot_qd
+    _handle = handle
     M, C, g, inverse_dynamics, forward_dynamics, kinetic_energy, potential_energy, forward_kinematics, link_poses, jacobian, jacobian_dot_qd, = _fast.bind(handle, __name__, _GENERAL)
 
 
+class _Module(_ModuleType):
+    """This module's type: it pickles as the build that made it (see ``rrpgen.remote``)."""
+
+    def __reduce__(self):
+        if isinstance(_handle, _ModuleType):
+            raise TypeError(f"module {__name__!r} was imported from a folder, not made by rrpgen.build; "
+                            "to send it to other processes, build it with rrpgen.build")
+        return _handle.__reduce__()
+
+
+_sys.modules[__name__].__class__ = _Module
 _bind(_sys.modules[__name__])
