@@ -8,6 +8,7 @@ temp names, kernels in a fixed order; the preamble names the spec's hash and the
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from importlib import resources
 
@@ -115,6 +116,11 @@ class Function:
     results: tuple[str, ...]
     ops: int
     runtime: bool  # takes the runtime parameters in ``params``
+    simd_inputs: tuple[str, ...]  # the arrays the SIMD block transposes (used inputs, then "params" if used)
+    simd_temps: tuple[tuple[str, str], ...]  # the body again, on one lane of the structure-of-arrays buffers
+    simd_results: tuple[str, ...]
+    simd_check: str  # per lane: <= RRPGEN_TRIG_BOUND iff every input is finite and the trig arguments in range
+    simd_doubles: int  # doubles per lane in the SIMD block's buffers (inputs, output and its transpose)
 
     @property
     def docstring(self) -> str:
@@ -209,6 +215,15 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
     printer = KernelPrinter(kernels.input_names)
     used = {name.split("[")[0] for e in [*(e for _, e in kernel.temps), *kernel.results]
             for name in (kernels.input_names.get(s, "") for s in sympy.sympify(e).free_symbols) if name}
+    temps = tuple((symbol.name, printer.doprint(expr)) for symbol, expr in kernel.temps)
+    results = tuple(printer.doprint(expr) for expr in kernel.results)
+    arrays = tuple(name for name in (*kernel.inputs, *("params",) * bool(kernels.runtime_names)) if name in used)
+    lane = _lane_printer(arrays)
+    angles = sorted({printer.doprint(call.args[0]) for e in [*(e for _, e in kernel.temps), *kernel.results]
+                     for call in sympy.sympify(e).atoms(sympy.sin, sympy.cos)})
+    finite = [name for name in sorted(kernels.input_names.values(), key=_input_order)
+              if name.split("[")[0] in arrays and name not in angles]
+    check = [f"fabs({lane(angle)})" for angle in angles] + [f"0.0*({' + '.join(lane(x) for x in finite)})"] * bool(finite)
     return Function(
         name=kernel.name,
         symbol=f"{kernels.name}_{kernel.name}",
@@ -219,11 +234,35 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
         parts=tuple(_shape(kernels, kind) for kind in kernel.shape) if isinstance(kernel.shape, tuple) else (),
         doc=kernel.doc,
         unused=tuple(name for name in (*kernel.inputs, *("params",) * bool(kernels.runtime_names)) if name not in used),
-        temps=tuple((symbol.name, printer.doprint(expr)) for symbol, expr in kernel.temps),
-        results=tuple(printer.doprint(expr) for expr in kernel.results),
+        temps=temps,
+        results=results,
         ops=kernel.ops,
         runtime=bool(kernels.runtime_names),
+        simd_inputs=arrays,
+        simd_temps=tuple((temp, lane(text)) for temp, text in temps),
+        simd_results=tuple(lane(text) for text in results),
+        simd_check=" + ".join(check) or "0.0",
+        simd_doubles=2 * len(results) + sum(len(kernels.runtime_names) if name == "params" else kernels.n for name in arrays),
     )
+
+
+def _lane_printer(arrays: tuple[str, ...]):
+    """C text of a kernel (as ``KernelPrinter`` prints it) → the same on lane ``l`` of the SIMD block:
+    the input element ``q[3]`` becomes ``soa_q[3][l]`` and sin, cos the block's vector versions.
+    ``KernelPrinter`` prints inputs only as ``array[index]`` and functions only as ``name(``, and
+    temps are ``x<k>``, so the rewrite is exact."""
+    if not arrays:
+        return lambda text: _TRIG.sub(r"rrpgen_\1(", text)
+    element = re.compile(r"\b(" + "|".join(map(re.escape, arrays)) + r")\[(\d+)\]")
+    return lambda text: _TRIG.sub(r"rrpgen_\1(", element.sub(r"soa_\1[\2][l]", text))
+
+
+_TRIG = re.compile(r"\b(sin|cos)\(")
+
+
+def _input_order(name: str) -> tuple[str, int]:
+    array, index = name.rstrip("]").split("[")
+    return array, int(index)
 
 
 def _shape(kernels: Kernels, shape: str) -> tuple[int, ...]:

@@ -34,23 +34,35 @@ COMPILE_FLAGS = ("-O2", "-g0", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-
 """Flags for the extension: strict on our source; cffi's own wrapper has unused parameters."""
 
 
+SIMD_FLAGS = ("-DRRPGEN_SIMD", "-fopenmp-simd")
+"""Flags that turn on the SIMD batch of the generated C (see ``templates/c/simd.c.jinja``): each
+``*_batch`` function evaluates its states several at a time in vector lanes."""
+
+
 @functools.cache
 def machine_flags() -> tuple[tuple[str, ...], str]:
-    """The instruction-set flags for the machine that builds (``-march=native`` where the C
-    compiler takes it, else none) and what they resolve to (the compiler's expansion of them),
-    which goes into the cache key: a cache shared by different machines never serves one's
-    build to another.  ISO C mode keeps floating-point contraction off, so the results are the
-    same as a portable build's, bit for bit."""
+    """The flags for the machine that builds, and what they resolve to (the compiler's expansion of
+    them), which goes into the cache key: a cache shared by different machines never serves one's
+    build to another.  The flags are ``-march=native`` where the C compiler takes it, and
+    ``SIMD_FLAGS`` where it takes ``-fopenmp-simd``.
+
+    ISO C mode keeps floating-point contraction off, so the single-state kernels give the same
+    results as a portable build's, bit for bit; the SIMD batch differs from them only through its
+    vector sin and cos (within 1 ulp of libm's), a few ulps in the results."""
     compiler = shlex.split(sysconfig.get_config_var("CC") or "cc")
-    try:
-        probe = subprocess.run([*compiler, "-march=native", "-###", "-x", "c", "-c", os.devnull, "-o", os.devnull],
-                               capture_output=True, text=True, timeout=60)
-    except (OSError, subprocess.SubprocessError):
+    flags, expansions = [], []
+    for candidate in (("-march=native",), SIMD_FLAGS):
+        try:
+            probe = subprocess.run([*compiler, *candidate, "-###", "-x", "c", "-c", os.devnull, "-o", os.devnull],
+                                   capture_output=True, text=True, timeout=60)
+        except (OSError, subprocess.SubprocessError):
+            continue
+        if probe.returncode == 0:
+            flags += candidate
+            expansions.append(" ".join(token for token in probe.stderr.split() if "/" not in token))  # temp names vary
+    if not flags:
         return (), ""
-    if probe.returncode != 0:
-        return (), ""
-    expansion = " ".join(token for token in probe.stderr.split() if "/" not in token)  # temp file names vary
-    return ("-march=native",), hashlib.sha256(expansion.encode()).hexdigest()
+    return tuple(flags), hashlib.sha256("\n".join(expansions).encode()).hexdigest()
 
 
 class BuildError(RuntimeError):

@@ -64,6 +64,26 @@ def relative_error(value, reference) -> float:
     return float(np.max(np.abs(value - reference)) / max(1.0, float(np.max(np.abs(reference)))))
 
 
+SIMD_TOLERANCE = 1e-13
+"""How far a state of a batch may be from the single call: the extension's batches run the SIMD
+path, whose sin and cos are within 1 ulp of libm's (tests/test_simd.py)."""
+
+
+def assert_matches_single(row, single, mass=None, what: str = "") -> None:
+    """A state ``row`` of a batch against the ``single`` call of the same kernel: within
+    SIMD_TOLERANCE of max(1, |single|); for a kernel that applies M^-1 (pass M as ``mass``), the
+    residual mass (row - single) within SIMD_TOLERANCE of max(1, |mass single|), since M's
+    conditioning magnifies a one-ulp difference of sin/cos in the result itself."""
+    row, single = np.asarray(row, float), np.asarray(single, float)
+    assert row.shape == single.shape, what
+    difference, scale = row - single, single
+    if mass is not None:
+        mass = np.asarray(mass, float)
+        difference, scale = mass @ difference.reshape(len(mass), -1), mass @ single.reshape(len(mass), -1)
+    error = float(np.max(np.abs(difference), initial=0.0)) / max(1.0, float(np.max(np.abs(scale), initial=0.0)))
+    assert error <= SIMD_TOLERANCE, f"{what}: {error:.2e} from the single call"
+
+
 def assert_refused(capsys, path: Path, expected: str, source: Path | None = None) -> None:
     """``rrpgen build path`` exits 1 with one error line naming ``source`` (default ``path``) and
     containing ``expected``, prints nothing else and writes nothing."""

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import ROOT, random_arm
+from conftest import ROOT, assert_matches_single, random_arm
 from oracle import PinocchioArm, PinocchioUrdf
 
 import rrpgen
@@ -41,7 +41,7 @@ def check_base(module, rng, states: int = 40) -> None:
     np.testing.assert_allclose(Yb @ module.base_parameters(pi).T, Y @ pi.T, rtol=0, atol=1e-10 * max(1, np.abs(Y).max()))
     kept = [int(np.flatnonzero(row == 1)[0]) for row in module.base_parameter_map]
     np.testing.assert_allclose(Yb, Y[:, :, kept], rtol=1e-12, atol=1e-13 * np.abs(Y).max())  # CSE may order sums apart
-    np.testing.assert_array_equal(module.base_regressor(q[3], qd[3], qdd[3]), Yb[3])
+    assert_matches_single(Yb[3], module.base_regressor(q[3], qd[3], qdd[3]), what="base_regressor")
 
 
 @pytest.mark.parametrize("seed, convention", [(31, "modified"), (32, "standard"), (33, "modified")])

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT, random_arm
+from conftest import ROOT, assert_matches_single, random_arm
 
 import rrpgen
 from rrpgen.cli import main
@@ -88,7 +88,9 @@ def test_cli_help():
     assert result.returncode == 0 and "--method" in result.stdout and "generated" in result.stdout
 
 
-def test_batches_equal_single_calls(rrp):
+def test_batches_match_single_calls(rrp):
+    """Within 1e-13 (the SIMD batch: tests/test_simd.py), and the last states, past the last whole
+    block of 16, bit for bit."""
     rng = np.random.default_rng(0)
     q, qd, x = rng.uniform(-1, 1, (3, 50, 3))
     for name, args in [("M", (q,)), ("C", (q, qd)), ("g", (q,)), ("inverse_dynamics", (q, qd, x)),
@@ -97,7 +99,9 @@ def test_batches_equal_single_calls(rrp):
         batch = function(*args)
         assert batch.shape[0] == 50 and batch.dtype == np.float64
         singles = np.array([function(*(a[k] for a in args)) for k in range(50)])
-        assert np.array_equal(batch, singles), name
+        for k in range(50):
+            assert_matches_single(batch[k], singles[k], rrp.M(q[k]) if name == "forward_dynamics" else None, name)
+        assert np.array_equal(batch[48:], singles[48:]), name
 
 
 def test_threads_and_out(rrp):

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT, relative_error
+from conftest import ROOT, assert_matches_single, relative_error
 
 import rrpgen
 from rrpgen.cli import main as rrpgen_main
@@ -244,9 +244,12 @@ def test_c_example_runs_on_another_robot(arm6, tmp_path):
     assert "all checks passed" in result.stdout
 
 
-def test_the_machine_tuned_module_equals_the_portable_library_bit_for_bit(tmp_path):
+def test_the_machine_tuned_module_against_the_portable_library(tmp_path):
     """The extension is built for the building machine's instruction set (-march=native where the
-    compiler takes it); with contraction off in ISO C that changes speed, not one bit of a result."""
+    compiler takes it) with its SIMD batch on.  With contraction off in ISO C, the machine's
+    instruction set changes speed, not one bit of a single call; a batch differs from the single
+    calls only through the vector sin/cos (within 1e-13, forward dynamics by its residual M dqdd
+    relative to tau), and its last count % 16 states, which take the scalar kernel, not at all."""
     import ctypes
 
     from rrpgen.extension import machine_flags
@@ -261,7 +264,12 @@ def test_the_machine_tuned_module_equals_the_portable_library_bit_for_bit(tmp_pa
     pointer = lambda a: a.ctypes.data_as(ctypes.c_void_p)  # noqa: E731
     for name, args in (("M", (Q,)), ("C", (Q, QD)), ("inverse_dynamics", (Q, QD, X)), ("forward_dynamics", (Q, QD, X)),
                        ("jacobian_dot_qd", (Q, QD))):
-        ours = getattr(module, name)(*args, threads=1)
-        theirs = np.empty_like(ours)
-        getattr(plain, f"panda_{name}_batch")(ctypes.c_size_t(500), *map(pointer, args), pointer(theirs))
-        np.testing.assert_array_equal(ours, theirs, err_msg=f"{name} with {machine_flags()[0]}")
+        function = getattr(module, name)
+        portable = np.empty_like(function(*args, threads=1))
+        getattr(plain, f"panda_{name}_batch")(ctypes.c_size_t(500), *map(pointer, args), pointer(portable))
+        singles = np.array([function(*(a[k] for a in args)) for k in range(500)])
+        np.testing.assert_array_equal(singles, portable, err_msg=f"{name} single calls with {machine_flags()[0]}")
+        batch = function(*args, threads=1)
+        for k in range(500):
+            assert_matches_single(batch[k], portable[k], module.M(Q[k]) if name == "forward_dynamics" else None, name)
+        np.testing.assert_array_equal(batch[496:], portable[496:], err_msg=f"{name}: the tail")

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import ROOT, random_arm
+from conftest import ROOT, assert_matches_single, random_arm
 from oracle import PinocchioArm
 from test_friction import with_joint_terms
 
@@ -96,11 +96,11 @@ def test_batches_and_out(tmp_path):
     assert [part.shape for part in batch] == [(6000, 3, 3)] * 3
     for k in (0, 4321):
         for part, single in zip(batch, module.forward_dynamics_derivatives(Q[k], QD[k], X[k])):
-            np.testing.assert_array_equal(part[k], single)
+            assert_matches_single(part[k], single, module.M(Q[k]), f"forward_dynamics_derivatives, state {k}")
     out = np.empty((6000, 2 * 9))
     dq, dqd = module.inverse_dynamics_derivatives(Q, QD, X, out=out)
     assert np.shares_memory(dq, out) and np.shares_memory(dqd, out)
-    np.testing.assert_array_equal(dqd[17], module.inverse_dynamics_derivatives(Q[17], QD[17], X[17])[1])
+    assert_matches_single(dqd[17], module.inverse_dynamics_derivatives(Q[17], QD[17], X[17])[1], what="dtau/dqd")
     M, C, g = module.terms(Q, QD)
     np.testing.assert_allclose(M, module.M(Q), rtol=1e-13, atol=1e-14)
     np.testing.assert_allclose(C, module.C(Q, QD), rtol=1e-13, atol=1e-14)
@@ -108,7 +108,7 @@ def test_batches_and_out(tmp_path):
     single = module.terms(Q[3], QD[3])
     assert [part.shape for part in single] == [(3, 3), (3, 3), (3,)]
     for part, whole in zip(single, (M, C, g)):
-        np.testing.assert_array_equal(part, whole[3])
+        assert_matches_single(part, whole[3], what="terms")
 
 
 def test_coulomb_friction_has_no_dirac_delta(tmp_path):

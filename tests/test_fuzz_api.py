@@ -53,7 +53,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import rrpgen
-from conftest import ROOT
+from conftest import ROOT, SIMD_TOLERANCE
 
 N = 3
 FUNCTIONS: dict[str, tuple[tuple[str, ...], tuple[int, ...]]] = {
@@ -707,7 +707,9 @@ def test_nan_in_gives_nan_out(rrp):
     """The decision, numpy's habit: a NaN input entry gives NaN in every result entry that depends
     on it (and in entries whose arithmetic uses it even where it cancels, as in a Jacobian entry
     with sin² + cos²); entries that never read it keep their value; no exception, no warning; the
-    other states of a batch are unaffected; a single state gives what its row of a batch gives."""
+    other states of a batch are unaffected; a single state gives what its row of a batch gives (a
+    batch of 6 states runs the scalar kernel; in a large one, split over threads, the NaN state runs
+    it too and the others the SIMD path, within SIMD_TOLERANCE)."""
     rng = np.random.default_rng(21)
     for name, (inputs, _) in FUNCTIONS.items():
         f = getattr(rrp, name)
@@ -731,7 +733,12 @@ def test_nan_in_gives_nan_out(rrp):
                 kept = ~np.isnan(row)
                 assert np.array_equal(row[kept], np.asarray(reference_batch[2])[kept])
                 assert_same(single, float(row) if row.ndim == 0 else row, f"{name} single NaN")
-                assert np.array_equal(threaded, np.tile(batch, (800,) + (1,) * (batch.ndim - 1)), equal_nan=True)
+                tiled = np.tile(batch, (800,) + (1,) * (batch.ndim - 1))  # 6 states: the scalar kernel's
+                assert np.array_equal(np.isnan(threaded), np.isnan(tiled)), (name, i, j)
+                assert np.array_equal(threaded[2::6], tiled[2::6], equal_nan=True)  # NaN: the scalar kernel
+                difference = np.where(np.isnan(tiled), 0, threaded - tiled).reshape(len(tiled), -1)
+                scale = np.maximum(1, np.abs(np.nan_to_num(tiled)).reshape(len(tiled), -1).max(axis=1))
+                assert np.all(np.abs(difference).max(axis=1) <= SIMD_TOLERANCE * scale), (name, i, j)
             nan_state = [np.full(N, np.nan) if k == i else c[0] for k, c in enumerate(clean)]
             result = f(*nan_state)
             assert np.isnan(result).any(), (name, inputs[i])  # every argument matters to something

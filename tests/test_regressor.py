@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import ROOT, random_arm
+from conftest import ROOT, assert_matches_single, random_arm
 from oracle import PinocchioArm
 
 import rrpgen
@@ -46,7 +46,7 @@ def test_times_the_parameters_is_inverse_dynamics(path):
     assert Y.shape == (50, n, p)
     tau = module.inverse_dynamics(q, qd, qdd)
     np.testing.assert_allclose(Y @ module.inertial_parameters, tau, rtol=0, atol=1e-10 * max(1, np.abs(tau).max()))
-    np.testing.assert_array_equal(Y[7], module.regressor(q[7], qd[7], qdd[7]))
+    assert_matches_single(Y[7], module.regressor(q[7], qd[7], qdd[7]), what="regressor")
 
 
 def test_standard_dh_parameters_are_in_the_dh_link_frame(tmp_path):

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import ROOT, assert_matches_single
 from oracle import PinocchioArm
 
 import rrpgen
@@ -67,14 +67,14 @@ def test_a_set_per_state_and_threads(tmp_path):
     params = module.parameter_values * rng.uniform(0.5, 1.5, (count, len(module.parameter_names)))
     tau = module.inverse_dynamics(q, qd, qdd, params=params)
     for k in (0, 1234, count - 1):
-        np.testing.assert_array_equal(tau[k], module.inverse_dynamics(q[k], qd[k], qdd[k], params=params[k]))
+        assert_matches_single(tau[k], module.inverse_dynamics(q[k], qd[k], qdd[k], params=params[k]), what=f"state {k}")
     np.testing.assert_array_equal(module.inverse_dynamics(q, qd, qdd, params=params, threads=2), tau)
     np.testing.assert_array_equal(module.inverse_dynamics(q, qd, qdd, params=params, threads=1), tau)
     out = np.empty((count, 3))
     assert module.inverse_dynamics(q, qd, qdd, params=params, out=out) is out
     np.testing.assert_array_equal(out, tau)
     shared = module.M(q, params=params[7], threads=2)
-    np.testing.assert_array_equal(shared[9], module.M(q[9], params=params[7]))
+    assert_matches_single(shared[9], module.M(q[9], params=params[7]), what="M, shared params")
 
 
 def test_panda_payload_against_pinocchio(tmp_path):

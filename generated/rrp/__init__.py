@@ -64,6 +64,7 @@ _empty = _np.empty
 _from_buffer = _ffi.from_buffer
 _doubles = _ffi.typeof("double[]")
 _MIN_PER_THREAD = 2048
+_ALIGN = 64  # a multiple of the SIMD batch's block of states
 _CORES = len(_os.sched_getaffinity(0)) if hasattr(_os, "sched_getaffinity") else (_os.cpu_count() or 1)
 
 
@@ -125,7 +126,9 @@ def _call(single, batch, shape: tuple, labels: tuple, values: tuple, out, thread
         return result
     from concurrent.futures import ThreadPoolExecutor
 
-    bounds = [count * k // threads for k in range(threads + 1)]
+    # Parts start at multiples of _ALIGN states, so that a batch's SIMD blocks (of 4, 8 or 16 states) are the same
+    # whatever the number of threads, and so are its results, bit for bit.
+    bounds = [count * k // threads // _ALIGN * _ALIGN for k in range(threads)] + [count]
 
     def part(k: int) -> None:
         lo, hi = bounds[k], bounds[k + 1]

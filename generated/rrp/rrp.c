@@ -8,6 +8,200 @@
 
 #include "rrp.h"
 
+#if defined(RRPGEN_SIMD) && !defined(RRPGEN_SIMD_TRIG)
+#define RRPGEN_SIMD_TRIG
+/*
+ * The SIMD batch, compiled only with -DRRPGEN_SIMD (and -fopenmp-simd or -fopenmp, and the target's
+ * vector instruction set, e.g. -march=native: the Python extension is built so).  Each *_batch
+ * function then evaluates its states RRPGEN_W at a time, one per vector lane: a block's inputs are
+ * transposed into structure-of-arrays buffers, the kernel's straight-line body runs in a
+ * `#pragma omp simd` loop over the lanes, and the outputs are transposed back; the last
+ * count % RRPGEN_W states, and any state with an input that is not finite or a sin/cos argument
+ * beyond RRPGEN_TRIG_BOUND, go through the scalar kernel.  Single calls are the scalar kernels,
+ * always.  Arithmetic is the same, operation for operation, as in the scalar kernel (no
+ * contraction in ISO C mode); sin and cos are the branch-free rrpgen_sin and rrpgen_cos below, within
+ * 1 ulp of libm's, so a batch agrees with single calls to about 1e-15 relative, not bit for bit.
+ */
+#ifndef RRPGEN_W /* lanes: two vectors' worth, which keeps two independent streams in flight */
+#if defined(__AVX512F__)
+#define RRPGEN_W 16
+#elif defined(__AVX__)
+#define RRPGEN_W 8
+#else
+#define RRPGEN_W 4
+#endif
+#endif
+#ifndef RRPGEN_SIMD_STACK /* bytes of stack a block's buffers may take; larger kernels stay scalar */
+#define RRPGEN_SIMD_STACK 65536
+#endif
+#include <string.h>
+#if defined(__AVX512F__) || defined(__AVX__)
+#include <immintrin.h>
+#endif
+#define RRPGEN_TRIG_BOUND 65536.0
+#if defined(__GNUC__)
+#define RRPGEN_INLINE static inline __attribute__((always_inline))
+#define RRPGEN_ALIGNED __attribute__((aligned(64)))
+#else
+#define RRPGEN_INLINE static inline
+#define RRPGEN_ALIGNED
+#endif
+
+/* Structure-of-arrays and back: lanes[RRPGEN_W * i + l] = rows[step * l + i] for i < count and every
+ * lane l (rrpgen_to_lanes), and the reverse (rrpgen_from_lanes).  With AVX-512 or AVX, tiles of 8 x 8
+ * or 4 x 4 are transposed in registers, the last rows of a tile through masked loads and stores
+ * (which touch nothing outside the arrays); otherwise element by element. */
+#if defined(__AVX512F__)
+#define RRPGEN_TILE 8
+#define RRPGEN_TILE_ROWS(X) X(0) X(1) X(2) X(3) X(4) X(5) X(6) X(7)
+typedef __m512d rrpgen_vector;
+typedef __mmask8 rrpgen_mask;
+#define RRPGEN_MASK(count) ((__mmask8)((1u << (count)) - 1))
+#define RRPGEN_LOAD(p, mask) _mm512_maskz_loadu_pd(mask, p)
+#define RRPGEN_STORE(p, mask, v) _mm512_mask_storeu_pd(p, mask, v)
+#define RRPGEN_STORE_FULL(p, v) _mm512_storeu_pd(p, v)
+#define RRPGEN_LOAD_LANES(p) _mm512_load_pd(p)
+#define RRPGEN_STORE_LANES(p, v) _mm512_store_pd(p, v)
+
+#define RRPGEN_TRANSPOSE(r) do { \
+        const __m512i even_ = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0); \
+        const __m512i odd_ = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2); \
+        const __m512d t0_ = _mm512_unpacklo_pd(r##0, r##1), t1_ = _mm512_unpackhi_pd(r##0, r##1); \
+        const __m512d t2_ = _mm512_unpacklo_pd(r##2, r##3), t3_ = _mm512_unpackhi_pd(r##2, r##3); \
+        const __m512d t4_ = _mm512_unpacklo_pd(r##4, r##5), t5_ = _mm512_unpackhi_pd(r##4, r##5); \
+        const __m512d t6_ = _mm512_unpacklo_pd(r##6, r##7), t7_ = _mm512_unpackhi_pd(r##6, r##7); \
+        const __m512d u0_ = _mm512_permutex2var_pd(t0_, even_, t2_), u1_ = _mm512_permutex2var_pd(t1_, even_, t3_); \
+        const __m512d u2_ = _mm512_permutex2var_pd(t0_, odd_, t2_), u3_ = _mm512_permutex2var_pd(t1_, odd_, t3_); \
+        const __m512d u4_ = _mm512_permutex2var_pd(t4_, even_, t6_), u5_ = _mm512_permutex2var_pd(t5_, even_, t7_); \
+        const __m512d u6_ = _mm512_permutex2var_pd(t4_, odd_, t6_), u7_ = _mm512_permutex2var_pd(t5_, odd_, t7_); \
+        r##0 = _mm512_shuffle_f64x2(u0_, u4_, 0x44); r##4 = _mm512_shuffle_f64x2(u0_, u4_, 0xEE); \
+        r##1 = _mm512_shuffle_f64x2(u1_, u5_, 0x44); r##5 = _mm512_shuffle_f64x2(u1_, u5_, 0xEE); \
+        r##2 = _mm512_shuffle_f64x2(u2_, u6_, 0x44); r##6 = _mm512_shuffle_f64x2(u2_, u6_, 0xEE); \
+        r##3 = _mm512_shuffle_f64x2(u3_, u7_, 0x44); r##7 = _mm512_shuffle_f64x2(u3_, u7_, 0xEE); \
+    } while (0)
+#elif defined(__AVX__)
+#define RRPGEN_TILE 4
+#define RRPGEN_TILE_ROWS(X) X(0) X(1) X(2) X(3)
+typedef __m256d rrpgen_vector;
+typedef __m256i rrpgen_mask;
+#define RRPGEN_MASK(count) _mm256_set_epi64x((count) > 3 ? -1 : 0, (count) > 2 ? -1 : 0, (count) > 1 ? -1 : 0, -1)
+#define RRPGEN_LOAD(p, mask) _mm256_maskload_pd(p, mask)
+#define RRPGEN_STORE(p, mask, v) _mm256_maskstore_pd(p, mask, v)
+#define RRPGEN_STORE_FULL(p, v) _mm256_storeu_pd(p, v)
+#define RRPGEN_LOAD_LANES(p) _mm256_load_pd(p)
+#define RRPGEN_STORE_LANES(p, v) _mm256_store_pd(p, v)
+
+#define RRPGEN_TRANSPOSE(r) do { \
+        const __m256d t0_ = _mm256_unpacklo_pd(r##0, r##1), t1_ = _mm256_unpackhi_pd(r##0, r##1); \
+        const __m256d t2_ = _mm256_unpacklo_pd(r##2, r##3), t3_ = _mm256_unpackhi_pd(r##2, r##3); \
+        r##0 = _mm256_permute2f128_pd(t0_, t2_, 0x20); r##1 = _mm256_permute2f128_pd(t1_, t3_, 0x20); \
+        r##2 = _mm256_permute2f128_pd(t0_, t2_, 0x31); r##3 = _mm256_permute2f128_pd(t1_, t3_, 0x31); \
+    } while (0)
+#endif
+
+#if defined(RRPGEN_TILE) && RRPGEN_W % RRPGEN_TILE != 0
+#error "RRPGEN_W must be a multiple of the vector length"
+#endif
+
+static inline void rrpgen_to_lanes(const double *rows, size_t step, int count, double *lanes)
+{
+    int i = 0, l;
+#if defined(RRPGEN_TILE)
+    for (; i < count; i += RRPGEN_TILE) {
+        const int width = count - i < RRPGEN_TILE ? count - i : RRPGEN_TILE;
+        const rrpgen_mask mask = RRPGEN_MASK(width);
+        for (l = 0; l < RRPGEN_W; l += RRPGEN_TILE) {
+#define RRPGEN_LOAD_ROW(k) rrpgen_vector r##k = RRPGEN_LOAD(rows + step * (size_t)(l + k) + i, mask);
+            RRPGEN_TILE_ROWS(RRPGEN_LOAD_ROW)
+#undef RRPGEN_LOAD_ROW
+            RRPGEN_TRANSPOSE(r);
+#define RRPGEN_STORE_ROW(k) if (k < width) { RRPGEN_STORE_LANES(lanes + RRPGEN_W * (i + k) + l, r##k); }
+            RRPGEN_TILE_ROWS(RRPGEN_STORE_ROW)
+#undef RRPGEN_STORE_ROW
+        }
+    }
+#endif
+    for (; i < count; ++i) {
+        for (l = 0; l < RRPGEN_W; ++l) {
+            lanes[RRPGEN_W * i + l] = rows[step * (size_t)l + i];
+        }
+    }
+}
+
+static inline void rrpgen_from_lanes(const double *lanes, int count, double *rows, size_t step)
+{
+    int i = 0, l;
+#if defined(RRPGEN_TILE)
+    for (; i < count; i += RRPGEN_TILE) {
+        const int width = count - i < RRPGEN_TILE ? count - i : RRPGEN_TILE;
+        const rrpgen_mask mask = RRPGEN_MASK(width);
+        for (l = 0; l < RRPGEN_W; l += RRPGEN_TILE) {
+#define RRPGEN_LOAD_ROW(k) rrpgen_vector r##k = RRPGEN_LOAD_LANES(lanes + RRPGEN_W * (i + (k < width ? k : 0)) + l);
+            RRPGEN_TILE_ROWS(RRPGEN_LOAD_ROW)
+#undef RRPGEN_LOAD_ROW
+            RRPGEN_TRANSPOSE(r);
+            if (width == RRPGEN_TILE) {
+#define RRPGEN_STORE_ROW(k) RRPGEN_STORE_FULL(rows + step * (size_t)(l + k) + i, r##k);
+                RRPGEN_TILE_ROWS(RRPGEN_STORE_ROW)
+#undef RRPGEN_STORE_ROW
+            } else {
+#define RRPGEN_STORE_ROW(k) RRPGEN_STORE(rows + step * (size_t)(l + k) + i, mask, r##k);
+                RRPGEN_TILE_ROWS(RRPGEN_STORE_ROW)
+#undef RRPGEN_STORE_ROW
+            }
+        }
+    }
+#endif
+    for (; i < count; ++i) {
+        for (l = 0; l < RRPGEN_W; ++l) {
+            rows[step * (size_t)l + i] = lanes[RRPGEN_W * i + l];
+        }
+    }
+}
+
+/* sin(x) (shift 0) or cos(x) (shift 1) for |x| <= RRPGEN_TRIG_BOUND, without branches (for other x,
+ * NaN and inf included, a meaningless number that the caller discards, and no undefined behaviour):
+ * fdlibm's reduction by pi/2 in three parts (33 + 33 + 53 bits; the first two products are exact
+ * for |x| < 2^20 pi/2) to y0 + y1 in [-pi/4, pi/4], then fdlibm's kernels __kernel_sin and
+ * __kernel_cos (FreeBSD's form), the quadrant picked by blends, all in double arithmetic (no
+ * integer lanes, so that SSE2 vectorizes it too).  Measured against glibc's libm over 10^7 random
+ * arguments up to the bound: at most 1 ulp apart (about 3% of them by 1 ulp); against 200-bit
+ * arithmetic at the worst of them, at most 0.73 ulp (libm: 0.51). */
+RRPGEN_INLINE double rrpgen_trig(double x, double shift)
+{
+    const double fn = (x * 6.36619772367581382433e-01 + 6755399441055744.0) - 6755399441055744.0; /* rounded */
+    const double r1 = x - fn * 1.57079632673412561417e+00;
+    const double w1 = fn * 6.07710050630396597660e-11;
+    const double r = r1 - w1;
+    const double w = fn * 2.02226624879595063154e-21 - ((r1 - r) - w1);
+    const double y0 = r - w;
+    const double y1 = (r - y0) - w;
+    const double z = y0 * y0, zz = z * z, v = z * y0;
+    const double ps = 8.33333333332248946124e-03 + z * (-1.98412698298579493134e-04 + z * 2.75573137070700676789e-06)
+                      + z * zz * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10);
+    const double s = y0 - ((z * (0.5 * y1 - v * ps) - y1) - v * -1.66666666666666324348e-01);
+    const double pc = z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03 + z * 2.48015872894767294178e-05))
+                      + zz * zz * (-2.75573143513906633035e-07 + z * (2.08757232129817482790e-09
+                                                                         + z * -1.13596475577881948265e-11));
+    const double hz = 0.5 * z, h = 1.0 - hz;
+    const double c = h + (((1.0 - h) - hz) + (z * pc - y0 * y1));
+    const double quadrant = fn + shift;
+    const double m = quadrant - 4.0 * ((quadrant * 0.25 + 6755399441055744.0) - 6755399441055744.0); /* mod 4: -2..2 */
+    const double value = fabs(m) == 1.0 ? c : s;
+    return (m > 1.5 || m < -0.5) ? -value : value;
+}
+
+RRPGEN_INLINE double rrpgen_sin(double x)
+{
+    return rrpgen_trig(x, 0.0);
+}
+
+RRPGEN_INLINE double rrpgen_cos(double x)
+{
+    return rrpgen_trig(x, 1.0);
+}
+#endif
+
 /* Joint-space mass matrix M(q), row-major. 20 operations. */
 void rrp_M(const double *q, double *M)
 {
@@ -37,10 +231,63 @@ void rrp_M(const double *q, double *M)
     M[8] = 1.5;
 }
 
+#if defined(RRPGEN_SIMD) && 21 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+/* RRPGEN_W states of rrp_M at once, one per vector lane; a state with an input that is not
+ * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_M. */
+static void rrp_M_block(const double *q, double *M)
+{
+    double soa_q[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_M[9][RRPGEN_W] RRPGEN_ALIGNED, rows[RRPGEN_W * 9] RRPGEN_ALIGNED;
+    double check[RRPGEN_W];
+    int l;
+    rrpgen_to_lanes(q, 3, 3, soa_q[0]);
+#pragma omp simd
+    for (l = 0; l < RRPGEN_W; ++l) {
+        const double x0 = rrpgen_sin(soa_q[1][l]);
+        const double x1 = rrpgen_cos(soa_q[1][l]);
+        const double x2 = 1.5*soa_q[2][l]*soa_q[2][l] - 0.75*soa_q[2][l];
+        const double x3 = x2 + 0.14981250000000002;
+        const double x4 = x0*x3;
+        const double x5 = 0.028062499999999997*x1;
+        const double x6 = x0*x4 + x1*x5;
+        const double x7 = x6 + 0.053750000000000006;
+        const double x8 = 1.5*soa_q[2][l] - 0.375;
+        const double x9 = x1*x8;
+        const double x10 = 0.15*x9;
+        const double x11 = -x10;
+        const double x12 = -1.5*x0;
+        const double x13 = 0.15*x12;
+        const double x14 = x2 + 0.13375;
+        soa_M[0][l] = x7;
+        soa_M[1][l] = x11;
+        soa_M[2][l] = x13;
+        soa_M[3][l] = x11;
+        soa_M[4][l] = x14;
+        soa_M[5][l] = 0.0;
+        soa_M[6][l] = x13;
+        soa_M[7][l] = 0.0;
+        soa_M[8][l] = 1.5;
+        check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l]);
+    }
+    rrpgen_from_lanes(soa_M[0], 9, rows, 9);
+    memcpy(M, rows, sizeof rows);
+    for (l = 0; l < RRPGEN_W; ++l) {
+        if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
+            rrp_M(q + 3 * l, M + 9 * l);
+        }
+    }
+}
+#endif
+
 void rrp_M_batch(size_t count, const double *q, double *M)
 {
-    size_t k;
-    for (k = 0; k < count; ++k) {
+    size_t k = 0;
+#if defined(RRPGEN_SIMD) && 21 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+    for (; k + RRPGEN_W <= count; k += RRPGEN_W) {
+        rrp_M_block(q + 3 * k, M + 9 * k);
+    }
+#endif
+    for (; k < count; ++k) {
         rrp_M(q + 3 * k, M + 9 * k);
     }
 }
@@ -173,10 +420,164 @@ void rrp_C(const double *q, const double *qd, double *C)
     C[8] = 0.0;
 }
 
+#if defined(RRPGEN_SIMD) && 24 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+/* RRPGEN_W states of rrp_C at once, one per vector lane; a state with an input that is not
+ * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_C. */
+static void rrp_C_block(const double *q, const double *qd, double *C)
+{
+    double soa_q[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_qd[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_C[9][RRPGEN_W] RRPGEN_ALIGNED, rows[RRPGEN_W * 9] RRPGEN_ALIGNED;
+    double check[RRPGEN_W];
+    int l;
+    rrpgen_to_lanes(q, 3, 3, soa_q[0]);
+    rrpgen_to_lanes(qd, 3, 3, soa_qd[0]);
+#pragma omp simd
+    for (l = 0; l < RRPGEN_W; ++l) {
+        const double x0 = rrpgen_sin(soa_q[1][l]);
+        const double x1 = rrpgen_cos(soa_q[1][l]);
+        const double x2 = 0.004*soa_qd[1][l];
+        const double x3 = -0.01303125*soa_qd[1][l] + x2;
+        const double x4 = soa_qd[1][l]*x1;
+        const double x5 = x1*x3 + 0.01203125*x4;
+        const double x6 = 0.062875*soa_qd[1][l];
+        const double x7 = -x6;
+        const double x8 = -0.001*soa_qd[1][l] - x7;
+        const double x9 = 0.15*soa_qd[0][l];
+        const double x10 = x9;
+        const double x11 = x10 + x9;
+        const double x12 = -soa_q[2][l]*soa_qd[1][l];
+        const double x13 = x12;
+        const double x14 = soa_q[2][l]*x4;
+        const double x15 = -x1*x13 - x11 + x14;
+        const double x16 = -soa_qd[2][l]*x0;
+        const double x17 = -x15 + 2.0*x16;
+        const double x18 = 0.1875*x17;
+        const double x19 = x1*x8 + x18 + 0.062875*x4;
+        const double x20 = 0.1875*soa_qd[1][l];
+        const double x21 = x20;
+        const double x22 = 0.1875*x4;
+        const double x23 = x1*x21 + 0.75*x17 + x22;
+        const double x24 = -soa_q[2][l]*x23;
+        const double x25 = x19 + x24;
+        const double x26 = x25 + x5;
+        const double x27 = 0.01203125*soa_qd[1][l] - x2;
+        const double x28 = -soa_qd[1][l]*x0;
+        const double x29 = x0*x27 + 0.01303125*x28;
+        const double x30 = x6 + x7;
+        const double x31 = x0*x30 + 0.001*x28;
+        const double x32 = x29 + x31;
+        const double x33 = -0.09375*soa_qd[1][l];
+        const double x34 = -0.09375*x28;
+        const double x35 = x0*x33 + x34;
+        const double x36 = soa_qd[0][l]*x0;
+        const double x37 = 0.1875*x36;
+        const double x38 = x37;
+        const double x39 = soa_qd[0][l]*x1;
+        const double x40 = -0.1875*x39;
+        const double x41 = soa_q[2][l]*x36;
+        const double x42 = x41;
+        const double x43 = soa_q[2][l]*x39;
+        const double x44 = x0*x43 + x1*x42;
+        const double x45 = x0*x40 - x1*x38 + 0.75*x44;
+        const double x46 = x35 + x45;
+        const double x47 = 0.09375*x4;
+        const double x48 = x1*x33 + x47;
+        const double x49 = x37 + x38;
+        const double x50 = -x41 - x42;
+        const double x51 = x0*x50;
+        const double x52 = x0*x49 + 0.75*x51;
+        const double x53 = x48 + x52;
+        const double x54 = -x0*x53 + x1*x46;
+        const double x55 = 0.15*x54;
+        const double x56 = x0*x26 + x1*x32 + x55;
+        const double x57 = 0.01203125*x39;
+        const double x58 = 0.01303125*x39;
+        const double x59 = -x58;
+        const double x60 = 0.004*x39 + x59;
+        const double x61 = x57 + x60;
+        const double x62 = 0.062875*x39;
+        const double x63 = 0.001*x39;
+        const double x64 = -x62 + x63;
+        const double x65 = 2.0*x43;
+        const double x66 = -0.1875*x65;
+        const double x67 = x62 - x64 + x66;
+        const double x68 = -2.0*x40 - 0.75*x65;
+        const double x69 = -soa_q[2][l]*x68;
+        const double x70 = x67 + x69;
+        const double x71 = x61 + x70;
+        const double x72 = -0.01303125*x36;
+        const double x73 = 0.01203125*x36;
+        const double x74 = -0.004*x36 + x73;
+        const double x75 = x72 + x74;
+        const double x76 = 0.001*x36;
+        const double x77 = 0.062875*x36;
+        const double x78 = 0.062875*x36 - x77;
+        const double x79 = -x76 - x78;
+        const double x80 = x75 + x79;
+        const double x81 = -2.0*soa_qd[2][l];
+        const double x82 = 0.75*x81;
+        const double x83 = x12 + x13;
+        const double x84 = -x20 - x21;
+        const double x85 = 0.75*x83 - x84;
+        const double x86 = -x0*x85 + x1*x82;
+        const double x87 = 0.15*x86;
+        const double x88 = x0*x71 + x1*x80 + x87;
+        const double x89 = -2.0*x36;
+        const double x90 = 0.1875*x89;
+        const double x91 = 0.75*x89;
+        const double x92 = -soa_q[2][l]*x91;
+        const double x93 = x90 + x92;
+        const double x94 = -2.0*soa_qd[1][l];
+        const double x95 = 0.75*x94;
+        const double x96 = x1*x95;
+        const double x97 = 0.15*x96;
+        const double x98 = x0*x93 + x97;
+        const double x99 = -x57 - x59;
+        const double x100 = -x72 - x73;
+        const double x101 = x0*x99 + x1*x100;
+        const double x102 = -x76 + x77;
+        const double x103 = -0.1875*x44;
+        const double x104 = -x0*x64 + x1*x102 + x103;
+        const double x105 = -soa_q[2][l]*x45;
+        const double x106 = -x104 + x105;
+        const double x107 = x101 + x106;
+        const double x108 = -0.1875*x81;
+        const double x109 = -soa_q[2][l]*x82;
+        const double x110 = -x108 + x109;
+        const double x111 = -0.1875*x94;
+        const double x112 = -soa_q[2][l]*x95;
+        const double x113 = -x111 + x112;
+        soa_C[0][l] = x56;
+        soa_C[1][l] = x88;
+        soa_C[2][l] = x98;
+        soa_C[3][l] = x107;
+        soa_C[4][l] = x110;
+        soa_C[5][l] = x113;
+        soa_C[6][l] = x52;
+        soa_C[7][l] = x85;
+        soa_C[8][l] = 0.0;
+        check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l]);
+    }
+    rrpgen_from_lanes(soa_C[0], 9, rows, 9);
+    memcpy(C, rows, sizeof rows);
+    for (l = 0; l < RRPGEN_W; ++l) {
+        if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
+            rrp_C(q + 3 * l, qd + 3 * l, C + 9 * l);
+        }
+    }
+}
+#endif
+
 void rrp_C_batch(size_t count, const double *q, const double *qd, double *C)
 {
-    size_t k;
-    for (k = 0; k < count; ++k) {
+    size_t k = 0;
+#if defined(RRPGEN_SIMD) && 24 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+    for (; k + RRPGEN_W <= count; k += RRPGEN_W) {
+        rrp_C_block(q + 3 * k, qd + 3 * k, C + 9 * k);
+    }
+#endif
+    for (; k < count; ++k) {
         rrp_C(q + 3 * k, qd + 3 * k, C + 9 * k);
     }
 }
@@ -196,10 +597,49 @@ void rrp_g(const double *q, double *g)
     g[2] = x6;
 }
 
+#if defined(RRPGEN_SIMD) && 9 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+/* RRPGEN_W states of rrp_g at once, one per vector lane; a state with an input that is not
+ * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_g. */
+static void rrp_g_block(const double *q, double *g)
+{
+    double soa_q[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_g[3][RRPGEN_W] RRPGEN_ALIGNED, rows[RRPGEN_W * 3] RRPGEN_ALIGNED;
+    double check[RRPGEN_W];
+    int l;
+    rrpgen_to_lanes(q, 3, 3, soa_q[0]);
+#pragma omp simd
+    for (l = 0; l < RRPGEN_W; ++l) {
+        const double x0 = rrpgen_sin(soa_q[1][l]);
+        const double x1 = 9.81*x0;
+        const double x2 = 1.5*soa_q[2][l] - 0.375;
+        const double x3 = -x1*x2;
+        const double x4 = rrpgen_cos(soa_q[1][l]);
+        const double x5 = 9.81*x4;
+        const double x6 = 1.5*x5;
+        soa_g[0][l] = 0.0;
+        soa_g[1][l] = x3;
+        soa_g[2][l] = x6;
+        check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l]);
+    }
+    rrpgen_from_lanes(soa_g[0], 3, rows, 3);
+    memcpy(g, rows, sizeof rows);
+    for (l = 0; l < RRPGEN_W; ++l) {
+        if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
+            rrp_g(q + 3 * l, g + 3 * l);
+        }
+    }
+}
+#endif
+
 void rrp_g_batch(size_t count, const double *q, double *g)
 {
-    size_t k;
-    for (k = 0; k < count; ++k) {
+    size_t k = 0;
+#if defined(RRPGEN_SIMD) && 9 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+    for (; k + RRPGEN_W <= count; k += RRPGEN_W) {
+        rrp_g_block(q + 3 * k, g + 3 * k);
+    }
+#endif
+    for (; k < count; ++k) {
         rrp_g(q + 3 * k, g + 3 * k);
     }
 }
@@ -285,10 +725,119 @@ void rrp_inverse_dynamics(const double *q, const double *qd, const double *qdd, 
     tau[2] = x59;
 }
 
+#if defined(RRPGEN_SIMD) && 15 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+/* RRPGEN_W states of rrp_inverse_dynamics at once, one per vector lane; a state with an input that is not
+ * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_inverse_dynamics. */
+static void rrp_inverse_dynamics_block(const double *q, const double *qd, const double *qdd, double *tau)
+{
+    double soa_q[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_qd[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_qdd[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_tau[3][RRPGEN_W] RRPGEN_ALIGNED, rows[RRPGEN_W * 3] RRPGEN_ALIGNED;
+    double check[RRPGEN_W];
+    int l;
+    rrpgen_to_lanes(q, 3, 3, soa_q[0]);
+    rrpgen_to_lanes(qd, 3, 3, soa_qd[0]);
+    rrpgen_to_lanes(qdd, 3, 3, soa_qdd[0]);
+#pragma omp simd
+    for (l = 0; l < RRPGEN_W; ++l) {
+        const double x0 = 0.02*soa_qdd[0][l];
+        const double x1 = rrpgen_sin(soa_q[1][l]);
+        const double x2 = rrpgen_cos(soa_q[1][l]);
+        const double x3 = soa_qdd[0][l]*x1;
+        const double x4 = soa_qd[0][l]*x2;
+        const double x5 = soa_qd[1][l]*x4;
+        const double x6 = x3 + x5;
+        const double x7 = 0.0260625*x4;
+        const double x8 = 0.008*soa_qd[1][l];
+        const double x9 = -soa_qd[1][l]*x7 + x4*x8;
+        const double x10 = 0.15*soa_qdd[0][l];
+        const double x11 = -x1*x10 + 9.81*x2;
+        const double x12 = 0.1875*x11;
+        const double x13 = x12 + 0.0240625*x6 + x9;
+        const double x14 = -0.12575*soa_qd[1][l];
+        const double x15 = 0.002*x4;
+        const double x16 = -soa_qd[1][l]*x15 - x14*x4;
+        const double x17 = soa_qd[0][l]*soa_qd[0][l];
+        const double x18 = 0.15*x17;
+        const double x19 = x5 + x6;
+        const double x20 = soa_q[2][l]*x19 - x18;
+        const double x21 = 2.0*soa_qd[2][l];
+        const double x22 = soa_qd[0][l]*x1;
+        const double x23 = -x21*x22;
+        const double x24 = -x20 + x23;
+        const double x25 = 0.375*x24;
+        const double x26 = x16 + x25 + 0.12575*x6;
+        const double x27 = 0.375*x19 + 1.5*x24;
+        const double x28 = -soa_q[2][l]*x27;
+        const double x29 = x26 + x28;
+        const double x30 = x13 + x29;
+        const double x31 = soa_qdd[0][l]*x2;
+        const double x32 = -soa_qd[1][l]*x22;
+        const double x33 = x31 + x32;
+        const double x34 = 0.0240625*x22;
+        const double x35 = soa_qd[1][l]*x34 - x22*x8;
+        const double x36 = 9.81*x1 + x10*x2;
+        const double x37 = -0.1875*x36;
+        const double x38 = 0.0260625*x33 + x35 + x37;
+        const double x39 = 0.12575*x22;
+        const double x40 = soa_qd[1][l]*x39 + x14*x22;
+        const double x41 = 0.002*x33 + x40;
+        const double x42 = x38 + x41;
+        const double x43 = -x32 + x33;
+        const double x44 = 2.5*x36 - 0.1875*x43;
+        const double x45 = x22*x4;
+        const double x46 = -soa_qdd[1][l] + x45;
+        const double x47 = soa_q[2][l]*x46 + x36;
+        const double x48 = -soa_qd[1][l]*x21;
+        const double x49 = x47 + x48;
+        const double x50 = -0.375*x46 + 1.5*x49;
+        const double x51 = x44 + x50;
+        const double x52 = x5 - x6;
+        const double x53 = 2.5*x11 - 0.1875*x52;
+        const double x54 = x22*x22;
+        const double x55 = soa_qd[1][l]*soa_qd[1][l];
+        const double x56 = -x54 - x55;
+        const double x57 = soa_q[2][l]*x56 + x11;
+        const double x58 = soa_qdd[2][l] + x57;
+        const double x59 = -0.375*x56 + 1.5*x58;
+        const double x60 = x53 + x59;
+        const double x61 = -x1*x60 + x2*x51;
+        const double x62 = 0.15*x61;
+        const double x63 = x1*x30 + x2*x42 + x62;
+        const double x64 = x0 + x63;
+        const double x65 = x22*x7 - x34*x4;
+        const double x66 = 0.008*soa_qdd[1][l] + x65;
+        const double x67 = -x15*x22 + x39*x4;
+        const double x68 = -0.375*x49;
+        const double x69 = -0.12575*soa_qdd[1][l] + x67 + x68;
+        const double x70 = -soa_q[2][l]*x50;
+        const double x71 = -x69 + x70;
+        const double x72 = x66 + x71;
+        soa_tau[0][l] = x64;
+        soa_tau[1][l] = x72;
+        soa_tau[2][l] = x59;
+        check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l] + soa_qdd[0][l] + soa_qdd[1][l] + soa_qdd[2][l]);
+    }
+    rrpgen_from_lanes(soa_tau[0], 3, rows, 3);
+    memcpy(tau, rows, sizeof rows);
+    for (l = 0; l < RRPGEN_W; ++l) {
+        if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
+            rrp_inverse_dynamics(q + 3 * l, qd + 3 * l, qdd + 3 * l, tau + 3 * l);
+        }
+    }
+}
+#endif
+
 void rrp_inverse_dynamics_batch(size_t count, const double *q, const double *qd, const double *qdd, double *tau)
 {
-    size_t k;
-    for (k = 0; k < count; ++k) {
+    size_t k = 0;
+#if defined(RRPGEN_SIMD) && 15 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+    for (; k + RRPGEN_W <= count; k += RRPGEN_W) {
+        rrp_inverse_dynamics_block(q + 3 * k, qd + 3 * k, qdd + 3 * k, tau + 3 * k);
+    }
+#endif
+    for (; k < count; ++k) {
         rrp_inverse_dynamics(q + 3 * k, qd + 3 * k, qdd + 3 * k, tau + 3 * k);
     }
 }
@@ -391,10 +940,136 @@ void rrp_forward_dynamics(const double *q, const double *qd, const double *tau, 
     qdd[2] = x87;
 }
 
+#if defined(RRPGEN_SIMD) && 15 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+/* RRPGEN_W states of rrp_forward_dynamics at once, one per vector lane; a state with an input that is not
+ * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_forward_dynamics. */
+static void rrp_forward_dynamics_block(const double *q, const double *qd, const double *tau, double *qdd)
+{
+    double soa_q[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_qd[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_tau[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_qdd[3][RRPGEN_W] RRPGEN_ALIGNED, rows[RRPGEN_W * 3] RRPGEN_ALIGNED;
+    double check[RRPGEN_W];
+    int l;
+    rrpgen_to_lanes(q, 3, 3, soa_q[0]);
+    rrpgen_to_lanes(qd, 3, 3, soa_qd[0]);
+    rrpgen_to_lanes(tau, 3, 3, soa_tau[0]);
+#pragma omp simd
+    for (l = 0; l < RRPGEN_W; ++l) {
+        const double x0 = rrpgen_sin(soa_q[1][l]);
+        const double x1 = rrpgen_cos(soa_q[1][l]);
+        const double x2 = soa_qd[0][l]*x1;
+        const double x3 = soa_qd[1][l]*x2;
+        const double x4 = 0.0260625*x2;
+        const double x5 = 0.008*soa_qd[1][l];
+        const double x6 = -soa_qd[1][l]*x4 + x2*x5;
+        const double x7 = 9.81*x1;
+        const double x8 = 0.1875*x7;
+        const double x9 = 0.0240625*x3 + x6 + x8;
+        const double x10 = -0.12575*soa_qd[1][l];
+        const double x11 = 0.002*x2;
+        const double x12 = -soa_qd[1][l]*x11 - x10*x2;
+        const double x13 = 2.0*soa_qd[2][l];
+        const double x14 = soa_qd[0][l]*x0;
+        const double x15 = -x13*x14;
+        const double x16 = soa_qd[0][l]*soa_qd[0][l];
+        const double x17 = 0.15*x16;
+        const double x18 = 2.0*x3;
+        const double x19 = soa_q[2][l]*x18 - x17;
+        const double x20 = x15 - x19;
+        const double x21 = 0.375*x20;
+        const double x22 = x12 + x21 + 0.12575*x3;
+        const double x23 = 0.375*x18 + 1.5*x20;
+        const double x24 = -soa_q[2][l]*x23;
+        const double x25 = x22 + x24;
+        const double x26 = x25 + x9;
+        const double x27 = -soa_qd[1][l]*x14;
+        const double x28 = 0.0240625*x14;
+        const double x29 = soa_qd[1][l]*x28 - x14*x5;
+        const double x30 = 9.81*x0;
+        const double x31 = -0.1875*x30;
+        const double x32 = 0.0260625*x27 + x29 + x31;
+        const double x33 = 0.12575*x14;
+        const double x34 = soa_qd[1][l]*x33 + x10*x14;
+        const double x35 = 0.002*x27 + x34;
+        const double x36 = x32 + x35;
+        const double x37 = 2.5*x30;
+        const double x38 = x14*x2;
+        const double x39 = -soa_qd[1][l]*x13;
+        const double x40 = soa_q[2][l]*x38 + x30;
+        const double x41 = x39 + x40;
+        const double x42 = -0.375*x38 + 1.5*x41;
+        const double x43 = x37 + x42;
+        const double x44 = 2.5*x7;
+        const double x45 = x14*x14;
+        const double x46 = soa_qd[1][l]*soa_qd[1][l];
+        const double x47 = -x45 - x46;
+        const double x48 = soa_q[2][l]*x47 + x7;
+        const double x49 = -0.375*x47 + 1.5*x48;
+        const double x50 = x44 + x49;
+        const double x51 = -x0*x50 + x1*x43;
+        const double x52 = 0.15*x51;
+        const double x53 = x0*x26 + x1*x36 + x52;
+        const double x54 = soa_tau[0][l] - x53;
+        const double x55 = 1.5*soa_q[2][l]*soa_q[2][l] - 0.75*soa_q[2][l];
+        const double x56 = x55 + 0.14981250000000002;
+        const double x57 = x0*x56;
+        const double x58 = 0.028062499999999997*x1;
+        const double x59 = x0*x57 + x1*x58;
+        const double x60 = x59 + 0.053750000000000006;
+        const double x61 = 1.0/(x60);
+        const double x62 = 1.5*soa_q[2][l] - 0.375;
+        const double x63 = x1*x62;
+        const double x64 = 0.15*x63;
+        const double x65 = -x61*x64;
+        const double x66 = -1.5*x0;
+        const double x67 = 0.15*x66;
+        const double x68 = x61*x67;
+        const double x69 = -x65*x67;
+        const double x70 = x55 + 0.13375;
+        const double x71 = x64*x65 + x70;
+        const double x72 = 1.0/(x71);
+        const double x73 = x69*x72;
+        const double x74 = -x67*x68 - x69*x73 + 1.5;
+        const double x75 = 1.0/(x74);
+        const double x76 = soa_tau[2][l] - x49;
+        const double x77 = x14*x4 - x2*x28;
+        const double x78 = -x11*x14 + x2*x33;
+        const double x79 = -0.375*x41;
+        const double x80 = x78 + x79;
+        const double x81 = -soa_q[2][l]*x42;
+        const double x82 = -x80 + x81;
+        const double x83 = x77 + x82;
+        const double x84 = soa_tau[1][l] - x83;
+        const double x85 = -x54*x65 + x84;
+        const double x86 = -x54*x68 - x73*x85 + x76;
+        const double x87 = x75*x86;
+        const double x88 = x72*x85 - x73*x87;
+        const double x89 = x54*x61 - x65*x88 - x68*x87;
+        soa_qdd[0][l] = x89;
+        soa_qdd[1][l] = x88;
+        soa_qdd[2][l] = x87;
+        check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l] + soa_tau[0][l] + soa_tau[1][l] + soa_tau[2][l]);
+    }
+    rrpgen_from_lanes(soa_qdd[0], 3, rows, 3);
+    memcpy(qdd, rows, sizeof rows);
+    for (l = 0; l < RRPGEN_W; ++l) {
+        if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
+            rrp_forward_dynamics(q + 3 * l, qd + 3 * l, tau + 3 * l, qdd + 3 * l);
+        }
+    }
+}
+#endif
+
 void rrp_forward_dynamics_batch(size_t count, const double *q, const double *qd, const double *tau, double *qdd)
 {
-    size_t k;
-    for (k = 0; k < count; ++k) {
+    size_t k = 0;
+#if defined(RRPGEN_SIMD) && 15 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+    for (; k + RRPGEN_W <= count; k += RRPGEN_W) {
+        rrp_forward_dynamics_block(q + 3 * k, qd + 3 * k, tau + 3 * k, qdd + 3 * k);
+    }
+#endif
+    for (; k < count; ++k) {
         rrp_forward_dynamics(q + 3 * k, qd + 3 * k, tau + 3 * k, qdd + 3 * k);
     }
 }
@@ -435,10 +1110,72 @@ void rrp_kinetic_energy(const double *q, const double *qd, double *T)
     T[0] = x29;
 }
 
+#if defined(RRPGEN_SIMD) && 8 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+/* RRPGEN_W states of rrp_kinetic_energy at once, one per vector lane; a state with an input that is not
+ * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_kinetic_energy. */
+static void rrp_kinetic_energy_block(const double *q, const double *qd, double *T)
+{
+    double soa_q[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_qd[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_T[1][RRPGEN_W] RRPGEN_ALIGNED, rows[RRPGEN_W * 1] RRPGEN_ALIGNED;
+    double check[RRPGEN_W];
+    int l;
+    rrpgen_to_lanes(q, 3, 3, soa_q[0]);
+    rrpgen_to_lanes(qd, 3, 3, soa_qd[0]);
+#pragma omp simd
+    for (l = 0; l < RRPGEN_W; ++l) {
+        const double x0 = 0.02*soa_qd[0][l];
+        const double x1 = 0.5*soa_qd[0][l]*x0;
+        const double x2 = rrpgen_cos(soa_q[1][l]);
+        const double x3 = soa_qd[0][l]*x2;
+        const double x4 = 0.5*x3;
+        const double x5 = rrpgen_sin(soa_q[1][l]);
+        const double x6 = soa_qd[0][l]*x5;
+        const double x7 = 0.5*x6;
+        const double x8 = 0.5*soa_qd[1][l];
+        const double x9 = 0.0240625*x6;
+        const double x10 = 0.0260625*x3;
+        const double x11 = 0.008*soa_qd[1][l];
+        const double x12 = 0.1875*x6;
+        const double x13 = -0.1875*x3;
+        const double x14 = 0.15*soa_qd[0][l];
+        const double x15 = x14*x2;
+        const double x16 = -x14*x5;
+        const double x17 = x10*x4 + x11*x8 + x12*x16 + x13*x15 + 1.25*x15*x15 + 1.25*x16*x16 + x7*x9;
+        const double x18 = x1 + x17;
+        const double x19 = 0.12575*x6;
+        const double x20 = -0.12575*soa_qd[1][l];
+        const double x21 = 0.002*x3;
+        const double x22 = soa_q[2][l]*x6;
+        const double x23 = -soa_q[2][l]*soa_qd[1][l];
+        const double x24 = x15 + x23;
+        const double x25 = soa_qd[2][l] + x16;
+        const double x26 = 0.375*soa_qd[1][l];
+        const double x27 = 0.375*x6;
+        const double x28 = x19*x7 - x20*x8 + x21*x4 + 0.75*x22*x22 - x22*x27 + 0.75*x24*x24 + x24*x26 + 0.75*x25*x25;
+        const double x29 = x18 + x28;
+        soa_T[0][l] = x29;
+        check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l]);
+    }
+    rrpgen_from_lanes(soa_T[0], 1, rows, 1);
+    memcpy(T, rows, sizeof rows);
+    for (l = 0; l < RRPGEN_W; ++l) {
+        if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
+            rrp_kinetic_energy(q + 3 * l, qd + 3 * l, T + 1 * l);
+        }
+    }
+}
+#endif
+
 void rrp_kinetic_energy_batch(size_t count, const double *q, const double *qd, double *T)
 {
-    size_t k;
-    for (k = 0; k < count; ++k) {
+    size_t k = 0;
+#if defined(RRPGEN_SIMD) && 8 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+    for (; k + RRPGEN_W <= count; k += RRPGEN_W) {
+        rrp_kinetic_energy_block(q + 3 * k, qd + 3 * k, T + 1 * k);
+    }
+#endif
+    for (; k < count; ++k) {
         rrp_kinetic_energy(q + 3 * k, qd + 3 * k, T + 1 * k);
     }
 }
@@ -453,10 +1190,44 @@ void rrp_potential_energy(const double *q, double *P)
     P[0] = x3;
 }
 
+#if defined(RRPGEN_SIMD) && 5 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+/* RRPGEN_W states of rrp_potential_energy at once, one per vector lane; a state with an input that is not
+ * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_potential_energy. */
+static void rrp_potential_energy_block(const double *q, double *P)
+{
+    double soa_q[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_P[1][RRPGEN_W] RRPGEN_ALIGNED, rows[RRPGEN_W * 1] RRPGEN_ALIGNED;
+    double check[RRPGEN_W];
+    int l;
+    rrpgen_to_lanes(q, 3, 3, soa_q[0]);
+#pragma omp simd
+    for (l = 0; l < RRPGEN_W; ++l) {
+        const double x0 = rrpgen_cos(soa_q[1][l]);
+        const double x1 = soa_q[2][l]*x0 + 0.4;
+        const double x2 = -0.375*x0 + 1.5*x1 + 1.8;
+        const double x3 = 9.81*x2;
+        soa_P[0][l] = x3;
+        check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l]);
+    }
+    rrpgen_from_lanes(soa_P[0], 1, rows, 1);
+    memcpy(P, rows, sizeof rows);
+    for (l = 0; l < RRPGEN_W; ++l) {
+        if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
+            rrp_potential_energy(q + 3 * l, P + 1 * l);
+        }
+    }
+}
+#endif
+
 void rrp_potential_energy_batch(size_t count, const double *q, double *P)
 {
-    size_t k;
-    for (k = 0; k < count; ++k) {
+    size_t k = 0;
+#if defined(RRPGEN_SIMD) && 5 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+    for (; k + RRPGEN_W <= count; k += RRPGEN_W) {
+        rrp_potential_energy_block(q + 3 * k, P + 1 * k);
+    }
+#endif
+    for (; k < count; ++k) {
         rrp_potential_energy(q + 3 * k, P + 1 * k);
     }
 }
@@ -495,10 +1266,68 @@ void rrp_forward_kinematics(const double *q, double *T)
     T[15] = 1.0;
 }
 
+#if defined(RRPGEN_SIMD) && 35 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+/* RRPGEN_W states of rrp_forward_kinematics at once, one per vector lane; a state with an input that is not
+ * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_forward_kinematics. */
+static void rrp_forward_kinematics_block(const double *q, double *T)
+{
+    double soa_q[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_T[16][RRPGEN_W] RRPGEN_ALIGNED, rows[RRPGEN_W * 16] RRPGEN_ALIGNED;
+    double check[RRPGEN_W];
+    int l;
+    rrpgen_to_lanes(q, 3, 3, soa_q[0]);
+#pragma omp simd
+    for (l = 0; l < RRPGEN_W; ++l) {
+        const double x0 = rrpgen_cos(soa_q[0][l]);
+        const double x1 = rrpgen_cos(soa_q[1][l]);
+        const double x2 = x0*x1;
+        const double x3 = rrpgen_sin(soa_q[0][l]);
+        const double x4 = rrpgen_sin(soa_q[1][l]);
+        const double x5 = -x0*x4;
+        const double x6 = 0.15*x3;
+        const double x7 = soa_q[2][l]*x5 + x6;
+        const double x8 = x1*x3;
+        const double x9 = -x3*x4;
+        const double x10 = -0.15*x0;
+        const double x11 = soa_q[2][l]*x9 + x10;
+        const double x12 = soa_q[2][l]*x1 + 0.4;
+        soa_T[0][l] = x2;
+        soa_T[1][l] = -x3;
+        soa_T[2][l] = x5;
+        soa_T[3][l] = x7;
+        soa_T[4][l] = x8;
+        soa_T[5][l] = x0;
+        soa_T[6][l] = x9;
+        soa_T[7][l] = x11;
+        soa_T[8][l] = x4;
+        soa_T[9][l] = 0.0;
+        soa_T[10][l] = x1;
+        soa_T[11][l] = x12;
+        soa_T[12][l] = 0.0;
+        soa_T[13][l] = 0.0;
+        soa_T[14][l] = 0.0;
+        soa_T[15][l] = 1.0;
+        check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l]);
+    }
+    rrpgen_from_lanes(soa_T[0], 16, rows, 16);
+    memcpy(T, rows, sizeof rows);
+    for (l = 0; l < RRPGEN_W; ++l) {
+        if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
+            rrp_forward_kinematics(q + 3 * l, T + 16 * l);
+        }
+    }
+}
+#endif
+
 void rrp_forward_kinematics_batch(size_t count, const double *q, double *T)
 {
-    size_t k;
-    for (k = 0; k < count; ++k) {
+    size_t k = 0;
+#if defined(RRPGEN_SIMD) && 35 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+    for (; k + RRPGEN_W <= count; k += RRPGEN_W) {
+        rrp_forward_kinematics_block(q + 3 * k, T + 16 * k);
+    }
+#endif
+    for (; k < count; ++k) {
         rrp_forward_kinematics(q + 3 * k, T + 16 * k);
     }
 }
@@ -586,10 +1415,117 @@ void rrp_link_poses(const double *q, double *T)
     T[63] = 1.0;
 }
 
+#if defined(RRPGEN_SIMD) && 131 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+/* RRPGEN_W states of rrp_link_poses at once, one per vector lane; a state with an input that is not
+ * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_link_poses. */
+static void rrp_link_poses_block(const double *q, double *T)
+{
+    double soa_q[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_T[64][RRPGEN_W] RRPGEN_ALIGNED, rows[RRPGEN_W * 64] RRPGEN_ALIGNED;
+    double check[RRPGEN_W];
+    int l;
+    rrpgen_to_lanes(q, 3, 3, soa_q[0]);
+#pragma omp simd
+    for (l = 0; l < RRPGEN_W; ++l) {
+        const double x0 = rrpgen_cos(soa_q[0][l]);
+        const double x1 = rrpgen_sin(soa_q[0][l]);
+        const double x2 = -x1;
+        const double x3 = rrpgen_cos(soa_q[1][l]);
+        const double x4 = x0*x3;
+        const double x5 = rrpgen_sin(soa_q[1][l]);
+        const double x6 = -x0*x5;
+        const double x7 = 0.15*x1;
+        const double x8 = x1*x3;
+        const double x9 = -x1*x5;
+        const double x10 = -0.15*x0;
+        const double x11 = soa_q[2][l]*x6 + x7;
+        const double x12 = soa_q[2][l]*x9 + x10;
+        const double x13 = soa_q[2][l]*x3 + 0.4;
+        soa_T[0][l] = 1.0;
+        soa_T[1][l] = 0.0;
+        soa_T[2][l] = 0.0;
+        soa_T[3][l] = 0.0;
+        soa_T[4][l] = 0.0;
+        soa_T[5][l] = 1.0;
+        soa_T[6][l] = 0.0;
+        soa_T[7][l] = 0.0;
+        soa_T[8][l] = 0.0;
+        soa_T[9][l] = 0.0;
+        soa_T[10][l] = 1.0;
+        soa_T[11][l] = 0.0;
+        soa_T[12][l] = 0.0;
+        soa_T[13][l] = 0.0;
+        soa_T[14][l] = 0.0;
+        soa_T[15][l] = 1.0;
+        soa_T[16][l] = x0;
+        soa_T[17][l] = x2;
+        soa_T[18][l] = 0.0;
+        soa_T[19][l] = 0.0;
+        soa_T[20][l] = x1;
+        soa_T[21][l] = x0;
+        soa_T[22][l] = 0.0;
+        soa_T[23][l] = 0.0;
+        soa_T[24][l] = 0.0;
+        soa_T[25][l] = 0.0;
+        soa_T[26][l] = 1.0;
+        soa_T[27][l] = 0.4;
+        soa_T[28][l] = 0.0;
+        soa_T[29][l] = 0.0;
+        soa_T[30][l] = 0.0;
+        soa_T[31][l] = 1.0;
+        soa_T[32][l] = x4;
+        soa_T[33][l] = x6;
+        soa_T[34][l] = x1;
+        soa_T[35][l] = x7;
+        soa_T[36][l] = x8;
+        soa_T[37][l] = x9;
+        soa_T[38][l] = -x0;
+        soa_T[39][l] = x10;
+        soa_T[40][l] = x5;
+        soa_T[41][l] = x3;
+        soa_T[42][l] = 0.0;
+        soa_T[43][l] = 0.4;
+        soa_T[44][l] = 0.0;
+        soa_T[45][l] = 0.0;
+        soa_T[46][l] = 0.0;
+        soa_T[47][l] = 1.0;
+        soa_T[48][l] = x4;
+        soa_T[49][l] = x2;
+        soa_T[50][l] = x6;
+        soa_T[51][l] = x11;
+        soa_T[52][l] = x8;
+        soa_T[53][l] = x0;
+        soa_T[54][l] = x9;
+        soa_T[55][l] = x12;
+        soa_T[56][l] = x5;
+        soa_T[57][l] = 0.0;
+        soa_T[58][l] = x3;
+        soa_T[59][l] = x13;
+        soa_T[60][l] = 0.0;
+        soa_T[61][l] = 0.0;
+        soa_T[62][l] = 0.0;
+        soa_T[63][l] = 1.0;
+        check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l]);
+    }
+    rrpgen_from_lanes(soa_T[0], 64, rows, 64);
+    memcpy(T, rows, sizeof rows);
+    for (l = 0; l < RRPGEN_W; ++l) {
+        if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
+            rrp_link_poses(q + 3 * l, T + 64 * l);
+        }
+    }
+}
+#endif
+
 void rrp_link_poses_batch(size_t count, const double *q, double *T)
 {
-    size_t k;
-    for (k = 0; k < count; ++k) {
+    size_t k = 0;
+#if defined(RRPGEN_SIMD) && 131 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+    for (; k + RRPGEN_W <= count; k += RRPGEN_W) {
+        rrp_link_poses_block(q + 3 * k, T + 64 * k);
+    }
+#endif
+    for (; k < count; ++k) {
         rrp_link_poses(q + 3 * k, T + 64 * k);
     }
 }
@@ -635,10 +1571,75 @@ void rrp_jacobian(const double *q, double *J)
     J[17] = 0.0;
 }
 
+#if defined(RRPGEN_SIMD) && 39 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+/* RRPGEN_W states of rrp_jacobian at once, one per vector lane; a state with an input that is not
+ * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_jacobian. */
+static void rrp_jacobian_block(const double *q, double *J)
+{
+    double soa_q[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_J[18][RRPGEN_W] RRPGEN_ALIGNED, rows[RRPGEN_W * 18] RRPGEN_ALIGNED;
+    double check[RRPGEN_W];
+    int l;
+    rrpgen_to_lanes(q, 3, 3, soa_q[0]);
+#pragma omp simd
+    for (l = 0; l < RRPGEN_W; ++l) {
+        const double x0 = rrpgen_cos(soa_q[0][l]);
+        const double x1 = -0.15*x0;
+        const double x2 = rrpgen_sin(soa_q[0][l]);
+        const double x3 = rrpgen_sin(soa_q[1][l]);
+        const double x4 = -x2*x3;
+        const double x5 = soa_q[2][l]*x4 + x1;
+        const double x6 = -x5;
+        const double x7 = rrpgen_cos(soa_q[1][l]);
+        const double x8 = soa_q[2][l]*x7 + 0.4;
+        const double x9 = x8 - 0.4;
+        const double x10 = -x0*x9;
+        const double x11 = -x0*x3;
+        const double x12 = 0.15*x2;
+        const double x13 = soa_q[2][l]*x11 + x12;
+        const double x14 = -x2*x9;
+        const double x15 = -x12 + x13;
+        const double x16 = -x1 - x6;
+        const double x17 = x0*x15 + x16*x2;
+        soa_J[0][l] = x6;
+        soa_J[1][l] = x10;
+        soa_J[2][l] = x11;
+        soa_J[3][l] = x13;
+        soa_J[4][l] = x14;
+        soa_J[5][l] = x4;
+        soa_J[6][l] = 0.0;
+        soa_J[7][l] = x17;
+        soa_J[8][l] = x7;
+        soa_J[9][l] = 0.0;
+        soa_J[10][l] = x2;
+        soa_J[11][l] = 0.0;
+        soa_J[12][l] = 0.0;
+        soa_J[13][l] = -x0;
+        soa_J[14][l] = 0.0;
+        soa_J[15][l] = 1.0;
+        soa_J[16][l] = 0.0;
+        soa_J[17][l] = 0.0;
+        check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l]);
+    }
+    rrpgen_from_lanes(soa_J[0], 18, rows, 18);
+    memcpy(J, rows, sizeof rows);
+    for (l = 0; l < RRPGEN_W; ++l) {
+        if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
+            rrp_jacobian(q + 3 * l, J + 18 * l);
+        }
+    }
+}
+#endif
+
 void rrp_jacobian_batch(size_t count, const double *q, double *J)
 {
-    size_t k;
-    for (k = 0; k < count; ++k) {
+    size_t k = 0;
+#if defined(RRPGEN_SIMD) && 39 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+    for (; k + RRPGEN_W <= count; k += RRPGEN_W) {
+        rrp_jacobian_block(q + 3 * k, J + 18 * k);
+    }
+#endif
+    for (; k < count; ++k) {
         rrp_jacobian(q + 3 * k, J + 18 * k);
     }
 }
@@ -693,10 +1694,86 @@ void rrp_jacobian_dot_qd(const double *q, const double *qd, double *a)
     a[5] = 0.0;
 }
 
+#if defined(RRPGEN_SIMD) && 18 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+/* RRPGEN_W states of rrp_jacobian_dot_qd at once, one per vector lane; a state with an input that is not
+ * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_jacobian_dot_qd. */
+static void rrp_jacobian_dot_qd_block(const double *q, const double *qd, double *a)
+{
+    double soa_q[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_qd[3][RRPGEN_W] RRPGEN_ALIGNED;
+    double soa_a[6][RRPGEN_W] RRPGEN_ALIGNED, rows[RRPGEN_W * 6] RRPGEN_ALIGNED;
+    double check[RRPGEN_W];
+    int l;
+    rrpgen_to_lanes(q, 3, 3, soa_q[0]);
+    rrpgen_to_lanes(qd, 3, 3, soa_qd[0]);
+#pragma omp simd
+    for (l = 0; l < RRPGEN_W; ++l) {
+        const double x0 = rrpgen_cos(soa_q[0][l]);
+        const double x1 = x0;
+        const double x2 = rrpgen_sin(soa_q[1][l]);
+        const double x3 = x2;
+        const double x4 = rrpgen_sin(soa_q[0][l]);
+        const double x5 = -soa_qd[0][l]*x4;
+        const double x6 = rrpgen_cos(soa_q[1][l]);
+        const double x7 = soa_qd[1][l]*x6;
+        const double x8 = -x1*x7 - x3*x5;
+        const double x9 = x4;
+        const double x10 = -x3*x9;
+        const double x11 = -0.15*x5;
+        const double x12 = soa_qd[0][l]*x0;
+        const double x13 = -x12*x3 - x7*x9;
+        const double x14 = soa_q[2][l]*x13 + soa_qd[2][l]*x10 + x11;
+        const double x15 = x6;
+        const double x16 = soa_q[2][l]*x15 + 0.4;
+        const double x17 = x16 - 0.4;
+        const double x18 = -soa_qd[1][l]*x2;
+        const double x19 = soa_q[2][l]*x18 + soa_qd[2][l]*x15;
+        const double x20 = -x1*x19 - x17*x5;
+        const double x21 = soa_qd[2][l]*x8 - soa_qd[0][l]*x14 + soa_qd[1][l]*x20;
+        const double x22 = -x1*x3;
+        const double x23 = 0.15*x12;
+        const double x24 = soa_q[2][l]*x8 + soa_qd[2][l]*x22 + x23;
+        const double x25 = -x12*x17 - x19*x9;
+        const double x26 = soa_qd[2][l]*x13 + soa_qd[0][l]*x24 + soa_qd[1][l]*x25;
+        const double x27 = 0.15*x9;
+        const double x28 = soa_q[2][l]*x22 + x27;
+        const double x29 = -x27 + x28;
+        const double x30 = -0.15*x1;
+        const double x31 = soa_q[2][l]*x10 + x30;
+        const double x32 = -x30 + x31;
+        const double x33 = -x23 + x24;
+        const double x34 = -x11 + x14;
+        const double x35 = x1*x33 + x12*x32 + x29*x5 + x34*x9;
+        const double x36 = soa_qd[2][l]*x18 + soa_qd[1][l]*x35;
+        const double x37 = soa_qd[1][l]*x12;
+        const double x38 = -soa_qd[1][l]*x5;
+        soa_a[0][l] = x21;
+        soa_a[1][l] = x26;
+        soa_a[2][l] = x36;
+        soa_a[3][l] = x37;
+        soa_a[4][l] = x38;
+        soa_a[5][l] = 0.0;
+        check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l]);
+    }
+    rrpgen_from_lanes(soa_a[0], 6, rows, 6);
+    memcpy(a, rows, sizeof rows);
+    for (l = 0; l < RRPGEN_W; ++l) {
+        if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
+            rrp_jacobian_dot_qd(q + 3 * l, qd + 3 * l, a + 6 * l);
+        }
+    }
+}
+#endif
+
 void rrp_jacobian_dot_qd_batch(size_t count, const double *q, const double *qd, double *a)
 {
-    size_t k;
-    for (k = 0; k < count; ++k) {
+    size_t k = 0;
+#if defined(RRPGEN_SIMD) && 18 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+    for (; k + RRPGEN_W <= count; k += RRPGEN_W) {
+        rrp_jacobian_dot_qd_block(q + 3 * k, qd + 3 * k, a + 6 * k);
+    }
+#endif
+    for (; k < count; ++k) {
         rrp_jacobian_dot_qd(q + 3 * k, qd + 3 * k, a + 6 * k);
     }
 }
