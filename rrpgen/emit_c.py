@@ -15,11 +15,10 @@ from importlib import resources
 import jinja2
 import sympy
 from sympy.printing.c import C99CodePrinter
-from sympy.printing.precedence import precedence
 
 from . import __version__
 from .optimize import Kernel, Kernels
-from .tape import split_mul
+from .printing import ArithmeticPrinting
 
 GENERATED_NOTE = "generated: do not edit"
 
@@ -43,55 +42,19 @@ class Sources:
         return f"_{self.name}_fast"
 
 
-class KernelPrinter(C99CodePrinter):
+class KernelPrinter(ArithmeticPrinting, C99CodePrinter):
     """C99 for kernel expressions: inputs as array elements, exact float literals, powers as products."""
 
     def __init__(self, names: dict[sympy.Symbol, str]):
         super().__init__({"strict": False})
         self.names = names
 
-    def _print_Symbol(self, expr: sympy.Symbol) -> str:
-        return self.names.get(expr, expr.name)
-
-    def _print_Float(self, expr: sympy.Float) -> str:
-        return _literal(float(expr))
-
-    def _print_Rational(self, expr: sympy.Rational) -> str:
-        return _literal(float(expr))
-
-    def _print_Integer(self, expr: sympy.Integer) -> str:
-        return _literal(float(expr))
+    @staticmethod
+    def literal(value: float) -> str:
+        return _literal(value)
 
     def _print_NaN(self, expr) -> str:
         return "NAN"
-
-    def _print_Pi(self, expr) -> str:
-        return _literal(float(sympy.pi))
-
-    def _print_Pow(self, expr: sympy.Pow) -> str:
-        base, exponent = expr.base, expr.exp
-        if exponent.is_Integer and exponent > 0:
-            factor = self._print(base) if base.is_Atom or base.is_Function else f"({self._print(base)})"
-            return "*".join([factor] * int(exponent))
-        if exponent.is_Integer:
-            return f"1.0/({self._print(base ** (-exponent))})"
-        if exponent == sympy.S.Half:
-            return f"sqrt({self._print(base)})"
-        if exponent == -sympy.S.Half:
-            return f"1.0/sqrt({self._print(base)})"
-        return f"pow({self._print(base)}, {self._print(exponent)})"
-
-    def _print_Mul(self, expr: sympy.Mul) -> str:
-        coefficient, numerator, denominator = split_mul(expr)
-        mul = precedence(expr)
-        factors = [self.parenthesize(f, mul) for f in numerator]
-        if abs(coefficient) != 1 or not factors:
-            factors.insert(0, _literal(abs(float(coefficient))))
-        text = "*".join(factors)
-        if denominator:
-            below = "*".join(self.parenthesize(f, mul) for f in denominator)
-            text += f"/{below}" if len(denominator) == 1 and not denominator[0].is_Pow else f"/({below})"
-        return f"-{text}" if coefficient < 0 else text
 
 
 def _literal(value: float) -> str:

@@ -25,26 +25,27 @@ from importlib import resources
 
 import jinja2
 import sympy
-from sympy.printing.precedence import precedence
 from sympy.printing.pycode import PythonCodePrinter
 
 from . import __version__
 from .emit_c import GENERATED_NOTE
 from .optimize import Kernel, Kernels
-from .tape import split_mul
+from .printing import ArithmeticPrinting
 
 CALLS = {"sin": "ca.sin", "cos": "ca.cos", "sign": "ca.sign", "Abs": "ca.fabs", "tan": "ca.tan", "exp": "ca.exp",
          "log": "ca.log"}
 """The casadi function for each sympy function a kernel may hold (sin, cos and sign occur today)."""
 
 
-class CasadiPrinter(PythonCodePrinter):
+class CasadiPrinter(ArithmeticPrinting, PythonCodePrinter):
     """Python over casadi for kernel expressions: inputs as elements of the SX input vectors (``q[0]``),
     exact float literals (``repr``), integer powers as products, NaN as ``_NAN`` (the package's
     ``float("nan")``: casadi has no ``nan`` constant), infinity as ``ca.inf``.
 
     Products and powers are written as the C back end writes them, so that casadi records the
     same operations in the same order."""
+
+    sqrt, power = "ca.sqrt", "ca.power"
 
     def __init__(self, names: dict[sympy.Symbol, str]):
         super().__init__({"strict": False})
@@ -61,17 +62,9 @@ class CasadiPrinter(PythonCodePrinter):
             raise TypeError(f"the CasADi back end cannot print {type(expr).__name__}")
         return f"{name}({', '.join(self._print(arg) for arg in expr.args)})"
 
-    def _print_Symbol(self, expr: sympy.Symbol) -> str:
-        return self.names.get(expr, expr.name)
-
-    def _print_Float(self, expr: sympy.Float) -> str:
-        return literal(float(expr))
-
-    def _print_Rational(self, expr: sympy.Rational) -> str:
-        return literal(float(expr))
-
-    def _print_Integer(self, expr: sympy.Integer) -> str:
-        return literal(float(expr))
+    @staticmethod
+    def literal(value: float) -> str:
+        return literal(value)
 
     def _print_NaN(self, expr) -> str:
         return "_NAN"
@@ -85,32 +78,7 @@ class CasadiPrinter(PythonCodePrinter):
     def _print_NumberSymbol(self, expr) -> str:
         return literal(float(expr))
 
-    _print_Pi = _print_Exp1 = _print_NumberSymbol
-
-    def _print_Pow(self, expr: sympy.Pow, rational: bool = False) -> str:
-        base, exponent = expr.base, expr.exp
-        if exponent.is_Integer and exponent > 0:
-            factor = self._print(base) if base.is_Atom or base.is_Function else f"({self._print(base)})"
-            return "*".join([factor] * int(exponent))
-        if exponent.is_Integer:
-            return f"1.0/({self._print(base ** (-exponent))})"
-        if exponent == sympy.S.Half:
-            return f"ca.sqrt({self._print(base)})"
-        if exponent == -sympy.S.Half:
-            return f"1.0/ca.sqrt({self._print(base)})"
-        return f"ca.power({self._print(base)}, {self._print(exponent)})"
-
-    def _print_Mul(self, expr: sympy.Mul) -> str:
-        coefficient, numerator, denominator = split_mul(expr)
-        mul = precedence(expr)
-        factors = [self.parenthesize(f, mul) for f in numerator]
-        if abs(coefficient) != 1 or not factors:
-            factors.insert(0, literal(abs(float(coefficient))))
-        text = "*".join(factors)
-        if denominator:
-            below = "*".join(self.parenthesize(f, mul) for f in denominator)
-            text += f"/{below}" if len(denominator) == 1 and not denominator[0].is_Pow else f"/({below})"
-        return f"-{text}" if coefficient < 0 else text
+    _print_Exp1 = _print_NumberSymbol
 
 
 def literal(value: float) -> str:

@@ -4,11 +4,14 @@ set per state, and threads; bad names and bad params are refused with one clear 
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from conftest import ROOT, assert_matches_single
 from oracle import PinocchioArm
 
@@ -157,3 +160,26 @@ def test_the_spec_names_them_and_the_command_line_adds(tmp_path, capsys):
     header = (tmp_path / "out" / "rrp" / "rrp.h").read_text()
     assert "#define RRP_NPARAMS 2 /* params: [0] m3 (spec value 1.5), [1] d2 (spec value 0.15) */" in header
     assert "void rrp_M_batch(size_t count, const double *q, const double *params, size_t params_step, double *M);" in header
+
+
+_VALUES = st.recursive(st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=8),
+                       lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=4), inner, max_size=3),
+                       max_leaves=8)
+
+
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(runtime=_VALUES | st.lists(st.sampled_from(["m1", "m3", "d2", "all", "mass3", "m3b", ""]), max_size=4))
+def test_any_runtime_value_is_taken_or_refused_in_one_line(runtime):
+    """Whatever a spec's runtime: holds, the reader accepts it (names of parameters, or all) or
+    raises one SpecError line that names the key; never another exception."""
+    text = RRP.replace("  m3: 1.5", "  m3: 1.5\n  m3b: 2*m3", 1).replace("parameters:", "runtime: X\nparameters:", 1)
+    text = text.replace("runtime: X", "runtime: " + json.dumps(runtime))
+    try:
+        spec = parse_spec(text)
+    except SpecError as error:
+        message = str(error)
+        assert "\n" not in message and "runtime" in message, message
+    else:
+        names = {symbol.name for symbol, _ in spec.parameters}
+        assert set(spec.runtime) <= names and len(set(spec.runtime)) == len(spec.runtime)
+        assert runtime in ("all", ["all"]) or list(spec.runtime) == runtime

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import ROOT, random_arm
+from test_sanitizers import BATCH
 
 import rrpgen
 from rrpgen.compiler import generate
@@ -432,24 +433,7 @@ static double *grab(size_t count)
     return p;
 }
 
-static void batch(int k, size_t count, const double *q, const double *qd, const double *qdd, const double *tau,
-                  double *out)
-{
-    switch (k) {
-    case 0: @NAME@_M_batch(count, q, out); break;
-    case 1: @NAME@_C_batch(count, q, qd, out); break;
-    case 2: @NAME@_g_batch(count, q, out); break;
-    case 3: @NAME@_inverse_dynamics_batch(count, q, qd, qdd, out); break;
-    case 4: @NAME@_forward_dynamics_batch(count, q, qd, tau, out); break;
-    case 5: @NAME@_kinetic_energy_batch(count, q, qd, out); break;
-    case 6: @NAME@_potential_energy_batch(count, q, out); break;
-    case 7: @NAME@_forward_kinematics_batch(count, q, out); break;
-    case 8: @NAME@_link_poses_batch(count, q, out); break;
-    case 9: @NAME@_jacobian_batch(count, q, out); break;
-    default: @NAME@_jacobian_dot_qd_batch(count, q, qd, out); break;
-    }
-}
-
+""" + BATCH + r"""
 /* Usage: driver STATES OUT.  Batches of every length 0..S of the first states, each input and
  * output an exact heap block; OUT gets, kernel by kernel, the batch of all S states. */
 int main(int argc, char **argv)
