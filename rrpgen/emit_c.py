@@ -30,6 +30,7 @@ class Sources:
     name: str
     files: dict[str, str]
     cdef: str
+    simd_parts: int  # the parts of <name>_simd.c, each compiled on its own (-DRRPGEN_SIMD_PART=k)
 
     @property
     def extension(self) -> str:
@@ -137,9 +138,14 @@ class Function:
         return f"void {self.symbol}_batch(size_t count, {arguments}, double *{self.output})"
 
 
+SIMD_PARTS = 4
+"""Parts of ``<name>_simd.c`` (at most; one kernel a part), for compilers running in parallel."""
+
+
 def emit(kernels: Kernels, text_hash: str) -> Sources:
-    """Render the C header, C source and Python wrapper of ``kernels``."""
+    """Render the C header, the portable C source, its SIMD batches and the Python wrapper of ``kernels``."""
     functions = [_function(kernels, kernel) for kernel in kernels.kernels]
+    parts = _parts([f.ops for f in functions], SIMD_PARTS)
     context = {
         "name": kernels.name,
         "n": kernels.n,
@@ -152,6 +158,8 @@ def emit(kernels: Kernels, text_hash: str) -> Sources:
         "runtime_values": [_literal(v) for v in kernels.runtime_values],
         "method": kernels.method,
         "functions": functions,
+        "simd_functions": list(zip(functions, parts)),
+        "parts": max(parts) + 1,
         "version": __version__,
         "text_hash": text_hash,
         "note": GENERATED_NOTE,
@@ -167,11 +175,24 @@ def emit(kernels: Kernels, text_hash: str) -> Sources:
     files = {
         f"{kernels.name}.h": environment.get_template("robot.h.jinja").render(context),
         f"{kernels.name}.c": environment.get_template("robot.c.jinja").render(context),
+        f"{kernels.name}_simd.c": environment.get_template("robot_simd.c.jinja").render(context),
         f"{kernels.name}_python.c": environment.get_template("robot_python.c.jinja").render(context),
         "__init__.py": environment.get_template("__init__.py.jinja").render(context),
     }
     cdef = "\n".join(f"{f.signature};\n{f.batch_signature};" for f in functions) + "\n"
-    return Sources(kernels.name, files, cdef)
+    return Sources(kernels.name, files, cdef, max(parts) + 1)
+
+
+def _parts(sizes: list[int], count: int) -> list[int]:
+    """The part of each size, in at most ``count`` parts of about equal sums (largest first, each to
+    the smallest part so far; ties to the lower part, so the result is deterministic)."""
+    totals = [0] * min(count, len(sizes))
+    parts = [0] * len(sizes)
+    for index in sorted(range(len(sizes)), key=lambda i: (-sizes[i], i)):
+        part = min(range(len(totals)), key=lambda k: (totals[k], k))
+        parts[index] = part
+        totals[part] += sizes[index]
+    return parts
 
 
 def _function(kernels: Kernels, kernel: Kernel) -> Function:

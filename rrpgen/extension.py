@@ -23,6 +23,7 @@ import sys
 import sysconfig
 import tempfile
 from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -209,30 +210,56 @@ def _alive(pid: int) -> bool:
 
 
 def _compile(sources: Sources, package: Path, work: Path) -> None:
-    """One extension: the cffi module, which also holds the fast path's ``PyInit`` (see ``__init__.py``)."""
+    """One extension: the cffi module, which also holds the fast path's ``PyInit`` (see ``__init__.py``).
+
+    The generated C files (and each part of ``<name>_simd.c``, where the compiler takes
+    ``SIMD_FLAGS``) are compiled in parallel, one process a core; then cffi compiles its module and
+    links them in."""
     import cffi
-    import numpy
 
     package.mkdir(parents=True)
     for filename, text in sources.files.items():
         (package / filename).write_text(text, encoding="utf-8")
-    ffi = cffi.FFI()
-    ffi.cdef(sources.cdef)
-    ffi.set_source(
-        f"{sources.extension}",
-        f'#include "{sources.name}.h"',
-        sources=[str(package / f"{sources.name}.c"), str(package / f"{sources.name}_python.c")],
-        include_dirs=[str(package), numpy.get_include()],
-        extra_compile_args=[*COMPILE_FLAGS, *machine_flags()[0]],
-        libraries=["m"],
-    )
+    flags = [*COMPILE_FLAGS, *machine_flags()[0]]
+    units = [(f"{sources.name}_simd.c", (f"-DRRPGEN_SIMD_PART={part}",)) for part in range(sources.simd_parts)
+             if SIMD_FLAGS[0] in flags]
+    units += [(f"{sources.name}.c", ()), (f"{sources.name}_python.c", ())]
     work.mkdir()
     try:
         with _quiet():
+            objects = _compile_units(package, units, flags, work)
+            ffi = cffi.FFI()
+            ffi.cdef(sources.cdef)
+            ffi.set_source(sources.extension, f'#include "{sources.name}.h"', include_dirs=[str(package)],
+                           extra_compile_args=flags, extra_objects=objects, libraries=["m"])
             library = ffi.compile(tmpdir=str(work), verbose=False)
     except Exception as error:  # distutils raises several unrelated types
         raise BuildError(f"C build of {sources.name} failed: {_first_line(error)}") from error
     shutil.copy2(library, package / Path(library).name)
+
+
+def _compile_units(package: Path, units: list[tuple[str, tuple[str, ...]]], flags: list[str], work: Path) -> list[str]:
+    """The object files of ``units`` (file in ``package``, its own flags), compiled as the
+    extension's own sources would be (distutils' compiler with the interpreter's configuration),
+    as many at once as this process may use cores."""
+    import setuptools  # noqa: F401  (before distutils: its distutils, on every Python)
+    from distutils.ccompiler import new_compiler
+    from distutils.sysconfig import customize_compiler, get_python_inc
+
+    import numpy
+
+    compiler = new_compiler()
+    customize_compiler(compiler)
+    include_dirs = [str(package), numpy.get_include(), get_python_inc(), get_python_inc(plat_specific=True)]
+
+    def compile_unit(index: int) -> list[str]:
+        filename, defines = units[index]
+        return compiler.compile([str(package / filename)], output_dir=str(work / f"unit{index}"),
+                                include_dirs=include_dirs, extra_postargs=[*flags, *defines])
+
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    with ThreadPoolExecutor(min(len(units), cores)) as pool:
+        return [obj for objects in pool.map(compile_unit, range(len(units))) for obj in objects]
 
 
 def install_package(package: Path, out_dir: Path) -> Path:

@@ -287,7 +287,7 @@ def compiler_takes(flags: list[str]) -> bool:
 def panda_sources(tmp_path_factory) -> Path:
     folder = tmp_path_factory.mktemp("panda_c")
     _, sources = generate(load_robot(ROOT / "examples" / "panda.yaml"))
-    for filename in ("panda.h", "panda.c"):
+    for filename in ("panda.h", "panda.c", "panda_simd.c"):
         (folder / filename).write_text(sources.files[filename])
     return folder
 
@@ -296,23 +296,37 @@ def panda_sources(tmp_path_factory) -> Path:
 @pytest.mark.parametrize("label, flags", instruction_sets())
 def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules, panda_sources, tmp_path):
     """Strict C99 without a warning, every lane loop vectorized (gcc's report), and the batch equal
-    to the module's single calls within 1e-13; with RRPGEN_SIMD_STACK=0 every kernel keeps the
-    scalar loop and a batch is the single calls bit for bit."""
+    to the module's single calls within 1e-13; with RRPGEN_SIMD_STACK=20000 the larger kernels take
+    half as many lanes (link_poses, 263 doubles a lane), the same again; with RRPGEN_SIMD_STACK=0
+    every kernel keeps the scalar loop and a batch is the single calls bit for bit.  The parts of
+    panda_simd.c, compiled one by one, make the same library as one compile of it."""
     if not compiler_takes(["-fopenmp-simd", *flags]):
         pytest.skip(f"gcc does not take {flags}")
-    source = panda_sources / "panda.c"
+    source, simd = panda_sources / "panda.c", panda_sources / "panda_simd.c"
     library = tmp_path / "libpanda.so"
     built = subprocess.run([GCC, *STRICT, *flags, "-fopt-info-vec-optimized", "-shared", "-fPIC", "-o", str(library),
-                            str(source), "-lm"], capture_output=True, text=True)
+                            str(source), str(simd), "-lm"], capture_output=True, text=True)
     report = [line for line in built.stderr.splitlines() if "optimized:" not in line]
     assert built.returncode == 0 and not report, built.stderr[-3000:]
-    pragmas = [k + 1 for k, line in enumerate(source.read_text().splitlines()) if line.strip() == "#pragma omp simd"]
-    vectorized = [int(m.group(1)) for m in re.finditer(r"panda\.c:(\d+):\d+: optimized: loop vectorized", built.stderr)]
+    pragmas = [k + 1 for k, line in enumerate(simd.read_text().splitlines()) if line.strip() == "#pragma omp simd"]
+    vectorized = [int(m.group(1)) for m in re.finditer(r"panda_simd\.c:(\d+):\d+: optimized: loop vectorized",
+                                                       built.stderr)]
     missed = [line for line in pragmas if not any(line < report <= line + 3 for report in vectorized)]
     assert len(pragmas) == len(kernels(modules["panda"])) and not missed, f"lane loops not vectorized at lines {missed}"
-    plain = tmp_path / "libpanda_scalar.so"
-    subprocess.run([GCC, *STRICT, *flags, "-DRRPGEN_SIMD_STACK=0", "-shared", "-fPIC", "-o", str(plain), str(source),
-                    "-lm"], check=True)
+    halved, plain, parted = (tmp_path / f"libpanda_{label}.so" for label in ("halved", "scalar", "parts"))
+    for path, stack in ((halved, 20000), (plain, 0)):
+        subprocess.run([GCC, *STRICT, *flags, f"-DRRPGEN_SIMD_STACK={stack}", "-shared", "-fPIC", "-o", str(path),
+                        str(source), str(simd), "-lm"], check=True)
+    text = simd.read_text()
+    assert "#define PANDA_LINK_POSES_LANES (RRPGEN_W / 2)" in text and "#define PANDA_M_LANES RRPGEN_W" in text
+    parts = sorted({int(part) for part in re.findall(r"RRPGEN_SIMD_PART == (\d+)", text)})
+    assert parts == list(range(4)), parts
+    objects = []
+    for part in parts:
+        objects.append(str(tmp_path / f"part{part}.o"))
+        subprocess.run([GCC, *STRICT, *flags, f"-DRRPGEN_SIMD_PART={part}", "-fPIC", "-c", "-o", objects[-1], str(simd)],
+                       check=True)
+    subprocess.run([GCC, *STRICT, *flags, "-shared", "-fPIC", "-o", str(parted), str(source), *objects, "-lm"], check=True)
 
     module = modules["panda"]
     count = 103
@@ -320,7 +334,7 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
     data["q"][20, 3] = 1e6
     data["qd"][21, 1] = np.nan
     pointer = lambda a: a.ctypes.data_as(ctypes.c_void_p)  # noqa: E731
-    for path, exact in ((library, False), (plain, True)):
+    for path, exact in ((library, False), (halved, False), (parted, False), (plain, True)):
         lib = ctypes.CDLL(str(path))
         for name, inputs in kernels(module).items():
             single = singles(module, name, inputs, data)
@@ -341,8 +355,7 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
 # sin and cos of the SIMD path.
 
 ULP_HARNESS = r"""
-#define RRPGEN_SIMD
-#include "rrp.c"
+#include "rrp_simd.c"
 
 void vector_sincos(size_t count, const double *x, double *s, double *c)
 {
@@ -376,12 +389,13 @@ def test_vector_sin_and_cos_are_within_one_ulp(tmp_path):
     mpmath at the worst of them and at random ones: at most 1 ulp from libm and from the truth."""
     mpmath = pytest.importorskip("mpmath")
     _, sources = generate(load_robot(ROOT / "examples" / "rrp.yaml"))
-    for filename in ("rrp.h", "rrp.c"):
+    for filename in ("rrp.h", "rrp.c", "rrp_simd.c"):
         (tmp_path / filename).write_text(sources.files[filename])
     (tmp_path / "ulp.c").write_text(ULP_HARNESS)
     library = tmp_path / "libulp.so"
-    subprocess.run([GCC, "-O2", "-std=c99", "-march=native", "-fopenmp-simd", "-shared", "-fPIC", "-I", str(tmp_path),
-                    "-o", str(library), str(tmp_path / "ulp.c"), "-lm"], check=True)
+    subprocess.run([GCC, "-O2", "-std=c99", "-march=native", "-fopenmp-simd", "-DRRPGEN_SIMD", "-shared", "-fPIC",
+                    "-I", str(tmp_path), "-o", str(library), str(tmp_path / "ulp.c"), str(tmp_path / "rrp.c"), "-lm"],
+                   check=True)
     lib = ctypes.CDLL(str(library))
     rng = np.random.default_rng(2024)
     multiples = np.arange(-41000, 41001) * (np.pi / 2)
@@ -498,13 +512,14 @@ def test_simd_batches_under_address_and_undefined_sanitizers(arm, modules, tmp_p
         path = tmp_path / "arm61.yaml"
         path.write_text(random_arm(61, 6, "standard", "RPRRPR"))
     _, sources = generate(load_robot(path))
-    for filename in (f"{name}.h", f"{name}.c"):
+    for filename in (f"{name}.h", f"{name}.c", f"{name}_simd.c"):
         (tmp_path / filename).write_text(sources.files[filename])
     (tmp_path / "driver.c").write_text(DRIVER.replace("@NAME@", name).replace("@UPPER@", name.upper()))
     program = tmp_path / "driver"
     built = subprocess.run([GCC, "-std=c99", "-O1", "-ftree-loop-vectorize", "-g", *SANITIZE, "-Wall", "-Wextra",
                             "-march=native", "-DRRPGEN_SIMD", "-fopenmp-simd", "-I", str(tmp_path),
-                            str(tmp_path / f"{name}.c"), str(tmp_path / "driver.c"), "-o", str(program), "-lm"],
+                            str(tmp_path / f"{name}.c"), str(tmp_path / f"{name}_simd.c"), str(tmp_path / "driver.c"),
+                            "-o", str(program), "-lm"],
                            capture_output=True, text=True, timeout=600)
     assert built.returncode == 0, built.stderr[-3000:]
 

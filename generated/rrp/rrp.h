@@ -7,9 +7,10 @@
  * are compiled in: change the spec and rebuild.  Outputs must not overlap inputs.  Arrays are row-major doubles in
  * SI units: q in rad (revolute) or m (prismatic), qd in rad/s or m/s, qdd in rad/s^2 or m/s^2,
  * tau in N m or N, energies in J.  Outputs come last.  Each *_batch function evaluates `count`
- * states stored one after another (q of state k at q + 3*k, its output likewise).  Compiled
- * with -DRRPGEN_SIMD -fopenmp-simd (and e.g. -march=native), the *_batch functions take their
- * states several at a time in vector lanes, within 1e-13 of the single calls (see rrp.c).
+ * states stored one after another (q of state k at q + 3*k, its output likewise).  rrp.c
+ * alone is the library; rrp.c and rrp_simd.c compiled with -DRRPGEN_SIMD -fopenmp-simd (and
+ * e.g. -march=native) give *_batch functions that take their states several at a time in vector
+ * lanes, within 1e-13 of the single calls (see rrp_simd.c).
  */
 #ifndef RRP_H
 #define RRP_H
