@@ -90,7 +90,7 @@ def test_cli_help():
 
 def test_batches_match_single_calls(rrp):
     """Within 1e-13 (the SIMD batch: tests/test_simd.py), and the last states, past the last whole
-    block of 16, bit for bit."""
+    multiple of 8 states (whole SIMD blocks of 8, 4 or 2), bit for bit."""
     rng = np.random.default_rng(0)
     q, qd, x = rng.uniform(-1, 1, (3, 50, 3))
     for name, args in [("M", (q,)), ("C", (q, qd)), ("g", (q,)), ("inverse_dynamics", (q, qd, x)),

@@ -249,7 +249,7 @@ def test_the_machine_tuned_module_against_the_portable_library(tmp_path):
     compiler takes it) with its SIMD batch on.  With contraction off in ISO C, the machine's
     instruction set changes speed, not one bit of a single call; a batch differs from the single
     calls only through the vector sin/cos (within 1e-13, forward dynamics by its residual M dqdd
-    relative to tau), and its last count % 16 states, which take the scalar kernel, not at all."""
+    relative to tau), and its last count % 8 states, which take the scalar kernel, not at all."""
     import ctypes
 
     from rrpgen.extension import machine_flags

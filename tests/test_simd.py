@@ -38,7 +38,7 @@ GCC = shutil.which("gcc")
 TOLERANCE = 1e-13
 BOUND = 65536.0  # RRPGEN_TRIG_BOUND
 M_INVERSE = {"forward_dynamics", "forward_dynamics_derivatives", "mass_matrix_inverse"}
-COUNTS = (1, 15, 16, 17, 47, 100)  # below, at and around a block of 16 lanes (8 and 4 divide 16)
+COUNTS = (1, 7, 8, 9, 47, 100)  # below, at and around a block of 8 lanes (4 and 2 divide 8)
 
 
 @functools.cache
@@ -50,7 +50,7 @@ def lanes() -> int:
     compiler = shlex.split(sysconfig.get_config_var("CC") or "cc")
     macros = subprocess.run([*compiler, "-march=native", "-dM", "-E", "-x", "c", "-"], input="", capture_output=True,
                             text=True).stdout
-    return 16 if "__AVX512F__" in macros else 8 if "__AVX__" in macros else 4
+    return 8 if "__AVX512F__" in macros else 4 if "__AVX__" in macros else 2
 
 # Three joints, the second twisted by a runtime angle and the first offset by one: runtime
 # parameters inside sin/cos arguments.
@@ -296,8 +296,8 @@ def panda_sources(tmp_path_factory) -> Path:
 @pytest.mark.parametrize("label, flags", instruction_sets())
 def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules, panda_sources, tmp_path):
     """Strict C99 without a warning, every lane loop vectorized (gcc's report), and the batch equal
-    to the module's single calls within 1e-13; with RRPGEN_SIMD_STACK=20000 the larger kernels take
-    half as many lanes (link_poses, 263 doubles a lane), the same again; with RRPGEN_SIMD_STACK=0
+    to the module's single calls within 1e-13; with RRPGEN_W=16 and RRPGEN_SIMD_STACK=20000 the larger
+    kernels take half as many lanes (link_poses, 263 doubles a lane), the same again; with RRPGEN_SIMD_STACK=0
     every kernel keeps the scalar loop and a batch is the single calls bit for bit.  The parts of
     panda_simd.c, compiled one by one, make the same library as one compile of it."""
     if not compiler_takes(["-fopenmp-simd", *flags]):
@@ -314,9 +314,9 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
     missed = [line for line in pragmas if not any(line < report <= line + 3 for report in vectorized)]
     assert len(pragmas) == len(kernels(modules["panda"])) and not missed, f"lane loops not vectorized at lines {missed}"
     halved, plain, parted = (tmp_path / f"libpanda_{label}.so" for label in ("halved", "scalar", "parts"))
-    for path, stack in ((halved, 20000), (plain, 0)):
-        subprocess.run([GCC, *STRICT, *flags, f"-DRRPGEN_SIMD_STACK={stack}", "-shared", "-fPIC", "-o", str(path),
-                        str(source), str(simd), "-lm"], check=True)
+    for path, options in ((halved, ["-DRRPGEN_W=16", "-DRRPGEN_SIMD_STACK=20000"]), (plain, ["-DRRPGEN_SIMD_STACK=0"])):
+        subprocess.run([GCC, *STRICT, *flags, *options, "-shared", "-fPIC", "-o", str(path), str(source), str(simd),
+                        "-lm"], check=True)
     text = simd.read_text()
     assert "#define PANDA_LINK_POSES_LANES (RRPGEN_W / 2)" in text and "#define PANDA_M_LANES RRPGEN_W" in text
     parts = sorted({int(part) for part in re.findall(r"RRPGEN_SIMD_PART == (\d+)", text)})
@@ -527,7 +527,7 @@ def test_simd_batches_under_address_and_undefined_sanitizers(arm, modules, tmp_p
     rng = np.random.default_rng(6)
     ordinary = np.hstack([rng.uniform(-np.pi, np.pi, (24, n)), rng.uniform(-2, 2, (24, n)),
                           rng.uniform(-5, 5, (24, n)), rng.uniform(-20, 20, (24, n))])
-    data = np.vstack([ordinary[:10], edge, ordinary[10:]])  # 37 states: two blocks of 16 and a tail
+    data = np.vstack([ordinary[:10], edge, ordinary[10:]])  # 37 states: blocks of 8 (or 4, 2) lanes and a tail
     (tmp_path / "states.bin").write_bytes(data.astype("<f8").tobytes())
     ran = sanitized_run([str(program), str(tmp_path / "states.bin"), str(tmp_path / "out.bin")], timeout=300)
     assert not any(report in ran.stderr for report in REPORTS), ran.stderr[-3000:]

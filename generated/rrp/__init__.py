@@ -126,7 +126,7 @@ def _call(single, batch, shape: tuple, labels: tuple, values: tuple, out, thread
         return result
     from concurrent.futures import ThreadPoolExecutor
 
-    # Parts start at multiples of _ALIGN states, so that a batch's SIMD blocks (of 4, 8 or 16 states) are the same
+    # Parts start at multiples of _ALIGN states, so that a batch's SIMD blocks (of 2, 4 or 8 states) are the same
     # whatever the number of threads, and so are its results, bit for bit.
     bounds = [count * k // threads // _ALIGN * _ALIGN for k in range(threads)] + [count]
 

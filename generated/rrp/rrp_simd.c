@@ -27,13 +27,13 @@
 
 #include "rrp.h"
 
-#ifndef RRPGEN_W /* lanes: two vectors' worth, which keeps two independent streams in flight */
+#ifndef RRPGEN_W /* lanes: one vector (two were slower, and twice as slow to compile, on the Panda) */
 #if defined(__AVX512F__)
-#define RRPGEN_W 16
-#elif defined(__AVX__)
 #define RRPGEN_W 8
-#else
+#elif defined(__AVX__)
 #define RRPGEN_W 4
+#else
+#define RRPGEN_W 2
 #endif
 #endif
 #ifndef RRPGEN_SIMD_STACK /* bytes of stack a block's buffers may take */
