@@ -221,9 +221,10 @@ def _compile(sources: Sources, package: Path, work: Path) -> None:
     for filename, text in sources.files.items():
         (package / filename).write_text(text, encoding="utf-8")
     flags = [*COMPILE_FLAGS, *machine_flags()[0]]
-    units = [(f"{sources.name}_simd.c", (f"-DRRPGEN_SIMD_PART={part}",)) for part in range(sources.simd_parts)
-             if SIMD_FLAGS[0] in flags]
-    units += [(f"{sources.name}.c", ()), (f"{sources.name}_python.c", ())]
+    units = [(f"{sources.name}.c", ()),  # the longest compile first, the shortest last
+             *((f"{sources.name}_simd.c", (f"-DRRPGEN_SIMD_PART={part}",)) for part in range(sources.simd_parts)
+               if SIMD_FLAGS[0] in flags),
+             (f"{sources.name}_python.c", ())]
     work.mkdir()
     try:
         with _quiet():
