@@ -85,6 +85,7 @@ class Function:
     simd_results: tuple[str, ...]
     simd_check: str  # per lane: <= RRPGEN_TRIG_BOUND iff every input is finite and the trig arguments in range
     simd_doubles: int  # doubles per lane in the SIMD block's buffers (inputs, output and its transpose)
+    cost: float  # estimated ns per state in a SIMD batch (COST_MODEL), which sets the default threads
 
     @property
     def docstring(self) -> str:
@@ -137,6 +138,10 @@ class Function:
                                *("const double *params", "size_t params_step") * self.runtime])
         return f"void {self.symbol}_batch(size_t count, {arguments}, double *{self.output})"
 
+
+COST_MODEL = (0.045, 3.3, 0.8)
+"""ns per state of a SIMD batch ≈ a × ops + b × sin/cos arguments + c × output doubles: a fit to
+``benchmarks/throughput.py``'s Panda table (AVX-512, one thread, within about 30 % for every kernel)."""
 
 SIMD_PARTS = 4
 """Parts of ``<name>_simd.c`` (at most; one kernel a part), for compilers running in parallel."""
@@ -227,6 +232,7 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
         simd_results=tuple(lane(text) for text in results),
         simd_check=" + ".join(check) or "0.0",
         simd_doubles=2 * len(results) + sum(len(kernels.runtime_names) if name == "params" else kernels.n for name in arrays),
+        cost=round(sum(c * x for c, x in zip(COST_MODEL, (kernel.ops, len(angles), len(results)))), 1),
     )
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import inspect
 import subprocess
 import sys
@@ -111,6 +112,19 @@ def test_threads_and_out(rrp):
     assert np.array_equal(out, rrp.M(q))
     single = np.empty((3, 3))
     assert rrp.M(q[0], out=single) is single
+
+
+def test_default_threads_follow_the_estimated_work(rrp, monkeypatch):
+    """threads=None: one thread per 2.5 ms of estimated work, up to every core; threads=k: k, but
+    at least 2048 states a thread.  The estimate (ns per state) grows with the kernel's ops."""
+    monkeypatch.setattr(rrp, "_CORES", 4)
+    cost = 20.0  # ns per state
+    assert [rrp._thread_count(None, count, cost) for count in (1, 100_000, 250_000, 500_000, 10**7)] == [1, 1, 2, 4, 4]
+    assert [rrp._thread_count(3, count, cost) for count in (1, 4095, 4096, 10**7)] == [1, 1, 2, 3]
+    costs = {name: float(re.search(rf"_call\(_lib\.rrp_{name}, _lib\.rrp_{name}_batch, \([0-9, ]*\), ([0-9.]+),",
+                                   (ROOT / "generated" / "rrp" / "__init__.py").read_text()).group(1))
+             for name in ("M", "C", "g", "forward_dynamics")}
+    assert costs["g"] < costs["M"] < costs["C"] and costs["g"] < costs["forward_dynamics"], costs
 
 
 def test_shapes(rrp):

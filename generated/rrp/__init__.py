@@ -7,9 +7,10 @@ Every function takes one state, shape (3,), or a batch, shape (N, 3), per argume
 returns float64 arrays: (n, n) or (N, n, n) for matrices, (n,) or (N, n) for vectors, a float or
 (N,) for energies, (4, 4) for the tool pose, (n + 1, 4, 4) for link poses, (6, n) for the
 Jacobian, (6,) for J-dot qd (each with a leading N for a batch).  ``out=`` takes a preallocated float64 C-contiguous array of the result's shape;
-``threads=`` spreads a batch over that many threads (the GIL is released inside C); by default
-every core this process may use, but never fewer than 2048 states a thread (so small batches run
-on one).
+``threads=`` spreads a batch over that many threads (the GIL is released inside C), never fewer
+than 2048 states a thread; by default (None) as many of the cores this process may use as get
+2.5 ms of work each, by the kernel's estimated time per state (so batches too small for threads to
+pay off run on one).
 """
 
 from __future__ import annotations
@@ -64,6 +65,7 @@ _empty = _np.empty
 _from_buffer = _ffi.from_buffer
 _doubles = _ffi.typeof("double[]")
 _MIN_PER_THREAD = 2048
+_MIN_NS_PER_THREAD = 2.5e6  # by default, a thread more only for this much more estimated work
 _ALIGN = 64  # a multiple of the SIMD batch's block of states
 _CORES = len(_os.sched_getaffinity(0)) if hasattr(_os, "sched_getaffinity") else (_os.cpu_count() or 1)
 
@@ -94,10 +96,10 @@ def _result(out, shape: tuple) -> _np.ndarray:
     return out
 
 
-def _threads(threads) -> int:
-    """``threads`` checked: an int >= 1, or None for every core."""
+def _threads(threads) -> int | None:
+    """``threads`` checked: an int >= 1, or None (the default)."""
     if threads is None:
-        return _CORES
+        return None
     if not isinstance(threads, (int, _np.integer)):
         raise TypeError(f"threads must be an int >= 1, got {threads!r}")
     if threads < 1:
@@ -105,7 +107,15 @@ def _threads(threads) -> int:
     return int(threads)
 
 
-def _call(single, batch, shape: tuple, labels: tuple, values: tuple, out, threads: int | None):
+def _thread_count(threads: int | None, count: int, cost: float) -> int:
+    """The threads for a batch of ``count`` states at an estimated ``cost`` ns each: those asked
+    for, at most one per 2048 states; by default one per 2.5 ms of work, up to every core."""
+    if threads is None:
+        return max(1, min(_CORES, int(count * cost / _MIN_NS_PER_THREAD)))
+    return max(1, min(threads, count // _MIN_PER_THREAD))
+
+
+def _call(single, batch, shape: tuple, cost: float, labels: tuple, values: tuple, out, threads: int | None):
     threads = _threads(threads)
     arrays = [_states(label, value) for label, value in zip(labels, values)]
     if out is not None:  # an out= that overlaps an input must not be read after it is written
@@ -120,7 +130,7 @@ def _call(single, batch, shape: tuple, labels: tuple, values: tuple, out, thread
         return result if shape else float(result)
     count = first.shape[0]
     result = _result(out, (count, *shape))
-    threads = max(1, min(int(threads), count // _MIN_PER_THREAD))
+    threads = _thread_count(threads, count, cost)
     if threads == 1:
         batch(count, *[_from_buffer(_doubles, a) for a in arrays], _from_buffer(_doubles, result))
         return result
@@ -140,47 +150,47 @@ def _call(single, batch, shape: tuple, labels: tuple, values: tuple, out, thread
 
 
 def M(q, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_M, _lib.rrp_M_batch, (3, 3), ('q',), (q,), out, threads)
+    return _call(_lib.rrp_M, _lib.rrp_M_batch, (3, 3), 11.4, ('q',), (q,), out, threads)
 
 
 def C(q, qd, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_C, _lib.rrp_C_batch, (3, 3), ('q', 'qd'), (q, qd,), out, threads)
+    return _call(_lib.rrp_C, _lib.rrp_C_batch, (3, 3), 17.6, ('q', 'qd'), (q, qd,), out, threads)
 
 
 def g(q, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_g, _lib.rrp_g_batch, (3,), ('q',), (q,), out, threads)
+    return _call(_lib.rrp_g, _lib.rrp_g_batch, (3,), 6.1, ('q',), (q,), out, threads)
 
 
 def inverse_dynamics(q, qd, qdd, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_inverse_dynamics, _lib.rrp_inverse_dynamics_batch, (3,), ('q', 'qd', 'qdd'), (q, qd, qdd,), out, threads)
+    return _call(_lib.rrp_inverse_dynamics, _lib.rrp_inverse_dynamics_batch, (3,), 11.0, ('q', 'qd', 'qdd'), (q, qd, qdd,), out, threads)
 
 
 def forward_dynamics(q, qd, tau, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_forward_dynamics, _lib.rrp_forward_dynamics_batch, (3,), ('q', 'qd', 'tau'), (q, qd, tau,), out, threads)
+    return _call(_lib.rrp_forward_dynamics, _lib.rrp_forward_dynamics_batch, (3,), 12.1, ('q', 'qd', 'tau'), (q, qd, tau,), out, threads)
 
 
 def kinetic_energy(q, qd, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_kinetic_energy, _lib.rrp_kinetic_energy_batch, (), ('q', 'qd'), (q, qd,), out, threads)
+    return _call(_lib.rrp_kinetic_energy, _lib.rrp_kinetic_energy_batch, (), 6.9, ('q', 'qd'), (q, qd,), out, threads)
 
 
 def potential_energy(q, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_potential_energy, _lib.rrp_potential_energy_batch, (), ('q',), (q,), out, threads)
+    return _call(_lib.rrp_potential_energy, _lib.rrp_potential_energy_batch, (), 4.5, ('q',), (q,), out, threads)
 
 
 def forward_kinematics(q, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_forward_kinematics, _lib.rrp_forward_kinematics_batch, (4, 4), ('q',), (q,), out, threads)
+    return _call(_lib.rrp_forward_kinematics, _lib.rrp_forward_kinematics_batch, (4, 4), 20.1, ('q',), (q,), out, threads)
 
 
 def link_poses(q, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_link_poses, _lib.rrp_link_poses_batch, (4, 4, 4), ('q',), (q,), out, threads)
+    return _call(_lib.rrp_link_poses, _lib.rrp_link_poses_batch, (4, 4, 4), 58.5, ('q',), (q,), out, threads)
 
 
 def jacobian(q, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_jacobian, _lib.rrp_jacobian_batch, (6, 3), ('q',), (q,), out, threads)
+    return _call(_lib.rrp_jacobian, _lib.rrp_jacobian_batch, (6, 3), 22.0, ('q',), (q,), out, threads)
 
 
 def jacobian_dot_qd(q, qd, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_jacobian_dot_qd, _lib.rrp_jacobian_dot_qd_batch, (6,), ('q', 'qd'), (q, qd,), out, threads)
+    return _call(_lib.rrp_jacobian_dot_qd, _lib.rrp_jacobian_dot_qd_batch, (6,), 14.6, ('q', 'qd'), (q, qd,), out, threads)
 
 
 _GENERAL = (M, C, g, inverse_dynamics, forward_dynamics, kinetic_energy, potential_energy, forward_kinematics, link_poses, jacobian, jacobian_dot_qd, )

@@ -9,7 +9,8 @@
  * more than RRPGEN_SIMD_STACK bytes of stack; a kernel too big even so keeps the scalar loop), one
  * per vector lane: a block's inputs are transposed into structure-of-arrays buffers, the kernel's
  * straight-line body runs in a `#pragma omp simd` loop over the lanes, and the outputs are
- * transposed back; the last count % lanes states, and any state with an input that is not finite
+ * transposed back (past the caches, by non-temporal stores, for a batch whose output exceeds
+ * RRPGEN_STREAM_BYTES); the last count % lanes states, and any state with an input that is not finite
  * or a sin/cos argument beyond RRPGEN_TRIG_BOUND, go through the scalar kernel.  Single calls are
  * the scalar kernels, always.  Arithmetic is the same, operation for operation, as in the scalar
  * kernel (no contraction in ISO C mode); sin and cos are the branch-free rrpgen_sin and rrpgen_cos
@@ -39,6 +40,10 @@
 #ifndef RRPGEN_SIMD_STACK /* bytes of stack a block's buffers may take */
 #define RRPGEN_SIMD_STACK 65536
 #endif
+#ifndef RRPGEN_STREAM_BYTES /* a batch whose output is larger is written past the caches */
+#define RRPGEN_STREAM_BYTES 1048576
+#endif
+#include <stdint.h>
 #include <string.h>
 #if defined(__AVX512F__) || defined(__AVX__)
 #include <immintrin.h>
@@ -66,6 +71,7 @@ typedef __mmask8 rrpgen_mask;
 #define RRPGEN_STORE(p, mask, v) _mm512_mask_storeu_pd(p, mask, v)
 #define RRPGEN_STORE_FULL(p, v) _mm512_storeu_pd(p, v)
 #define RRPGEN_LOAD_LANES(p) _mm512_load_pd(p)
+#define RRPGEN_STREAM(p, q) _mm512_stream_pd(p, _mm512_loadu_pd(q))
 #define RRPGEN_STORE_LANES(p, v) _mm512_store_pd(p, v)
 
 #define RRPGEN_TRANSPOSE(r) do { \
@@ -94,6 +100,7 @@ typedef __m256i rrpgen_mask;
 #define RRPGEN_STORE(p, mask, v) _mm256_maskstore_pd(p, mask, v)
 #define RRPGEN_STORE_FULL(p, v) _mm256_storeu_pd(p, v)
 #define RRPGEN_LOAD_LANES(p) _mm256_load_pd(p)
+#define RRPGEN_STREAM(p, q) _mm256_stream_pd(p, _mm256_loadu_pd(q))
 #define RRPGEN_STORE_LANES(p, v) _mm256_store_pd(p, v)
 
 #define RRPGEN_TRANSPOSE(r) do { \
@@ -164,6 +171,39 @@ static inline void rrpgen_from_lanes(const double *soa, int lanes, int count, do
     }
 }
 
+/* rows[0 .. count) to out; with stream set (and AVX-512 or AVX), the whole aligned vectors by
+ * non-temporal stores, which write a large batch's output without first reading its cache lines
+ * (the caller then ends with rrpgen_fence). */
+static inline void rrpgen_store(double *out, const double *rows, size_t count, int stream)
+{
+    size_t i = 0;
+#if defined(RRPGEN_TILE)
+    if (stream) {
+        for (; i < count && (uintptr_t)(out + i) % (RRPGEN_TILE * sizeof(double)) != 0; ++i) {
+            out[i] = rows[i];
+        }
+        for (; i + RRPGEN_TILE <= count; i += RRPGEN_TILE) {
+            RRPGEN_STREAM(out + i, rows + i);
+        }
+    }
+#else
+    (void)stream;
+#endif
+    memcpy(out + i, rows + i, (count - i) * sizeof *out);
+}
+
+/* Orders the non-temporal stores of rrpgen_store before any later store. */
+static inline void rrpgen_fence(int stream)
+{
+#if defined(RRPGEN_TILE)
+    if (stream) {
+        _mm_sfence();
+    }
+#else
+    (void)stream;
+#endif
+}
+
 /* sin(x) (shift 0) or cos(x) (shift 1) for |x| <= RRPGEN_TRIG_BOUND, without branches (for other x,
  * NaN and inf included, a meaningless number that the caller discards, and no undefined behaviour):
  * fdlibm's reduction by pi/2 in three parts (33 + 33 + 53 bits; the first two products are exact
@@ -215,7 +255,7 @@ RRPGEN_INLINE double rrpgen_cos(double x)
 #if defined(RRP_M_LANES)
 /* RRP_M_LANES states of rrp_M at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_M. */
-static void rrp_M_block(const double *q, double *M)
+static void rrp_M_block(const double *q, double *M, int stream)
 {
     double soa_q[3][RRP_M_LANES] RRPGEN_ALIGNED;
     double soa_M[9][RRP_M_LANES] RRPGEN_ALIGNED, rows[RRP_M_LANES * 9] RRPGEN_ALIGNED;
@@ -251,7 +291,7 @@ static void rrp_M_block(const double *q, double *M)
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l]);
     }
     rrpgen_from_lanes(soa_M[0], RRP_M_LANES, 9, rows, 9);
-    memcpy(M, rows, sizeof rows);
+    rrpgen_store(M, rows, RRP_M_LANES * 9, stream);
     for (l = 0; l < RRP_M_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_M(q + 3 * l, M + 9 * l);
@@ -264,9 +304,11 @@ void rrp_M_batch(size_t count, const double *q, double *M)
 {
     size_t k = 0;
 #if defined(RRP_M_LANES)
+    const int stream = count > RRPGEN_STREAM_BYTES / sizeof(double) / 9;
     for (; k + RRP_M_LANES <= count; k += RRP_M_LANES) {
-        rrp_M_block(q + 3 * k, M + 9 * k);
+        rrp_M_block(q + 3 * k, M + 9 * k, stream);
     }
+    rrpgen_fence(stream);
 #endif
     for (; k < count; ++k) {
         rrp_M(q + 3 * k, M + 9 * k);
@@ -283,7 +325,7 @@ void rrp_M_batch(size_t count, const double *q, double *M)
 #if defined(RRP_C_LANES)
 /* RRP_C_LANES states of rrp_C at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_C. */
-static void rrp_C_block(const double *q, const double *qd, double *C)
+static void rrp_C_block(const double *q, const double *qd, double *C, int stream)
 {
     double soa_q[3][RRP_C_LANES] RRPGEN_ALIGNED;
     double soa_qd[3][RRP_C_LANES] RRPGEN_ALIGNED;
@@ -420,7 +462,7 @@ static void rrp_C_block(const double *q, const double *qd, double *C)
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l]);
     }
     rrpgen_from_lanes(soa_C[0], RRP_C_LANES, 9, rows, 9);
-    memcpy(C, rows, sizeof rows);
+    rrpgen_store(C, rows, RRP_C_LANES * 9, stream);
     for (l = 0; l < RRP_C_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_C(q + 3 * l, qd + 3 * l, C + 9 * l);
@@ -433,9 +475,11 @@ void rrp_C_batch(size_t count, const double *q, const double *qd, double *C)
 {
     size_t k = 0;
 #if defined(RRP_C_LANES)
+    const int stream = count > RRPGEN_STREAM_BYTES / sizeof(double) / 9;
     for (; k + RRP_C_LANES <= count; k += RRP_C_LANES) {
-        rrp_C_block(q + 3 * k, qd + 3 * k, C + 9 * k);
+        rrp_C_block(q + 3 * k, qd + 3 * k, C + 9 * k, stream);
     }
+    rrpgen_fence(stream);
 #endif
     for (; k < count; ++k) {
         rrp_C(q + 3 * k, qd + 3 * k, C + 9 * k);
@@ -452,7 +496,7 @@ void rrp_C_batch(size_t count, const double *q, const double *qd, double *C)
 #if defined(RRP_G_LANES)
 /* RRP_G_LANES states of rrp_g at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_g. */
-static void rrp_g_block(const double *q, double *g)
+static void rrp_g_block(const double *q, double *g, int stream)
 {
     double soa_q[3][RRP_G_LANES] RRPGEN_ALIGNED;
     double soa_g[3][RRP_G_LANES] RRPGEN_ALIGNED, rows[RRP_G_LANES * 3] RRPGEN_ALIGNED;
@@ -474,7 +518,7 @@ static void rrp_g_block(const double *q, double *g)
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l]);
     }
     rrpgen_from_lanes(soa_g[0], RRP_G_LANES, 3, rows, 3);
-    memcpy(g, rows, sizeof rows);
+    rrpgen_store(g, rows, RRP_G_LANES * 3, stream);
     for (l = 0; l < RRP_G_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_g(q + 3 * l, g + 3 * l);
@@ -487,9 +531,11 @@ void rrp_g_batch(size_t count, const double *q, double *g)
 {
     size_t k = 0;
 #if defined(RRP_G_LANES)
+    const int stream = count > RRPGEN_STREAM_BYTES / sizeof(double) / 3;
     for (; k + RRP_G_LANES <= count; k += RRP_G_LANES) {
-        rrp_g_block(q + 3 * k, g + 3 * k);
+        rrp_g_block(q + 3 * k, g + 3 * k, stream);
     }
+    rrpgen_fence(stream);
 #endif
     for (; k < count; ++k) {
         rrp_g(q + 3 * k, g + 3 * k);
@@ -506,7 +552,7 @@ void rrp_g_batch(size_t count, const double *q, double *g)
 #if defined(RRP_INVERSE_DYNAMICS_LANES)
 /* RRP_INVERSE_DYNAMICS_LANES states of rrp_inverse_dynamics at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_inverse_dynamics. */
-static void rrp_inverse_dynamics_block(const double *q, const double *qd, const double *qdd, double *tau)
+static void rrp_inverse_dynamics_block(const double *q, const double *qd, const double *qdd, double *tau, int stream)
 {
     double soa_q[3][RRP_INVERSE_DYNAMICS_LANES] RRPGEN_ALIGNED;
     double soa_qd[3][RRP_INVERSE_DYNAMICS_LANES] RRPGEN_ALIGNED;
@@ -598,7 +644,7 @@ static void rrp_inverse_dynamics_block(const double *q, const double *qd, const 
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l] + soa_qdd[0][l] + soa_qdd[1][l] + soa_qdd[2][l]);
     }
     rrpgen_from_lanes(soa_tau[0], RRP_INVERSE_DYNAMICS_LANES, 3, rows, 3);
-    memcpy(tau, rows, sizeof rows);
+    rrpgen_store(tau, rows, RRP_INVERSE_DYNAMICS_LANES * 3, stream);
     for (l = 0; l < RRP_INVERSE_DYNAMICS_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_inverse_dynamics(q + 3 * l, qd + 3 * l, qdd + 3 * l, tau + 3 * l);
@@ -611,9 +657,11 @@ void rrp_inverse_dynamics_batch(size_t count, const double *q, const double *qd,
 {
     size_t k = 0;
 #if defined(RRP_INVERSE_DYNAMICS_LANES)
+    const int stream = count > RRPGEN_STREAM_BYTES / sizeof(double) / 3;
     for (; k + RRP_INVERSE_DYNAMICS_LANES <= count; k += RRP_INVERSE_DYNAMICS_LANES) {
-        rrp_inverse_dynamics_block(q + 3 * k, qd + 3 * k, qdd + 3 * k, tau + 3 * k);
+        rrp_inverse_dynamics_block(q + 3 * k, qd + 3 * k, qdd + 3 * k, tau + 3 * k, stream);
     }
+    rrpgen_fence(stream);
 #endif
     for (; k < count; ++k) {
         rrp_inverse_dynamics(q + 3 * k, qd + 3 * k, qdd + 3 * k, tau + 3 * k);
@@ -630,7 +678,7 @@ void rrp_inverse_dynamics_batch(size_t count, const double *q, const double *qd,
 #if defined(RRP_FORWARD_DYNAMICS_LANES)
 /* RRP_FORWARD_DYNAMICS_LANES states of rrp_forward_dynamics at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_forward_dynamics. */
-static void rrp_forward_dynamics_block(const double *q, const double *qd, const double *tau, double *qdd)
+static void rrp_forward_dynamics_block(const double *q, const double *qd, const double *tau, double *qdd, int stream)
 {
     double soa_q[3][RRP_FORWARD_DYNAMICS_LANES] RRPGEN_ALIGNED;
     double soa_qd[3][RRP_FORWARD_DYNAMICS_LANES] RRPGEN_ALIGNED;
@@ -739,7 +787,7 @@ static void rrp_forward_dynamics_block(const double *q, const double *qd, const 
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l] + soa_tau[0][l] + soa_tau[1][l] + soa_tau[2][l]);
     }
     rrpgen_from_lanes(soa_qdd[0], RRP_FORWARD_DYNAMICS_LANES, 3, rows, 3);
-    memcpy(qdd, rows, sizeof rows);
+    rrpgen_store(qdd, rows, RRP_FORWARD_DYNAMICS_LANES * 3, stream);
     for (l = 0; l < RRP_FORWARD_DYNAMICS_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_forward_dynamics(q + 3 * l, qd + 3 * l, tau + 3 * l, qdd + 3 * l);
@@ -752,9 +800,11 @@ void rrp_forward_dynamics_batch(size_t count, const double *q, const double *qd,
 {
     size_t k = 0;
 #if defined(RRP_FORWARD_DYNAMICS_LANES)
+    const int stream = count > RRPGEN_STREAM_BYTES / sizeof(double) / 3;
     for (; k + RRP_FORWARD_DYNAMICS_LANES <= count; k += RRP_FORWARD_DYNAMICS_LANES) {
-        rrp_forward_dynamics_block(q + 3 * k, qd + 3 * k, tau + 3 * k, qdd + 3 * k);
+        rrp_forward_dynamics_block(q + 3 * k, qd + 3 * k, tau + 3 * k, qdd + 3 * k, stream);
     }
+    rrpgen_fence(stream);
 #endif
     for (; k < count; ++k) {
         rrp_forward_dynamics(q + 3 * k, qd + 3 * k, tau + 3 * k, qdd + 3 * k);
@@ -771,7 +821,7 @@ void rrp_forward_dynamics_batch(size_t count, const double *q, const double *qd,
 #if defined(RRP_KINETIC_ENERGY_LANES)
 /* RRP_KINETIC_ENERGY_LANES states of rrp_kinetic_energy at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_kinetic_energy. */
-static void rrp_kinetic_energy_block(const double *q, const double *qd, double *T)
+static void rrp_kinetic_energy_block(const double *q, const double *qd, double *T, int stream)
 {
     double soa_q[3][RRP_KINETIC_ENERGY_LANES] RRPGEN_ALIGNED;
     double soa_qd[3][RRP_KINETIC_ENERGY_LANES] RRPGEN_ALIGNED;
@@ -816,7 +866,7 @@ static void rrp_kinetic_energy_block(const double *q, const double *qd, double *
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l]);
     }
     rrpgen_from_lanes(soa_T[0], RRP_KINETIC_ENERGY_LANES, 1, rows, 1);
-    memcpy(T, rows, sizeof rows);
+    rrpgen_store(T, rows, RRP_KINETIC_ENERGY_LANES * 1, stream);
     for (l = 0; l < RRP_KINETIC_ENERGY_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_kinetic_energy(q + 3 * l, qd + 3 * l, T + 1 * l);
@@ -829,9 +879,11 @@ void rrp_kinetic_energy_batch(size_t count, const double *q, const double *qd, d
 {
     size_t k = 0;
 #if defined(RRP_KINETIC_ENERGY_LANES)
+    const int stream = count > RRPGEN_STREAM_BYTES / sizeof(double) / 1;
     for (; k + RRP_KINETIC_ENERGY_LANES <= count; k += RRP_KINETIC_ENERGY_LANES) {
-        rrp_kinetic_energy_block(q + 3 * k, qd + 3 * k, T + 1 * k);
+        rrp_kinetic_energy_block(q + 3 * k, qd + 3 * k, T + 1 * k, stream);
     }
+    rrpgen_fence(stream);
 #endif
     for (; k < count; ++k) {
         rrp_kinetic_energy(q + 3 * k, qd + 3 * k, T + 1 * k);
@@ -848,7 +900,7 @@ void rrp_kinetic_energy_batch(size_t count, const double *q, const double *qd, d
 #if defined(RRP_POTENTIAL_ENERGY_LANES)
 /* RRP_POTENTIAL_ENERGY_LANES states of rrp_potential_energy at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_potential_energy. */
-static void rrp_potential_energy_block(const double *q, double *P)
+static void rrp_potential_energy_block(const double *q, double *P, int stream)
 {
     double soa_q[3][RRP_POTENTIAL_ENERGY_LANES] RRPGEN_ALIGNED;
     double soa_P[1][RRP_POTENTIAL_ENERGY_LANES] RRPGEN_ALIGNED, rows[RRP_POTENTIAL_ENERGY_LANES * 1] RRPGEN_ALIGNED;
@@ -865,7 +917,7 @@ static void rrp_potential_energy_block(const double *q, double *P)
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l]);
     }
     rrpgen_from_lanes(soa_P[0], RRP_POTENTIAL_ENERGY_LANES, 1, rows, 1);
-    memcpy(P, rows, sizeof rows);
+    rrpgen_store(P, rows, RRP_POTENTIAL_ENERGY_LANES * 1, stream);
     for (l = 0; l < RRP_POTENTIAL_ENERGY_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_potential_energy(q + 3 * l, P + 1 * l);
@@ -878,9 +930,11 @@ void rrp_potential_energy_batch(size_t count, const double *q, double *P)
 {
     size_t k = 0;
 #if defined(RRP_POTENTIAL_ENERGY_LANES)
+    const int stream = count > RRPGEN_STREAM_BYTES / sizeof(double) / 1;
     for (; k + RRP_POTENTIAL_ENERGY_LANES <= count; k += RRP_POTENTIAL_ENERGY_LANES) {
-        rrp_potential_energy_block(q + 3 * k, P + 1 * k);
+        rrp_potential_energy_block(q + 3 * k, P + 1 * k, stream);
     }
+    rrpgen_fence(stream);
 #endif
     for (; k < count; ++k) {
         rrp_potential_energy(q + 3 * k, P + 1 * k);
@@ -897,7 +951,7 @@ void rrp_potential_energy_batch(size_t count, const double *q, double *P)
 #if defined(RRP_FORWARD_KINEMATICS_LANES)
 /* RRP_FORWARD_KINEMATICS_LANES states of rrp_forward_kinematics at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_forward_kinematics. */
-static void rrp_forward_kinematics_block(const double *q, double *T)
+static void rrp_forward_kinematics_block(const double *q, double *T, int stream)
 {
     double soa_q[3][RRP_FORWARD_KINEMATICS_LANES] RRPGEN_ALIGNED;
     double soa_T[16][RRP_FORWARD_KINEMATICS_LANES] RRPGEN_ALIGNED, rows[RRP_FORWARD_KINEMATICS_LANES * 16] RRPGEN_ALIGNED;
@@ -938,7 +992,7 @@ static void rrp_forward_kinematics_block(const double *q, double *T)
         check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l]);
     }
     rrpgen_from_lanes(soa_T[0], RRP_FORWARD_KINEMATICS_LANES, 16, rows, 16);
-    memcpy(T, rows, sizeof rows);
+    rrpgen_store(T, rows, RRP_FORWARD_KINEMATICS_LANES * 16, stream);
     for (l = 0; l < RRP_FORWARD_KINEMATICS_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_forward_kinematics(q + 3 * l, T + 16 * l);
@@ -951,9 +1005,11 @@ void rrp_forward_kinematics_batch(size_t count, const double *q, double *T)
 {
     size_t k = 0;
 #if defined(RRP_FORWARD_KINEMATICS_LANES)
+    const int stream = count > RRPGEN_STREAM_BYTES / sizeof(double) / 16;
     for (; k + RRP_FORWARD_KINEMATICS_LANES <= count; k += RRP_FORWARD_KINEMATICS_LANES) {
-        rrp_forward_kinematics_block(q + 3 * k, T + 16 * k);
+        rrp_forward_kinematics_block(q + 3 * k, T + 16 * k, stream);
     }
+    rrpgen_fence(stream);
 #endif
     for (; k < count; ++k) {
         rrp_forward_kinematics(q + 3 * k, T + 16 * k);
@@ -970,7 +1026,7 @@ void rrp_forward_kinematics_batch(size_t count, const double *q, double *T)
 #if defined(RRP_LINK_POSES_LANES)
 /* RRP_LINK_POSES_LANES states of rrp_link_poses at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_link_poses. */
-static void rrp_link_poses_block(const double *q, double *T)
+static void rrp_link_poses_block(const double *q, double *T, int stream)
 {
     double soa_q[3][RRP_LINK_POSES_LANES] RRPGEN_ALIGNED;
     double soa_T[64][RRP_LINK_POSES_LANES] RRPGEN_ALIGNED, rows[RRP_LINK_POSES_LANES * 64] RRPGEN_ALIGNED;
@@ -1060,7 +1116,7 @@ static void rrp_link_poses_block(const double *q, double *T)
         check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l]);
     }
     rrpgen_from_lanes(soa_T[0], RRP_LINK_POSES_LANES, 64, rows, 64);
-    memcpy(T, rows, sizeof rows);
+    rrpgen_store(T, rows, RRP_LINK_POSES_LANES * 64, stream);
     for (l = 0; l < RRP_LINK_POSES_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_link_poses(q + 3 * l, T + 64 * l);
@@ -1073,9 +1129,11 @@ void rrp_link_poses_batch(size_t count, const double *q, double *T)
 {
     size_t k = 0;
 #if defined(RRP_LINK_POSES_LANES)
+    const int stream = count > RRPGEN_STREAM_BYTES / sizeof(double) / 64;
     for (; k + RRP_LINK_POSES_LANES <= count; k += RRP_LINK_POSES_LANES) {
-        rrp_link_poses_block(q + 3 * k, T + 64 * k);
+        rrp_link_poses_block(q + 3 * k, T + 64 * k, stream);
     }
+    rrpgen_fence(stream);
 #endif
     for (; k < count; ++k) {
         rrp_link_poses(q + 3 * k, T + 64 * k);
@@ -1092,7 +1150,7 @@ void rrp_link_poses_batch(size_t count, const double *q, double *T)
 #if defined(RRP_JACOBIAN_LANES)
 /* RRP_JACOBIAN_LANES states of rrp_jacobian at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_jacobian. */
-static void rrp_jacobian_block(const double *q, double *J)
+static void rrp_jacobian_block(const double *q, double *J, int stream)
 {
     double soa_q[3][RRP_JACOBIAN_LANES] RRPGEN_ALIGNED;
     double soa_J[18][RRP_JACOBIAN_LANES] RRPGEN_ALIGNED, rows[RRP_JACOBIAN_LANES * 18] RRPGEN_ALIGNED;
@@ -1140,7 +1198,7 @@ static void rrp_jacobian_block(const double *q, double *J)
         check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l]);
     }
     rrpgen_from_lanes(soa_J[0], RRP_JACOBIAN_LANES, 18, rows, 18);
-    memcpy(J, rows, sizeof rows);
+    rrpgen_store(J, rows, RRP_JACOBIAN_LANES * 18, stream);
     for (l = 0; l < RRP_JACOBIAN_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_jacobian(q + 3 * l, J + 18 * l);
@@ -1153,9 +1211,11 @@ void rrp_jacobian_batch(size_t count, const double *q, double *J)
 {
     size_t k = 0;
 #if defined(RRP_JACOBIAN_LANES)
+    const int stream = count > RRPGEN_STREAM_BYTES / sizeof(double) / 18;
     for (; k + RRP_JACOBIAN_LANES <= count; k += RRP_JACOBIAN_LANES) {
-        rrp_jacobian_block(q + 3 * k, J + 18 * k);
+        rrp_jacobian_block(q + 3 * k, J + 18 * k, stream);
     }
+    rrpgen_fence(stream);
 #endif
     for (; k < count; ++k) {
         rrp_jacobian(q + 3 * k, J + 18 * k);
@@ -1172,7 +1232,7 @@ void rrp_jacobian_batch(size_t count, const double *q, double *J)
 #if defined(RRP_JACOBIAN_DOT_QD_LANES)
 /* RRP_JACOBIAN_DOT_QD_LANES states of rrp_jacobian_dot_qd at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_jacobian_dot_qd. */
-static void rrp_jacobian_dot_qd_block(const double *q, const double *qd, double *a)
+static void rrp_jacobian_dot_qd_block(const double *q, const double *qd, double *a, int stream)
 {
     double soa_q[3][RRP_JACOBIAN_DOT_QD_LANES] RRPGEN_ALIGNED;
     double soa_qd[3][RRP_JACOBIAN_DOT_QD_LANES] RRPGEN_ALIGNED;
@@ -1231,7 +1291,7 @@ static void rrp_jacobian_dot_qd_block(const double *q, const double *qd, double 
         check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l]);
     }
     rrpgen_from_lanes(soa_a[0], RRP_JACOBIAN_DOT_QD_LANES, 6, rows, 6);
-    memcpy(a, rows, sizeof rows);
+    rrpgen_store(a, rows, RRP_JACOBIAN_DOT_QD_LANES * 6, stream);
     for (l = 0; l < RRP_JACOBIAN_DOT_QD_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_jacobian_dot_qd(q + 3 * l, qd + 3 * l, a + 6 * l);
@@ -1244,9 +1304,11 @@ void rrp_jacobian_dot_qd_batch(size_t count, const double *q, const double *qd, 
 {
     size_t k = 0;
 #if defined(RRP_JACOBIAN_DOT_QD_LANES)
+    const int stream = count > RRPGEN_STREAM_BYTES / sizeof(double) / 6;
     for (; k + RRP_JACOBIAN_DOT_QD_LANES <= count; k += RRP_JACOBIAN_DOT_QD_LANES) {
-        rrp_jacobian_dot_qd_block(q + 3 * k, qd + 3 * k, a + 6 * k);
+        rrp_jacobian_dot_qd_block(q + 3 * k, qd + 3 * k, a + 6 * k, stream);
     }
+    rrpgen_fence(stream);
 #endif
     for (; k < count; ++k) {
         rrp_jacobian_dot_qd(q + 3 * k, qd + 3 * k, a + 6 * k);
