@@ -14,7 +14,8 @@ For one arm (default the Panda, ``examples/panda.yaml``), every kernel of the de
   - *SIMD*: the module's batch on one thread (``threads=1``) into a preallocated ``out=``;
   - *SIMD new*: the same returning a new array (what ``module.M(Q)`` costs: allocation and the
     first touch of its pages included);
-  - *threads*: the module's batch on every core this process may use (``threads=None``), ``out=``.
+  - *default threads*: the module's batch with the default ``threads=None`` (one thread per
+    2.5 ms of estimated work, up to every core), ``out=``;
 - **GFLOP/s** achieved (ops per state / ns per state) and its share of the machine's peak,
   measured in the same run by a small C loop of independent operations on the widest vector
   registers ``-march=native`` gives: the peak with fused multiply-adds, and the peak of separate
@@ -312,7 +313,7 @@ def ns(seconds: float) -> str:
 
 def report(name: str, count: int, rows: list[dict], peaks: dict, pin: dict, cores: int) -> str:
     out = [f"\n## {name}: per state in a batch of {count:,} (ns, median over alternating rounds)\n"]
-    headers = ["kernel", "ops", "sin/cos", "scalar", "SIMD", "SIMD new", f"{cores} threads", "SIMD / scalar",
+    headers = ["kernel", "ops", "sin/cos", "scalar", "SIMD", "SIMD new", f"default threads ({cores} cores)", "SIMD / scalar",
                "GFLOP/s scalar", "GFLOP/s SIMD", "% of mul+add peak", "single call"]
     lines = []
     for r in rows:
@@ -384,7 +385,7 @@ def plot(name: str, rows: list[dict], pin: dict, peaks: dict, grown: list[dict],
     x = np.arange(len(rows))
     axis = axes[0][0]
     for k, (key, label, color) in enumerate((("scalar", "scalar", "tab:gray"), ("simd", "SIMD", "tab:green"),
-                                             ("threads", "SIMD, all cores", "tab:olive"))):
+                                             ("threads", "SIMD, default threads", "tab:olive"))):
         axis.bar(x + (k - 1) * 0.27, [r[key] * 1e9 for r in rows], 0.27, label=label, color=color)
     if pin:
         index = {r["kernel"]: i for i, r in enumerate(rows)}

@@ -139,9 +139,10 @@ class Function:
         return f"void {self.symbol}_batch(size_t count, {arguments}, double *{self.output})"
 
 
-COST_MODEL = (0.045, 3.3, 0.8)
-"""ns per state of a SIMD batch ≈ a × ops + b × sin/cos arguments + c × output doubles: a fit to
-``benchmarks/throughput.py``'s Panda table (AVX-512, one thread, within about 30 % for every kernel)."""
+COST_MODEL = (0.050, 4.6, 1.1)
+"""ns per state of a SIMD batch ≈ a × ops + b × sin/cos arguments + c × output doubles: the least
+squares fit of ``benchmarks/throughput.py`` (M, C, g, ID, FD of random arms, n = 3 .. 20, one
+AVX-512 core; median error 9 %, 90th percentile 29 %)."""
 
 SIMD_PARTS = 4
 """Parts of ``<name>_simd.c`` (at most; one kernel a part), for compilers running in parallel."""
