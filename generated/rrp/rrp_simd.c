@@ -28,7 +28,8 @@
 
 #include "rrp.h"
 
-#ifndef RRPGEN_W /* lanes: one vector (two were slower, and twice as slow to compile, on the Panda) */
+/* What the blocks below share: their lanes and stack budget, transposes, stores and sin/cos. */
+#ifndef RRPGEN_W /* lanes: one vector (two were slower on the Panda, and slower to compile) */
 #if defined(__AVX512F__)
 #define RRPGEN_W 8
 #elif defined(__AVX__)
