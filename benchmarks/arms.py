@@ -1,4 +1,5 @@
-"""The example arms the benchmarks run: names in examples/ or paths to spec (YAML) or URDF files."""
+"""What the benchmarks share: the example arms they run (names in examples/ or paths to spec (YAML) or
+URDF files) and the Markdown tables they print."""
 
 from __future__ import annotations
 
@@ -21,3 +22,14 @@ def find_specs(names: list[str] | None, default: tuple[str, ...]) -> tuple[list[
         else:
             notes.append(f"{name}: no spec (examples/{name}.yaml or .urdf missing), skipped")
     return specs, notes
+
+
+def table(headers: list[str], rows: list[list], text_columns: int = 1) -> str:
+    """A Markdown table: the first ``text_columns`` columns left-aligned, the others right-aligned."""
+    widths = [max(len(str(x)) for x in column) for column in zip(headers, *rows)]
+
+    def line(cells) -> str:
+        return "| " + " | ".join(str(c).ljust(w) if i < text_columns else str(c).rjust(w)
+                                 for i, (c, w) in enumerate(zip(cells, widths))) + " |"
+
+    return "\n".join([line(headers), "|" + "|".join("-" * (w + 2) for w in widths) + "|", *map(line, rows)])

@@ -38,7 +38,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from arms import find_specs
+from arms import find_specs, table
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_ARMS = ("rrp", "puma560", "stanford", "panda", "ur5", "panda_urdf")
@@ -199,12 +199,6 @@ def cold_build(spec: Path, method: str) -> dict:
 # ----------------------------------------------------------------------------------------------
 # Report
 # ----------------------------------------------------------------------------------------------
-
-def table(headers: list[str], rows: list[list[str]]) -> str:
-    widths = [max(len(str(x)) for x in column) for column in zip(headers, *rows)]
-    def line(cells):
-        return "| " + " | ".join(str(c).rjust(w) if i else str(c).ljust(w) for i, (c, w) in enumerate(zip(cells, widths))) + " |"
-    return "\n".join([line(headers), "|" + "|".join("-" * (w + 2) for w in widths) + "|", *map(line, rows)])
 
 
 def median(runs: list[dict], get) -> float:

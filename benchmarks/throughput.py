@@ -69,6 +69,8 @@ SHORT = {"inverse_dynamics": "ID", "forward_dynamics": "FD", "kinetic_energy": "
          "forward_kinematics": "FK", "link_poses": "link poses", "jacobian": "J", "jacobian_dot_qd": "Jdot qd"}
 GROWTH_KERNELS = ("M", "C", "g", "inverse_dynamics", "forward_dynamics")
 
+from arms import find_specs, table  # noqa: E402  (benchmarks/, beside this script)
+
 
 # ----------------------------------------------------------------------------------------------
 # The machine's peak
@@ -246,12 +248,11 @@ def scaling(module, count: int, rounds: int) -> list[dict]:
     for kernel in GROWTH_KERNELS:
         function = getattr(module, kernel)
         args = [data[i] for i in inputs[kernel]]
-        out = np.empty_like(function(*[a[:1] for a in args]), shape=(count, *np.shape(function(*[a[0] for a in args]))))
+        out = np.empty((count, *np.shape(function(*[a[0] for a in args]))))
         times = median_rounds({"one": lambda: function(*args, threads=1, out=out),
                                "all": lambda: function(*args, out=out)}, rounds)
         rows.append({"kernel": kernel, "one": times["one"] / count, "all": times["all"] / count,
                      "megabytes": out.nbytes / 1e6})
-        del out
     return rows
 
 
@@ -296,14 +297,6 @@ def growth(joints: list[int], count: int, rounds: int, folder: Path) -> list[dic
 # ----------------------------------------------------------------------------------------------
 # Report and plot
 # ----------------------------------------------------------------------------------------------
-
-def table(headers: list[str], rows: list[list[str]]) -> str:
-    widths = [max(len(str(x)) for x in column) for column in zip(headers, *rows)]
-
-    def line(cells):
-        return "| " + " | ".join(str(c).ljust(w) if i == 0 else str(c).rjust(w) for i, (c, w) in enumerate(zip(cells, widths))) + " |"
-
-    return "\n".join([line(headers), "|" + "|".join("-" * (w + 2) for w in widths) + "|", *map(line, rows)])
 
 
 def ns(seconds: float) -> str:
@@ -461,8 +454,6 @@ def main(argv: list[str] | None = None) -> int:
         args.batch, args.rounds, args.growth_batch = min(args.batch, 2000), 3, 1000
         args.scaling_batch = min(args.scaling_batch, 100_000)
         args.joints = [n for n in args.joints if n in (3, 6, 9)]
-
-    from arms import find_specs
 
     from rrpgen.compiler import build
     from rrpgen.extension import load_package, machine_flags

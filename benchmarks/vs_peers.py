@@ -54,7 +54,7 @@ import timeit
 import warnings
 from pathlib import Path
 
-from arms import find_specs
+from arms import find_specs, table
 
 import numpy as np
 
@@ -119,16 +119,6 @@ def fmt(seconds: float | None) -> str:
     if seconds < 1:
         return f"{seconds * 1e3:.2f} ms"
     return f"{seconds:.2f} s"
-
-
-def table(headers: list[str], rows: list[list[str]]) -> str:
-    widths = [max(len(str(x)) for x in column) for column in zip(headers, *rows)]
-
-    def line(cells):
-        return "| " + " | ".join(str(c).ljust(w) if i < 2 else str(c).rjust(w)
-                                 for i, (c, w) in enumerate(zip(cells, widths))) + " |"
-
-    return "\n".join([line(headers), "|" + "|".join("-" * (w + 2) for w in widths) + "|", *map(line, rows)])
 
 
 # ----------------------------------------------------------------------------------------------
@@ -463,7 +453,7 @@ def report(results: list[dict]) -> str:
                 rows.append([r["name"], f, fmt(base),
                              *(ratio_cell(r[kind].get((tool, f)), base, notes.get((tool, f), ""))
                                for tool in TOOLS[1:])])
-        out.append(table(headers, rows))
+        out.append(table(headers, rows, text_columns=2))
     out.append("\n(×k) = peer time / rrpgen time: k > 1 means rrpgen is faster.")
 
     out.append("\n## Python overhead of one rrpgen call\n")
@@ -477,7 +467,7 @@ def report(results: list[dict]) -> str:
                          fmt(o["cffi"] - o["c"]) if o["cffi"] else "-", f"{o['wrapper'] / o['c']:.0f}"])
         t = r["overhead"]["trivial"]
         rows.append([r["name"], t["name"], fmt(t["wrapper"]), "", "", "", "", ""])
-    out.append(table(headers, rows))
+    out.append(table(headers, rows, text_columns=2))
     out.append("\nwrapper call: module.M(q) etc. on float64 arrays (argument checks, output allocation, cffi); "
                "raw cffi call: lib.<robot>_M on prebuilt pointers; C per state: one batched call with out= on "
                "1,000 states (cache-resident) / 1,000.  The three are timed interleaved, in rounds.")
@@ -493,7 +483,7 @@ def report(results: list[dict]) -> str:
                 value = r["agreement"].get((tool, f))
                 cells.append("-" if value is None else f"{value:.1e}")
             rows.append([r["name"], f, *cells])
-    out.append(table(headers, rows))
+    out.append(table(headers, rows, text_columns=2))
     out.append("\nC: Pinocchio's computeCoriolisMatrix and RTB's coriolis are each one valid Coriolis matrix; they "
                "need not equal rrpgen's Christoffel matrix entry by entry (C q̇ agrees when ID agrees).")
     out.append("\n## Notes\n")
@@ -579,7 +569,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"benchmarking the controller kernels of {name} ...", file=sys.stderr, flush=True)
             rows += bench_controllers(name, path, args, timer)
         print("\nController kernels (single call, and per state in a batch; ratio = Pinocchio / rrpgen)")
-        print(table(["arm", "kernel", "Pinocchio", "rrpgen", "ratio", "Pin. batch", "rrpgen batch", "ratio"], rows))
+        print(table(["arm", "kernel", "Pinocchio", "rrpgen", "ratio", "Pin. batch", "rrpgen batch", "ratio"], rows, text_columns=2))
     if not args.no_plot:
         plot(results, args.plot)
     return 0

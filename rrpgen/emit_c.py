@@ -10,15 +10,13 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from importlib import resources
 
-import jinja2
 import sympy
 from sympy.printing.c import C99CodePrinter
 
 from . import __version__
 from .optimize import Kernel, Kernels
-from .printing import ArithmeticPrinting
+from .printing import ArithmeticPrinting, templates
 
 GENERATED_NOTE = "generated: do not edit"
 
@@ -170,14 +168,7 @@ def emit(kernels: Kernels, text_hash: str) -> Sources:
         "text_hash": text_hash,
         "note": GENERATED_NOTE,
     }
-    environment = jinja2.Environment(
-        loader=jinja2.FunctionLoader(_template_source),
-        undefined=jinja2.StrictUndefined,
-        keep_trailing_newline=True,
-        trim_blocks=True,
-        lstrip_blocks=True,
-        autoescape=False,
-    )
+    environment = templates("c")
     files = {
         f"{kernels.name}.h": environment.get_template("robot.h.jinja").render(context),
         f"{kernels.name}.c": environment.get_template("robot.c.jinja").render(context),
@@ -262,7 +253,3 @@ def _shape(kernels: Kernels, shape: str) -> tuple[int, ...]:
     return {"matrix": (n, n), "vector": (n,), "scalar": (), "pose": (4, 4), "poses": (n + 1, 4, 4),
             "jacobian": (6, n), "twist": (6,), "regressor": (n, len(kernels.parameter_names)),
             "base_regressor": (n, len(kernels.base_parameter_names))}[shape]
-
-
-def _template_source(name: str) -> str:
-    return resources.files("rrpgen.templates").joinpath("c").joinpath(name).read_text(encoding="utf-8")

@@ -21,16 +21,14 @@ import json
 import math
 import textwrap
 from dataclasses import dataclass
-from importlib import resources
 
-import jinja2
 import sympy
 from sympy.printing.pycode import PythonCodePrinter
 
 from . import __version__
 from .emit_c import GENERATED_NOTE
 from .optimize import Kernel, Kernels
-from .printing import ArithmeticPrinting
+from .printing import ArithmeticPrinting, templates
 
 CALLS = {"sin": "ca.sin", "cos": "ca.cos", "sign": "ca.sign", "Abs": "ca.fabs", "tan": "ca.tan", "exp": "ca.exp",
          "log": "ca.log"}
@@ -146,14 +144,7 @@ def emit(kernels: Kernels, text_hash: str) -> dict[str, str]:
         "text_hash": text_hash,
         "note": GENERATED_NOTE,
     }
-    environment = jinja2.Environment(
-        loader=jinja2.FunctionLoader(_template_source),
-        undefined=jinja2.StrictUndefined,
-        keep_trailing_newline=True,
-        trim_blocks=True,
-        lstrip_blocks=True,
-        autoescape=False,
-    )
+    environment = templates("casadi")
     environment.filters["strings"] = _strings
     return {"__init__.py": environment.get_template("__init__.py.jinja").render(context)}
 
@@ -200,7 +191,3 @@ def _shape(kernels: Kernels, kind: str) -> tuple[int, int]:
     return {"matrix": (n, n), "vector": (n, 1), "scalar": (1, 1), "pose": (4, 4), "poses": (4 * (n + 1), 4),
             "jacobian": (6, n), "twist": (6, 1), "regressor": (n, len(kernels.parameter_names)),
             "base_regressor": (n, len(kernels.base_parameter_names))}[kind]
-
-
-def _template_source(name: str) -> str:
-    return resources.files("rrpgen.templates").joinpath("casadi").joinpath(name).read_text(encoding="utf-8")

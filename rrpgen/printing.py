@@ -1,11 +1,14 @@
 """What the back ends' expression printers share: inputs by their names, numbers as exact
 literals, integer powers as products and products as ``coeff*a*b/(c*d)`` (the form ``count_ops``
-counts), so that every back end performs the same operations in the same order."""
+counts), so that every back end performs the same operations in the same order; and the jinja2
+environment of their templates."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from importlib import resources
 
+import jinja2
 import sympy
 from sympy.printing.precedence import precedence
 
@@ -56,3 +59,17 @@ class ArithmeticPrinting:
             below = "*".join(self.parenthesize(f, mul) for f in denominator)
             text += f"/{below}" if len(denominator) == 1 and not denominator[0].is_Pow else f"/({below})"
         return f"-{text}" if coefficient < 0 else text
+
+
+def templates(folder: str) -> jinja2.Environment:
+    """The templates of one back end (``templates/<folder>/``): strict about undefined names, no
+    escaping, block tags taking their own lines."""
+    source = resources.files("rrpgen.templates").joinpath(folder)
+    return jinja2.Environment(
+        loader=jinja2.FunctionLoader(lambda name: source.joinpath(name).read_text(encoding="utf-8")),
+        undefined=jinja2.StrictUndefined,
+        keep_trailing_newline=True,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        autoescape=False,
+    )
