@@ -25,7 +25,6 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from arms import find_specs  # noqa: E402
@@ -38,7 +37,7 @@ def per_call(function, number: int, repeat: int = 7) -> float:
 
 def bench(name: str, path: Path, batch: int) -> list[str]:
     import pinocchio as pin
-    from oracle import PinocchioArm
+    from rrpgen.testing.pinocchio import PinocchioArm
 
     import rrpgen
 

@@ -60,7 +60,6 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT))
 DEFAULT_PLOT = ROOT / "benchmarks" / "results" / "throughput.png"
 PEERS = {"M": "crba", "C": "computeCoriolisMatrix", "g": "computeGeneralizedGravity", "inverse_dynamics": "rnea",
@@ -158,7 +157,7 @@ def make_states(n: int, count: int, seed: int = 0) -> dict[str, np.ndarray]:
 
 def scalar_library(package: Path, name: str, folder: Path) -> ctypes.CDLL:
     """The package's C library compiled as the extension is, but without the SIMD batch."""
-    from rrpgen.extension import COMPILE_FLAGS, SIMD_FLAGS, machine_flags
+    from rrpgen.backends.c.build import COMPILE_FLAGS, SIMD_FLAGS, machine_flags
 
     flags = [flag for flag in machine_flags()[0] if flag not in SIMD_FLAGS]
     library = folder / f"lib{name}_scalar.so"
@@ -225,7 +224,7 @@ def kernel_table(module, kernels, package: Path, name: str, count: int, rounds: 
 def pinocchio_times(path: Path, n: int) -> dict[str, float]:
     """Pinocchio per call from Python on the same DH rows (YAML specs only)."""
     import pinocchio as pin
-    from oracle import PinocchioArm
+    from rrpgen.testing.pinocchio import PinocchioArm
 
     import rrpgen
 
@@ -261,10 +260,10 @@ def scaling(module, count: int, rounds: int) -> list[dict]:
 # ----------------------------------------------------------------------------------------------
 
 def growth(joints: list[int], count: int, rounds: int, folder: Path) -> list[dict]:
-    from conftest import random_arm
+    from rrpgen.testing import random_arm
 
     from rrpgen.compiler import build
-    from rrpgen.extension import load_package
+    from rrpgen.packages import load_package
 
     rows = []
     for n in joints:
@@ -456,7 +455,8 @@ def main(argv: list[str] | None = None) -> int:
         args.joints = [n for n in args.joints if n in (3, 6, 9)]
 
     from rrpgen.compiler import build
-    from rrpgen.extension import load_package, machine_flags
+    from rrpgen.backends.c.build import machine_flags
+    from rrpgen.packages import load_package
 
     specs, notes = find_specs([args.arm], ("panda",))
     for note in notes:

@@ -59,7 +59,6 @@ from arms import find_specs, table
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))
 DEFAULT_ARMS = ("rrp", "puma560", "panda")
 FUNCTIONS = ("M", "C", "g", "ID", "FD")
 KERNEL_OF = {"M": "M", "C": "C", "g": "g", "ID": "inverse_dynamics", "FD": "forward_dynamics"}
@@ -246,7 +245,7 @@ def lambdify_batch(f_numpy, shape: tuple):
 
 def bench_arm(name: str, path: Path, args, timer: Timer) -> dict:
     import rrpgen
-    from oracle import PinocchioArm
+    from rrpgen.testing.pinocchio import PinocchioArm
 
     spec = rrpgen.load_spec(path)
     n = spec.n
@@ -371,7 +370,7 @@ def bench_arm(name: str, path: Path, args, timer: Timer) -> dict:
 def bench_controllers(name: str, path: Path, args, timer: Timer) -> list[list[str]]:
     """Rows of the controller-kernel table for one arm (DH specs only: Pinocchio from the same rows)."""
     import pinocchio as pin
-    from oracle import PinocchioArm
+    from rrpgen.testing.pinocchio import PinocchioArm
 
     import rrpgen
 

@@ -12,12 +12,13 @@ from __future__ import annotations
 from pathlib import Path
 from types import ModuleType
 
-__version__ = "0.1.0"
+from ._version import __version__
+from .errors import BuildError, RrpgenError, SpecError, UsageError
+from .frontends.robot import Robot, load_robot
+from .frontends.spec import RobotSpec, load_spec, parse_spec
 
-from .robot import Robot, load_robot  # noqa: E402
-from .spec import RobotSpec, SpecError, load_spec, parse_spec  # noqa: E402
-
-__all__ = ["build", "build_casadi", "load_robot", "load_spec", "parse_spec", "Robot", "RobotSpec", "SpecError", "__version__"]
+__all__ = ["build", "build_casadi", "load_robot", "load_spec", "parse_spec", "Robot", "RobotSpec", "RrpgenError",
+           "SpecError", "UsageError", "BuildError", "__version__"]
 
 
 def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", force: bool = False, *,
@@ -43,7 +44,7 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
 
     from .compiler import Options
     from .compiler import build as compile_build
-    from .extension import load_package
+    from .packages import load_package
 
     choices = {"base": base, "tip": tip, "lock": lock, "name": name, "strict": strict}
     options = Options(method=method, regressor=regressor, derivatives=derivatives, terms=terms, runtime=(runtime,) if isinstance(runtime, str) else tuple(runtime))
@@ -63,7 +64,7 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
         from .remote import describe
 
         module._bind(describe(Path(robot), {"method": method, **choices, "regressor": regressor, "derivatives": derivatives,
-                                            "terms": terms, "runtime": options.runtime}))
+                                            "terms": terms, "runtime": options.runtime}, build))
     return module
 
 
@@ -86,7 +87,7 @@ def build_casadi(robot: Robot | RobotSpec | str | Path, out: str | Path = "gener
 
     from .compiler import Options
     from .compiler import build_casadi as compile_build_casadi
-    from .extension import import_package
+    from .packages import import_package
 
     choices = {"base": base, "tip": tip, "lock": lock, "name": name, "strict": strict}
     options = Options(method=method, regressor=regressor, derivatives=derivatives, terms=terms,

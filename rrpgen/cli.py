@@ -7,13 +7,13 @@ import math
 import sys
 from pathlib import Path
 
-from . import __version__
-from .extension import BuildError, install_package
+from ._version import __version__
 from .compiler import Options, Result
 from .compiler import build as compile_build
 from .compiler import build_casadi as compile_build_casadi
-from .dynamics import METHODS
-from .spec import SpecError
+from .derive.dynamics import METHODS
+from .errors import RrpgenError, UsageError
+from .packages import install_package, load_package
 
 DESCRIPTION = """\
 rrpgen compiles a robot description (a YAML file of Denavit-Hartenberg rows and inertial
@@ -43,7 +43,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return args.run(args)
-    except (SpecError, BuildError, OSError) as error:
+    except (RrpgenError, OSError) as error:
         if args.debug:
             raise
         print(f"rrpgen: error: {error}", file=sys.stderr)
@@ -166,20 +166,18 @@ def _choices(args: argparse.Namespace) -> dict:
         except ValueError:
             value = math.nan
         if not joint.strip() or not math.isfinite(value):
-            raise SpecError(f"--lock {item!r}: expected JOINT=VALUE with a finite number VALUE")
+            raise UsageError(f"--lock {item!r}: expected JOINT=VALUE with a finite number VALUE")
         lock[joint.strip()] = value
     return {"base": args.base, "tip": args.tip, "lock": lock, "name": args.name, "strict": args.strict}
 
 
 def _load(args: argparse.Namespace):
-    from .robot import load_robot
+    from .frontends.robot import load_robot
 
     return load_robot(args.spec, **_choices(args))
 
 
 def _build(args: argparse.Namespace) -> int:
-    from .extension import load_package
-
     progress = _progress if sys.stderr.isatty() else None
     options = Options(method=args.method, regressor=args.regressor, derivatives=args.derivatives, terms=args.terms,
                       runtime=args.runtime)
@@ -221,11 +219,12 @@ def _summary(result: Result, target: Path) -> str:
 
 
 def _show(args: argparse.Namespace) -> int:
-    from .show import base_parameters, show
+    from .tools.equations import base_parameters
+    from .tools.show import show
 
     if args.base_parameters:
         if args.format != "text":
-            raise SpecError("--base-parameters prints text only; leave out --format")
+            raise UsageError("--base-parameters prints text only; leave out --format")
         print(base_parameters(_load(args)), end="")
         return 0
     _, text = show(_load(args), args.format, numeric=args.numeric, tau=args.tau, fragment=args.fragment,
@@ -235,7 +234,7 @@ def _show(args: argparse.Namespace) -> int:
 
 
 def _new(args: argparse.Namespace) -> int:
-    from .new import default_name, starter_spec, write_spec
+    from .tools.new import default_name, starter_spec, write_spec
 
     text = starter_spec(args.joints, args.convention, args.name or default_name(args.out))
     if args.out is None:
@@ -247,7 +246,7 @@ def _new(args: argparse.Namespace) -> int:
 
 
 def _check(args: argparse.Namespace) -> int:
-    from .check import check, report
+    from .tools.check import check, report
 
     robot = _load(args)
     findings = check(robot, states=max(2, args.states))

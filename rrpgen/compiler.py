@@ -1,7 +1,7 @@
-"""The pipeline, stage by stage: robot file → chain (the model) → dynamics → kernels → sources → package.
+"""The pipeline, stage by stage: robot file → model → dynamics → kernels → sources → package.
 
-Two back ends read the same kernels: C (``emit_c``, then the cffi build and its cache: ``build``) and
-CasADi (``emit_casadi``, a pure-Python package: ``build_casadi``)."""
+Two back ends read the same kernels: C (``backends.c``: emit, then the compile into the cache:
+``build``) and CasADi (``backends.casadi``, a pure-Python package: ``build_casadi``)."""
 
 from __future__ import annotations
 
@@ -15,14 +15,20 @@ from pathlib import Path
 
 import sympy
 
-from . import __version__, emit_casadi
-from .extension import Lookup, build_package, cache_key, cached_package, install_package
-from .dynamics import METHODS, derive
-from .emit_c import Sources, emit
-from .optimize import Kernels, optimize
+from . import cache
+from ._version import __version__
+from .backends.c import build as c_build
+from .backends.c.emit import Sources, emit
+from .backends.casadi import emit as casadi_emit
+from .backends.common import template_root
+from .derive.dynamics import METHODS, derive
+from .errors import SpecError, UsageError
+from .frontends.robot import Robot, as_robot
+from .frontends.spec import RobotSpec
+from .kernels.optimize import Kernels, optimize
+from .kernels.singular import massless_joints, massless_joints_of
 from .model import Chain
-from .robot import Robot, from_spec, load_robot
-from .spec import RobotSpec, SpecError
+from .packages import install_package
 
 
 @dataclass(frozen=True)
@@ -40,7 +46,7 @@ class Options:
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
-            raise ValueError(f"unknown method {self.method!r}; expected one of {', '.join(METHODS)}")
+            raise UsageError(f"unknown method {self.method!r}; expected one of {', '.join(METHODS)}")
 
 
 @dataclass
@@ -68,67 +74,26 @@ class Result:
         return lines
 
 
-def massless_joints(module, states: int = 16, tolerance: float = 1e-12) -> list[str]:
-    """The joints that span the null space of M(q) if M is singular at every one of ``states``
-    random states; none if it is regular somewhere."""
-    import numpy as np
-
-    rng = np.random.default_rng(0)
-    return _null_joints(module.M(rng.uniform(-np.pi, np.pi, (states, module.n))), module.joint_names, tolerance)
-
-
-def massless_joints_of(kernels: Kernels, states: int = 16, tolerance: float = 1e-12) -> list[str]:
-    """``massless_joints`` from the kernel ``M`` itself, evaluated with numpy at the same states."""
-    import numpy as np
-
-    from .tape import evaluate_expression
-
-    rng = np.random.default_rng(0)
-    arrays = {"q": rng.uniform(-np.pi, np.pi, (states, kernels.n)), "params": np.array(kernels.runtime_values)}
-    kernel = next(k for k in kernels.kernels if k.name == "M")
-    values = {}
-    for symbol, name in kernels.input_names.items():
-        array, _, index = name.partition("[")
-        if array in arrays:
-            values[symbol] = arrays[array][..., int(index[:-1])]
-    for symbol, expr in kernel.temps:
-        values[symbol] = evaluate_expression(expr, values)
-    entries = [np.broadcast_to(evaluate_expression(expr, values), (states,)) for expr in kernel.results]
-    return _null_joints(np.stack(entries, axis=-1).reshape(states, kernels.n, kernels.n), kernels.joint_names, tolerance)
-
-
-def _null_joints(matrices, joint_names, tolerance: float) -> list[str]:
-    import numpy as np
-
-    values, vectors = np.linalg.eigh(matrices)
-    scale = np.maximum(1.0, np.abs(values).max(axis=1))
-    if not np.all(values[:, 0] <= tolerance * scale):
-        return []
-    weight = np.abs(vectors[0][:, values[0] <= tolerance * scale[0]]).max(axis=1)
-    return [name for name, w in zip(joint_names, weight) if w > 1e-6]
-
-
 Progress = Callable[[str], None]
 
 
-def derive_kernels(robot: Robot | RobotSpec, options: Options = Options(), progress: Progress | None = None,
+def derive_kernels(robot: Robot | RobotSpec | str | Path, options: Options = Options(), progress: Progress | None = None,
                    timings: list[tuple[str, float]] | None = None) -> Kernels:
     """Run the symbolic stages that every back end shares (model, dynamics, optimize); return the kernels."""
-    robot = from_spec(robot) if isinstance(robot, RobotSpec) else robot
     timings = [] if timings is None else timings
-    runtime = robot.runtime_parameters(options.runtime)
-    chain = _stage(progress, timings, "model", robot.numeric, runtime)
+    robot = _read(robot, {}, timings)
+    chain = _stage(progress, timings, "model", robot.numeric, robot.runtime_parameters(options.runtime))
     if options.regressor:
         _check_regressor_inputs(chain)
     dynamics = _stage(progress, timings, "dynamics", derive, chain, options.method, options.regressor, options.derivatives)
     return _stage(progress, timings, "optimize", optimize, dynamics, options.cse, options.terms)
 
 
-def generate(robot: Robot | RobotSpec, options: Options = Options(), progress: Progress | None = None,
+def generate(robot: Robot | RobotSpec | str | Path, options: Options = Options(), progress: Progress | None = None,
              timings: list[tuple[str, float]] | None = None) -> tuple[Kernels, Sources]:
     """Run the symbolic stages and the C back end; return the kernels and the generated sources."""
-    robot = from_spec(robot) if isinstance(robot, RobotSpec) else robot
     timings = [] if timings is None else timings
+    robot = _read(robot, {}, timings)
     kernels = derive_kernels(robot, options, progress, timings)
     sources = _stage(progress, timings, "emit", emit, kernels, robot.key)
     return kernels, sources
@@ -162,8 +127,11 @@ def _fingerprint() -> str:
     """A hash of rrpgen's own code and templates, so that a changed generator never hits old builds."""
     digest = hashlib.sha256()
     root = Path(__file__).parent
-    for path in sorted([*root.glob("*.py"), *root.glob("templates/**/*.jinja")]):
-        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    templates = template_root()
+    files = [(path.relative_to(root).as_posix(), path) for path in root.rglob("*.py")]
+    files += [("templates/" + path.relative_to(templates).as_posix(), path) for path in templates.rglob("*.jinja")]
+    for name, path in sorted(files):
+        digest.update(name.encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()
 
 
@@ -174,16 +142,19 @@ def build(robot: Robot | RobotSpec | str | Path, options: Options = Options(), p
     timings: list[tuple[str, float]] = []
     robot = _read(robot, choices, timings)
     runtime = robot.runtime_parameters(options.runtime)
-    key = cache_key(robot.key, options.method, str(options.cse), str(options.regressor), str(options.derivatives), str(options.terms), ",".join(runtime), __version__,
-                    sympy.__version__, _fingerprint())
-    lookup = Lookup(None) if force else cached_package(robot.name, key)
+    key = cache.cache_key(robot.key, options.method, str(options.cse), str(options.regressor), str(options.derivatives),
+                          str(options.terms), ",".join(runtime), __version__, sympy.__version__, _fingerprint(),
+                          *c_build.toolchain())
+    required = c_build.required_files(robot.name)
+    lookup = cache.Lookup(None) if force else cache.cached_package(robot.name, key, required)
     if lookup.package:
         return Result(robot, lookup.package, key, True, timings)
     kernels, sources = generate(robot, options, progress, timings)
     if progress:
         progress("build")
     start = time.perf_counter()
-    package, fallback = build_package(sources, key, replace=force or lookup.damage is not None)
+    package, fallback = cache.store(robot.name, key, functools.partial(c_build.compile_package, sources),
+                                    replace=force or lookup.damage is not None, required=required)
     timings.append(("build", time.perf_counter() - start))
     cache_notes = tuple(note for note in (lookup.damage, fallback) if note)
     return Result(robot, package, key, False, timings, kernels, cache_notes)
@@ -197,12 +168,12 @@ def build_casadi(robot: Robot | RobotSpec | str | Path, out: Path, options: Opti
     timings: list[tuple[str, float]] = []
     robot = _read(robot, choices, timings)
     kernels = derive_kernels(robot, options, progress, timings)
-    files = _stage(progress, timings, "emit", emit_casadi.emit, kernels, robot.key)
+    files = _stage(progress, timings, "emit", casadi_emit.emit, kernels, robot.key)
     digest = hashlib.sha256()
     for filename, text in sorted(files.items()):
         digest.update(filename.encode() + b"\0" + text.encode("utf-8") + b"\0")
     with tempfile.TemporaryDirectory(prefix="rrpgen-casadi-") as staging:
-        package = Path(staging) / emit_casadi.package_name(kernels)
+        package = Path(staging) / casadi_emit.package_name(kernels)
         package.mkdir()
         for filename, text in files.items():
             (package / filename).write_text(text, encoding="utf-8")
@@ -211,12 +182,9 @@ def build_casadi(robot: Robot | RobotSpec | str | Path, out: Path, options: Opti
 
 
 def _read(robot: Robot | RobotSpec | str | Path, choices: dict, timings: list[tuple[str, float]]) -> Robot:
-    """``robot`` as a ``Robot``: a description file is read (and timed as "read") with the front-end ``choices``."""
-    if isinstance(robot, RobotSpec):
-        return from_spec(robot)
-    if isinstance(robot, Robot):
-        return robot
+    """``robot`` as a ``Robot`` (``as_robot``); reading a file is timed as "read"."""
     start = time.perf_counter()
-    robot = load_robot(robot, **choices)
-    timings.append(("read", time.perf_counter() - start))
-    return robot
+    robot_read = as_robot(robot, **choices)
+    if robot_read is not robot:
+        timings.append(("read", time.perf_counter() - start))
+    return robot_read

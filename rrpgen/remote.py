@@ -4,8 +4,9 @@ points at) and the build's options, and unpickle by building the same robot: fro
 process that unpickles (a Dask worker, a ``multiprocessing`` child), or compiled there once.
 
 The public functions of a generated module are C functions bound to a ``Build`` handle; pickle
-writes such a function as ``getattr(handle, name)``, and the handle as ``load(files, options)``,
-which gives the built module.  Nothing is pickled by reference to the module's own name, which
+writes such a function as ``getattr(handle, name)``, and the handle as ``load(files, options,
+builder)``, which gives the built module; ``builder`` is the function that built it
+(``rrpgen.build``), pickled by its name.  Nothing is pickled by reference to the module's own name, which
 exists only in the process that imported it.
 """
 
@@ -14,27 +15,33 @@ from __future__ import annotations
 import shutil
 import tempfile
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 from types import ModuleType
 
-from .spec import SpecError, UrdfReference, parse_spec
+from .errors import SpecError
+from .frontends.spec import UrdfReference, parse_spec
+
+Builder = Callable[..., ModuleType]
+"""``rrpgen.build``: a description file and keyword options → the built module."""
 
 
 @dataclass(frozen=True)
 class Build:
     """What a build read, as (path relative to a common folder, bytes) with the description first,
-    and the keyword arguments of ``rrpgen.build`` it was made with."""
+    the keyword arguments it was made with and the ``builder`` that made it."""
 
     files: tuple[tuple[str, bytes], ...]
     options: tuple[tuple[str, object], ...]
+    builder: Builder
 
     def __reduce__(self):
-        return load, (self.files, self.options)
+        return load, (self.files, self.options, self.builder)
 
 
-def describe(path: Path, options: dict) -> Build:
-    """The ``Build`` of the description at ``path`` (already read once by the build: it exists)."""
+def describe(path: Path, options: dict, builder: Builder) -> Build:
+    """The ``Build`` of the description at ``path`` (already read once by ``builder``: it exists)."""
     data = path.read_bytes()
     files = [(path.name, data)]
     if path.suffix.lower() not in (".urdf", ".xml") and data.lstrip()[:1] != b"<":
@@ -46,18 +53,16 @@ def describe(path: Path, options: dict) -> Build:
             files = [(str(base / path.name), data),
                      (_normal(base / reference), (path.parent / spec.urdf).read_bytes())]
     choices = tuple(sorted((key, _frozen(value)) for key, value in options.items()))
-    return Build(tuple(files), choices)
+    return Build(tuple(files), choices, builder)
 
 
 _built: dict[tuple, ModuleType] = {}
 _lock = threading.Lock()
 
 
-def load(files: tuple[tuple[str, bytes], ...], options: tuple[tuple[str, object], ...]) -> ModuleType:
-    """The module of the robot that ``files`` describe, built with ``options`` (once per process)."""
-    from . import build
-
-    key = (files, options)
+def load(files: tuple[tuple[str, bytes], ...], options: tuple[tuple[str, object], ...], builder: Builder) -> ModuleType:
+    """The module of the robot that ``files`` describe, built by ``builder`` with ``options`` (once per process)."""
+    key = (files, options, builder)
     with _lock:
         if key in _built:
             return _built[key]
@@ -68,7 +73,7 @@ def load(files: tuple[tuple[str, bytes], ...], options: tuple[tuple[str, object]
                 target.parent.mkdir(parents=True, exist_ok=True)
                 target.write_bytes(data)
             keywords = {key: dict(value) if key == "lock" and value is not None else value for key, value in options}
-            module = build(folder / files[0][0], **keywords)
+            module = builder(folder / files[0][0], **keywords)
         finally:
             shutil.rmtree(folder, ignore_errors=True)
         _built[key] = module

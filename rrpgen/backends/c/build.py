@@ -1,0 +1,155 @@
+"""Build (the C back end): ``Sources`` → a compiled, importable package in a folder.
+
+cffi in API mode, out of line: the declarations come from the same data as the header.  The
+compiler flags are chosen for the building machine (``machine_flags``) and, with ``toolchain``, go
+into the cache key (``rrpgen.cache`` keeps the built packages).
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import os
+import shlex
+import shutil
+import subprocess
+import sys
+import sysconfig
+from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
+from contextlib import contextmanager
+from pathlib import Path
+
+from ...errors import BuildError
+from .emit import Sources
+
+COMPILE_FLAGS = ("-O2", "-g0", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter")
+"""Flags for the extension: strict on our source; cffi's own wrapper has unused parameters."""
+
+
+SIMD_FLAGS = ("-DRRPGEN_SIMD", "-fopenmp-simd")
+"""Flags that turn on the SIMD batch of the generated C (see ``templates/c/simd.c.jinja``): each
+``*_batch`` function evaluates its states several at a time in vector lanes."""
+
+
+@functools.cache
+def machine_flags() -> tuple[tuple[str, ...], str]:
+    """The flags for the machine that builds, and what they resolve to (the compiler's expansion of
+    them), which goes into the cache key: a cache shared by different machines never serves one's
+    build to another.  The flags are ``-march=native`` where the C compiler takes it, and
+    ``SIMD_FLAGS`` where it takes ``-fopenmp-simd``.
+
+    ISO C mode keeps floating-point contraction off, so the single-state kernels give the same
+    results as a portable build's, bit for bit; the SIMD batch differs from them only through its
+    vector sin and cos (within 1 ulp of libm's), a few ulps in the results."""
+    compiler = shlex.split(sysconfig.get_config_var("CC") or "cc")
+    flags, expansions = [], []
+    for candidate in (("-march=native",), SIMD_FLAGS):
+        try:
+            probe = subprocess.run([*compiler, *candidate, "-###", "-x", "c", "-c", os.devnull, "-o", os.devnull],
+                                   capture_output=True, text=True, timeout=60)
+        except (OSError, subprocess.SubprocessError):
+            continue
+        if probe.returncode == 0:
+            flags += candidate
+            expansions.append(" ".join(token for token in probe.stderr.split() if "/" not in token))  # temp names vary
+    if not flags:
+        return (), ""
+    return tuple(flags), hashlib.sha256("\n".join(expansions).encode()).hexdigest()
+
+
+def toolchain() -> tuple[str, ...]:
+    """What a compiled package depends on besides its sources, for the cache key: the compiler
+    flags, the machine's instruction set, the Python ABI, cffi and numpy versions."""
+    import cffi
+    import numpy
+
+    flags, machine = machine_flags()
+    return (*COMPILE_FLAGS, *flags, machine, sysconfig.get_config_var("EXT_SUFFIX") or "", sys.version,
+            cffi.__version__, numpy.__version__)
+
+
+def required_files(name: str) -> tuple[str, ...]:
+    """The files a complete package of robot ``name`` has (name prefixes): the wrapper and the extension."""
+    return ("__init__.py", f"_{name}.")
+
+
+def compile_package(sources: Sources, package: Path) -> None:
+    """Write ``sources`` into the new folder ``package`` and compile its extension there."""
+    work = package.parent / "build"
+    _compile(sources, package, work)
+    shutil.rmtree(work)
+
+
+def _compile(sources: Sources, package: Path, work: Path) -> None:
+    """One extension: the cffi module, which also holds the fast path's ``PyInit`` (see ``__init__.py``).
+
+    The generated C files (and each part of ``<name>_simd.c``, where the compiler takes
+    ``SIMD_FLAGS``) are compiled in parallel, one process a core; then cffi compiles its module and
+    links them in."""
+    import cffi
+
+    package.mkdir(parents=True)
+    for filename, text in sources.files.items():
+        (package / filename).write_text(text, encoding="utf-8")
+    flags = [*COMPILE_FLAGS, *machine_flags()[0]]
+    units = [(f"{sources.name}.c", ()),  # the longest compile first, the shortest last
+             *((f"{sources.name}_simd.c", (f"-DRRPGEN_SIMD_PART={part}",)) for part in range(sources.simd_parts)
+               if SIMD_FLAGS[0] in flags),
+             (f"{sources.name}_python.c", ())]
+    work.mkdir()
+    try:
+        with _quiet():
+            objects = _compile_units(package, units, flags, work)
+            ffi = cffi.FFI()
+            ffi.cdef(sources.cdef)
+            ffi.set_source(sources.extension, f'#include "{sources.name}.h"', include_dirs=[str(package)],
+                           extra_compile_args=flags, extra_objects=objects, libraries=["m"])
+            library = ffi.compile(tmpdir=str(work), verbose=False)
+    except Exception as error:  # distutils raises several unrelated types
+        raise BuildError(f"C build of {sources.name} failed: {_first_line(error)}") from error
+    shutil.copy2(library, package / Path(library).name)
+
+
+def _compile_units(package: Path, units: list[tuple[str, tuple[str, ...]]], flags: list[str], work: Path) -> list[str]:
+    """The object files of ``units`` (file in ``package``, its own flags), compiled as the
+    extension's own sources would be (distutils' compiler with the interpreter's configuration),
+    as many at once as this process may use cores."""
+    from distutils.ccompiler import new_compiler
+    from distutils.sysconfig import customize_compiler, get_python_inc
+
+    import numpy
+    import setuptools  # noqa: F401  (before distutils: its distutils, on every Python)
+
+    compiler = new_compiler()
+    customize_compiler(compiler)
+    include_dirs = [str(package), numpy.get_include(), get_python_inc(), get_python_inc(plat_specific=True)]
+
+    def compile_unit(index: int) -> list[str]:
+        filename, defines = units[index]
+        return compiler.compile([str(package / filename)], output_dir=str(work / f"unit{index}"),
+                                include_dirs=include_dirs, extra_postargs=[*flags, *defines])
+
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    with ThreadPoolExecutor(min(len(units), cores)) as pool:
+        return [obj for objects in pool.map(compile_unit, range(len(units))) for obj in objects]
+
+
+@contextmanager
+def _quiet() -> Iterator[None]:
+    """Silence the compiler driver's stdout (distutils prints the command lines)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    with open(os.devnull, "w") as devnull:
+        os.dup2(devnull.fileno(), 1)
+        try:
+            yield
+        finally:
+            sys.stdout.flush()
+            os.dup2(saved, 1)
+            os.close(saved)
+
+
+def _first_line(error: Exception) -> str:
+    text = str(error).strip()
+    return text.splitlines()[0] if text else type(error).__name__

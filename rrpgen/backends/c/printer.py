@@ -1,0 +1,49 @@
+"""C99 for kernel expressions: ``KernelPrinter`` for the scalar kernels, ``LanePrinter`` for one
+lane of a SIMD block (inputs from the block's structure-of-arrays buffers, the block's own sin and
+cos)."""
+
+from __future__ import annotations
+
+import sympy
+from sympy.printing.c import C99CodePrinter
+
+from ..common import ArithmeticPrinting
+
+
+def literal(value: float) -> str:
+    """A C double literal that reads back as exactly ``value``."""
+    text = repr(value)
+    return text if any(c in text for c in ".en") else text + ".0"
+
+
+class KernelPrinter(ArithmeticPrinting, C99CodePrinter):
+    """C99 for kernel expressions: inputs as array elements, exact float literals, powers as products."""
+
+    def __init__(self, names: dict[sympy.Symbol, str]):
+        super().__init__({"strict": False})
+        self.names = names
+
+    @staticmethod
+    def literal(value: float) -> str:
+        return literal(value)
+
+    def _print_NaN(self, expr) -> str:
+        return "NAN"
+
+
+class LanePrinter(KernelPrinter):
+    """The same C on lane ``l`` of a SIMD block: an input element ``q[3]`` of one of ``arrays`` is
+    ``soa_q[3][l]``, and sin and cos are the block's vector ``rrpgen_sin`` and ``rrpgen_cos``."""
+
+    def __init__(self, names: dict[sympy.Symbol, str], arrays: tuple[str, ...]):
+        lanes = {}
+        for symbol, name in names.items():
+            array, _, index = name.partition("[")
+            lanes[symbol] = f"soa_{array}[{index}[l]" if array in arrays else name
+        super().__init__(lanes)
+
+    def _print_sin(self, expr: sympy.sin) -> str:
+        return f"rrpgen_sin({self._print(expr.args[0])})"
+
+    def _print_cos(self, expr: sympy.cos) -> str:
+        return f"rrpgen_cos({self._print(expr.args[0])})"

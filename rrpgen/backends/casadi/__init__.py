@@ -1,0 +1,1 @@
+"""The CasADi back end: ``emit`` writes a pure-Python package of ``casadi.Function`` objects."""

@@ -1,0 +1,178 @@
+"""Emit (the CasADi back end): ``Kernels`` → the files of the Python package ``<name>_casadi/``.
+
+The package needs only casadi: every kernel becomes a ``casadi.Function`` of the same name, built
+at import on ``casadi.SX`` symbols from the kernel's temps, one ``x12 = ...`` line each, so it
+performs the operations the C kernel performs, in the same order (less the few that casadi's
+on-the-fly simplification drops, such as ``(a + b) - b`` → ``a``).  Expressions are printed here,
+in Python, by ``CasadiPrinter`` (a ``PythonCodePrinter``); the jinja2 templates in
+``templates/casadi/`` only lay out structure.  Output is deterministic, with the same preamble as
+the C back end's (the spec's hash, the rrpgen version, "generated: do not edit").
+
+Shapes (rows x columns; inputs are column vectors ``q``, ``qd``, ``qdd``, ``tau`` of n entries and
+``params`` of the runtime parameters when the build has any): M, C and the other matrices n x n,
+vectors n x 1, energies 1 x 1, the tool pose 4 x 4, the link poses (n + 1) 4 x 4 matrices stacked
+into 4(n + 1) x 4 (rows 4k to 4k + 3 are pose k), the Jacobian 6 x n, J-dot qd 6 x 1, regressors n x p.
+A kernel with several results (``terms``, the derivatives) has one output per result.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import textwrap
+from dataclasses import dataclass
+
+import sympy
+from sympy.printing.pycode import PythonCodePrinter
+
+from ...kernels.optimize import Kernel, Kernels
+from ..common import ArithmeticPrinting, context, templates
+
+CALLS = {"sin": "ca.sin", "cos": "ca.cos", "sign": "ca.sign", "Abs": "ca.fabs", "tan": "ca.tan", "exp": "ca.exp",
+         "log": "ca.log"}
+"""The casadi function for each sympy function a kernel may hold (sin, cos and sign occur today)."""
+
+
+class CasadiPrinter(ArithmeticPrinting, PythonCodePrinter):
+    """Python over casadi for kernel expressions: inputs as elements of the SX input vectors (``q[0]``),
+    exact float literals (``repr``), integer powers as products, NaN as ``_NAN`` (the package's
+    ``float("nan")``: casadi has no ``nan`` constant), infinity as ``ca.inf``.
+
+    Products and powers are written as the C back end writes them, so that casadi records the
+    same operations in the same order."""
+
+    sqrt, power = "ca.sqrt", "ca.power"
+
+    def __init__(self, names: dict[sympy.Symbol, str]):
+        super().__init__({"strict": False})
+        self.names = names
+
+    def _print(self, expr, **kwargs) -> str:
+        if isinstance(expr, sympy.Function):
+            return self._print_call(expr)
+        return super()._print(expr, **kwargs)
+
+    def _print_call(self, expr: sympy.Function) -> str:
+        name = CALLS.get(type(expr).__name__)
+        if name is None:
+            raise TypeError(f"the CasADi back end cannot print {type(expr).__name__}")
+        return f"{name}({', '.join(self._print(arg) for arg in expr.args)})"
+
+    @staticmethod
+    def literal(value: float) -> str:
+        return literal(value)
+
+    def _print_NaN(self, expr) -> str:
+        return "_NAN"
+
+    def _print_Infinity(self, expr) -> str:
+        return "ca.inf"
+
+    def _print_NegativeInfinity(self, expr) -> str:
+        return "-ca.inf"
+
+    def _print_NumberSymbol(self, expr) -> str:
+        return literal(float(expr))
+
+    _print_Exp1 = _print_NumberSymbol
+
+
+def literal(value: float) -> str:
+    """A Python float literal that reads back as exactly ``value`` (``_NAN``, ``ca.inf`` if not finite)."""
+    if math.isnan(value):
+        return "_NAN"
+    if math.isinf(value):
+        return "ca.inf" if value > 0 else "-ca.inf"
+    return repr(value)
+
+
+@dataclass(frozen=True)
+class Output:
+    """One result of a function: its name, its matrix shape and its entries printed row by row."""
+
+    name: str
+    rows: int
+    columns: int
+    entries: tuple[tuple[str, ...], ...]
+
+
+@dataclass(frozen=True)
+class Function:
+    """What the template needs of one kernel: names, shapes and the printed body."""
+
+    name: str
+    inputs: tuple[str, ...]
+    outputs: tuple[Output, ...]
+    doc: str
+    temps: tuple[tuple[str, str], ...]
+    ops: int
+
+    @property
+    def signature(self) -> str:
+        outputs = ", ".join(f"{o.name} ({o.rows}x{o.columns})" for o in self.outputs)
+        return f"{self.name}({', '.join(self.inputs)}) -> {outputs}"
+
+
+def package_name(kernels: Kernels) -> str:
+    """The name of the package folder and of its import: ``<name>_casadi``."""
+    return f"{kernels.name}_casadi"
+
+
+def emit(kernels: Kernels, text_hash: str) -> dict[str, str]:
+    """Render the files of the package ``<name>_casadi/`` (file name → text)."""
+    functions = [_function(kernels, kernel) for kernel in kernels.kernels]
+    values = context(kernels, text_hash, literal) | {
+        "package": package_name(kernels),
+        "functions": functions,
+        "exported": _wrapped([*(f.name for f in functions), "n", "joint_names", "parameter_names", "parameter_values",
+                              "inertial_parameter_names", "inertial_parameters",
+                              *(("base_parameter_names", "base_parameter_map") if kernels.base_parameter_names else ())]),
+    }
+    environment = templates("casadi")
+    environment.filters["strings"] = _strings
+    return {"__init__.py": environment.get_template("__init__.py.jinja").render(values)}
+
+
+def _strings(items) -> str:
+    """A Python tuple of strings, written with double quotes: ``("q", "qd")``, ``("q",)``, ``()``."""
+    texts = [json.dumps(str(item)) for item in items]
+    return f"({texts[0]},)" if len(texts) == 1 else f"({', '.join(texts)})"
+
+
+def _wrapped(names: list[str]) -> str:
+    """The items of ``__all__``, quoted and wrapped at 100 columns under ``__all__ = [``."""
+    return "\n           ".join(textwrap.wrap(", ".join(json.dumps(name) for name in names), 88))
+
+
+def _function(kernels: Kernels, kernel: Kernel) -> Function:
+    printer = CasadiPrinter(kernels.input_names)
+    kinds = kernel.shape if isinstance(kernel.shape, tuple) else (kernel.shape,)
+    names = kernel.part_names if isinstance(kernel.shape, tuple) else (kernel.output,)
+    if len(names) != len(kinds):
+        raise ValueError(f"kernel {kernel.name}: {len(kinds)} results but {len(names)} part names")
+    results = [printer.doprint(expr) for expr in kernel.results]
+    outputs, start = [], 0
+    for name, kind in zip(names, kinds):
+        rows, columns = _shape(kernels, kind)
+        entries = tuple(tuple(results[start + r * columns: start + (r + 1) * columns]) for r in range(rows))
+        outputs.append(Output(name, rows, columns, entries))
+        start += rows * columns
+    if start != len(results):
+        raise ValueError(f"kernel {kernel.name}: {len(results)} results for outputs of {start} entries")
+    return Function(
+        name=kernel.name,
+        inputs=(*kernel.inputs, *("params",) * bool(kernels.runtime_names)),
+        outputs=tuple(outputs),
+        doc=kernel.doc,
+        temps=tuple((symbol.name, printer.doprint(expr)) for symbol, expr in kernel.temps),
+        ops=kernel.ops,
+    )
+
+
+def _shape(kernels: Kernels, kind: str) -> tuple[int, int]:
+    """The matrix (rows, columns) of one result of ``kind``: a scalar 1 x 1, a vector a column, a
+    stack of poses (n + 1) 4 x 4 blocks one above another."""
+    shape = kernels.shape(kind)
+    if len(shape) < 2:
+        return (shape[0] if shape else 1), 1
+    return (shape[0] * shape[1], shape[2]) if len(shape) == 3 else shape

@@ -1,0 +1,49 @@
+"""Exact derivatives of the dynamics, on the tape: what trajectory optimisation and MPC call.
+
+- ∂τ/∂q and ∂τ/∂q̇ of inverse dynamics (∂τ/∂q̈ is M): each column is the forward-mode derivative
+  of τ along one joint coordinate or rate.  Coulomb friction's sign(q̇) counts as constant.
+- ∂q̈/∂q, ∂q̈/∂q̇ of forward dynamics and ∂q̈/∂τ = M⁻¹, as Pinocchio's ABA derivatives (Carpentier
+  and Mansard, RSS 2018) give them: differentiating M(q) q̈ + b(q, q̇) = τ at the solution
+  q̈ = FD(q, q̇, τ) gives ∂q̈/∂x = -M⁻¹ ∂τ/∂x |_{q̈ = FD}, solved with the LDLᵀ factors of forward
+  dynamics (shared on the tape), and M⁻¹ from the same factors (no general inverse).
+"""
+
+from __future__ import annotations
+
+import sympy
+
+from ..model import Chain
+from .linalg import solve_spd
+from .tape import Tape
+from .types import Rows, Vector
+
+
+def jacobian_columns(tape: Tape, outputs: Vector, inputs: Vector) -> Rows:
+    """∂outputs/∂inputs as rows of outputs, one forward-mode pass per input."""
+    columns = [tape.derivative(outputs, {symbol: 1}) for symbol in inputs]
+    return tuple(tuple(column[i] for column in columns) for i in range(len(outputs)))
+
+
+def inverse_dynamics_derivatives(chain: Chain, tape: Tape, tau: Vector) -> tuple[Rows, Rows]:
+    """(∂τ/∂q, ∂τ/∂q̇), each n x n."""
+    return jacobian_columns(tape, tau, chain.q), jacobian_columns(tape, tau, chain.qd)
+
+
+def mass_matrix_inverse(tape: Tape, M: Rows) -> Rows:
+    """M⁻¹, column by column from the LDLᵀ factors (symmetric: rows are columns)."""
+    n = len(M)
+    columns = [solve_spd(tape, M, [sympy.S.One if i == j else sympy.S.Zero for i in range(n)]) for j in range(n)]
+    return tuple(tuple(columns[j][i] for j in range(n)) for i in range(n))
+
+
+def forward_dynamics_derivatives(chain: Chain, tape: Tape, M: Rows, dtau: tuple[Rows, Rows],
+                                 qdd: Vector) -> tuple[Rows, Rows, Rows]:
+    """(∂q̈/∂q, ∂q̈/∂q̇, M⁻¹) at q̈ = ``qdd`` (forward dynamics' solution), from ``dtau`` = (∂τ/∂q, ∂τ/∂q̇)."""
+    n = chain.n
+    at_solution = dict(zip(chain.qdd, qdd))
+    results = []
+    for matrix in dtau:
+        flat = tape.substitute([entry for row in matrix for entry in row], at_solution)
+        columns = [solve_spd(tape, M, [-flat[i * n + j] for i in range(n)]) for j in range(n)]
+        results.append(tuple(tuple(columns[j][i] for j in range(n)) for i in range(n)))
+    return results[0], results[1], mass_matrix_inverse(tape, M)

@@ -1,0 +1,71 @@
+"""Stage 3, dynamics: ``Chain`` → ``Dynamics``.
+
+Two derivations give the same quantities on a shared ``Tape``:
+
+- ``newton_euler`` (default): recursive Newton-Euler for τ, g and the bias; M by the
+  composite-rigid-body recursion; the Christoffel C column by column, C e_j = Γ(q̇, e_j) for the
+  symmetric bilinear form Γ with Γ(q̇, q̇) = C q̇ (module ``newton_euler``).
+- ``lagrange``: the seed paper's Lagrange-Euler form, D = Σ Aᵢᵀ mᵢ Aᵢ + Bᵢᵀ Rᵢ Iᵢ Rᵢᵀ Bᵢ,
+  g = ∂P/∂q and C from the Christoffel symbols of D (module ``lagrange``).
+
+``derive`` adds what both share: the joints' armature on M's diagonal, their friction
+Fv q̇ + Fc sign(q̇) in τ and the bias, and forward dynamics by an LDLᵀ solve of M q̈ = τ - b, on the
+tape.
+"""
+
+from __future__ import annotations
+
+import sympy
+
+from ..model import Chain
+from . import (
+    base_parameters,
+    derivatives,
+    kinematics,
+    lagrange,
+    newton_euler,
+    regressor,
+)
+from .frames import frames
+from .linalg import solve_spd
+from .tape import Tape
+from .types import Dynamics
+
+METHODS = ("newton_euler", "lagrange")
+
+
+def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = False,
+           with_derivatives: bool = False) -> Dynamics:
+    """Derive every dynamics quantity of ``chain`` with ``method`` (one of ``METHODS``); the
+    regressor only ``with_regressor`` and the derivatives only ``with_derivatives`` (they cost
+    build time that most users do not need)."""
+
+    derivations = {"newton_euler": newton_euler.derive, "lagrange": lagrange.derive}
+    if method not in derivations:
+        raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
+    tape = Tape()
+    derived = derivations[method](chain, tape)
+    joints, qd, qdd = chain.joints, chain.qd, chain.qdd
+    M = tuple(tuple(tape.let(entry + joints[i].armature) if i == j else entry for j, entry in enumerate(row))
+              for i, row in enumerate(derived.M))
+    friction = tuple(tape.let(joint.viscous * rate + joint.coulomb * sympy.sign(rate)) for joint, rate in zip(joints, qd))
+    tau = tuple(tape.let(t + joint.armature * a + f) for t, joint, a, f in zip(derived.tau, joints, qdd, friction))
+    bias = tuple(tape.let(b + f) for b, f in zip(derived.bias, friction))
+    kinetic = tape.let(derived.kinetic + sum((joint.armature * rate**2 for joint, rate in zip(joints, qd)), sympy.S.Zero) / 2)
+    tau_in = tuple(sympy.Symbol(f"_tau{i}", real=True) for i in range(chain.n))
+    solution = solve_spd(tape, M, [tape.let(t - b) for t, b in zip(tau_in, bias)])
+    names, values = regressor.inertial_parameters(chain)
+    kin = frames(chain, tape)
+    Y = regressor.regressor(chain, tape, kin) if with_regressor else None
+    base = base_parameters.find(chain, tape, Y, names) if with_regressor else None
+    if with_derivatives:
+        dtau = derivatives.inverse_dynamics_derivatives(chain, tape, tau)
+        derived_derivatives = (*dtau, *derivatives.forward_dynamics_derivatives(chain, tape, M, dtau, solution))
+    else:
+        derived_derivatives = None
+    poses = kinematics.body_poses(chain, tape, kin)
+    tool = kinematics.tool_pose(chain, tape, poses)
+    J = kinematics.jacobian(chain, tape, poses, tool)
+    return Dynamics(chain, method, tape, tau_in, M, derived.C, derived.g, friction, tau, bias, tuple(solution),
+                    kinetic, derived.potential, Y, base, derived_derivatives, names, values, kinematics.flat(tool),
+                    kinematics.link_poses(chain, tape, poses), J, kinematics.jacobian_dot_qd(chain, tape, J))

@@ -1,0 +1,73 @@
+"""Kinematics on the tape: link poses, the tool pose, its geometric Jacobian and J̇ q̇.
+
+Poses are base-frame 4x4 transforms of the link frames (``Joint.link_frame``: DH frame i, the URDF
+link frame) and of the tool frame (``Chain.tool``).  The Jacobian maps q̇ to the tool origin's
+linear velocity and the tool's angular velocity, rows linear then angular, in base-frame axes
+(Pinocchio's ``LOCAL_WORLD_ALIGNED``).  J̇ q̇ is the exact time derivative of J(q) q̇ at constant
+q̇, taken on the tape: the classical acceleration of the tool origin and the angular acceleration
+when q̈ = 0.
+"""
+
+from __future__ import annotations
+
+import sympy
+from sympy import ImmutableMatrix as Matrix
+
+from ..model import Chain, compose
+from .frames import Frames, column
+from .tape import Tape
+
+Pose = tuple[Matrix, Matrix]
+
+
+def body_poses(chain: Chain, tape: Tape, kin: Frames) -> list[Pose]:
+    """(R, p) of every body frame in the base frame."""
+    pose: Pose = (Matrix.eye(3), Matrix.zeros(3, 1))
+    poses = []
+    for i in range(chain.n):
+        rotation, origin = pose
+        pose = (column(tape, rotation * kin.rotations[i]), column(tape, origin + rotation * kin.origins[i]))
+        poses.append(pose)
+    return poses
+
+
+def flat(pose: Pose) -> tuple[sympy.Expr, ...]:
+    """The 16 entries of the 4x4 transform of ``pose``, row-major."""
+    rotation, origin = pose
+    return tuple([*rotation[0, :], origin[0], *rotation[1, :], origin[1], *rotation[2, :], origin[2],
+                  sympy.S.Zero, sympy.S.Zero, sympy.S.Zero, sympy.S.One])
+
+
+def link_poses(chain: Chain, tape: Tape, poses: list[Pose]) -> tuple[sympy.Expr, ...]:
+    """The base frame and every link frame, (n + 1) 4x4 transforms, row-major."""
+    frames = [(Matrix.eye(3), Matrix.zeros(3, 1))] + [_recorded(tape, compose(pose, joint.link_frame))
+                                                     for pose, joint in zip(poses, chain.joints)]
+    return tuple(entry for frame in frames for entry in flat(frame))
+
+
+def tool_pose(chain: Chain, tape: Tape, poses: list[Pose]) -> Pose:
+    return _recorded(tape, compose(poses[-1], chain.tool))
+
+
+def jacobian(chain: Chain, tape: Tape, poses: list[Pose], tool: Pose) -> tuple[tuple[sympy.Expr, ...], ...]:
+    """J (6 x n): column i is (z_i × (p_tool - p_i), z_i) for a revolute joint, (z_i, 0) for a
+    prismatic one, with z_i the joint axis in base-frame axes."""
+    columns = []
+    for i, joint in enumerate(chain.joints):
+        rotation, origin = poses[i]
+        axis = column(tape, rotation * joint.axis)
+        if joint.revolute:
+            columns.append([*column(tape, axis.cross(column(tape, tool[1] - origin))), *axis])
+        else:
+            columns.append([*axis, sympy.S.Zero, sympy.S.Zero, sympy.S.Zero])
+    return tuple(tuple(col[r] for col in columns) for r in range(6))
+
+
+def jacobian_dot_qd(chain: Chain, tape: Tape, J) -> tuple[sympy.Expr, ...]:
+    """J̇ q̇ = Σ_k ∂(J q̇)/∂q_k q̇_k, exactly, on the tape."""
+    velocity = [tape.let(sum((J[r][i] * chain.qd[i] for i in range(chain.n)), sympy.S.Zero)) for r in range(6)]
+    return tuple(tape.derivative(velocity, dict(zip(chain.q, chain.qd))))
+
+
+def _recorded(tape: Tape, pose: Pose) -> Pose:
+    return column(tape, pose[0]), column(tape, pose[1])

@@ -1,0 +1,71 @@
+"""The inertial-parameter regressor: τ(q, q̇, q̈) = Y(q, q̇, q̈) π, derived on the tape.
+
+π has ten entries per link, in Pinocchio's order and frame (``Inertia.toDynamicParameters``):
+m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz, with c and I in the link's own
+frame (``Joint.link_frame``) and I about that frame's origin; then, joint by joint, the viscous
+friction F_v, Coulomb friction F_c and armature I_a entries that the model has (non-zero).
+
+Newton-Euler is run once with symbolic bodies built linearly from π; τ is linear in π, so column
+k of Y is the derivative of τ along π_k, taken by forward mode through the tape (only the wrench
+statements depend on π; the kinematics are shared with the other kernels).
+"""
+
+from __future__ import annotations
+
+import sympy
+from sympy import ImmutableMatrix as Matrix
+
+from ..model import Chain, inertia_matrix
+from .frames import Body, Frames, column
+from .newton_euler import rne
+from .tape import Tape
+
+LINK_PARAMETERS = ("m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
+JOINT_PARAMETERS = ("Fv", "Fc", "Ia")
+
+
+def inertial_parameters(chain: Chain) -> tuple[tuple[str, ...], tuple[sympy.Expr, ...]]:
+    """The names (``m_theta1``, ``Ixy_theta2``, ``Fv_d3``...) and values of π for ``chain``."""
+    names: list[str] = []
+    values: list[sympy.Expr] = []
+    for joint in chain.joints:
+        rotation, origin = joint.link_frame
+        m = joint.mass
+        com = rotation.T * (joint.com - origin)
+        I = rotation.T * joint.inertia * rotation + m * ((com.T * com)[0] * Matrix.eye(3) - com * com.T)
+        values += [m, m * com[0], m * com[1], m * com[2], I[0, 0], I[0, 1], I[1, 1], I[0, 2], I[1, 2], I[2, 2]]
+        names += [f"{key}_{joint.name}" for key in LINK_PARAMETERS]
+    for joint in chain.joints:
+        for key, value in zip(JOINT_PARAMETERS, (joint.viscous, joint.coulomb, joint.armature)):
+            if value != 0:
+                names.append(f"{key}_{joint.name}")
+                values.append(value)
+    return tuple(names), tuple(sympy.sympify(v) for v in values)
+
+
+def regressor(chain: Chain, tape: Tape, kin: Frames) -> tuple[tuple[sympy.Expr, ...], ...]:
+    """Y, n rows of p entries, with τ = Y π for the π of ``inertial_parameters``."""
+    symbols = [[sympy.Symbol(f"_pi{i}_{k}", real=True) for k in range(10)] for i in range(chain.n)]
+    tau = rne(chain, tape, kin, [_body(joint, tape, pi) for joint, pi in zip(chain.joints, symbols)],
+              chain.qd, chain.qdd, -chain.gravity)
+    columns = [tape.derivative(tau, {symbol: 1}) for pi in symbols for symbol in pi]
+    for i, joint in enumerate(chain.joints):
+        for value, entry in zip((joint.viscous, joint.coulomb, joint.armature),
+                                (chain.qd[i], sympy.sign(chain.qd[i]), chain.qdd[i])):
+            if value != 0:
+                columns.append([entry if k == i else sympy.S.Zero for k in range(chain.n)])
+    return tuple(tuple(col[i] for col in columns) for i in range(chain.n))
+
+
+def _body(joint, tape: Tape, pi: list[sympy.Symbol]) -> Body:
+    """The body of link-frame parameters ``pi`` in the body frame: h = m p + R h', and
+    I_o = R I' Rᵀ + (2 p·(R h') + m |p|²) E - p (R h')ᵀ - (R h') pᵀ - m p pᵀ."""
+    rotation, origin = joint.link_frame
+    m, first = pi[0], Matrix(pi[1:4])
+    xx, xy, yy, xz, yz, zz = pi[4:]
+    inertia = inertia_matrix((xx, yy, zz, xy, xz, yz))
+    turned = rotation * first
+    dot = (origin.T * turned)[0]
+    shift = (2 * dot + m * (origin.T * origin)[0]) * Matrix.eye(3) - origin * turned.T - turned * origin.T \
+        - m * origin * origin.T
+    return Body(m, column(tape, m * origin + turned), column(tape, rotation * inertia * rotation.T + shift))

@@ -1,0 +1,124 @@
+"""Straight-line programs of sympy expressions: the derivations' working memory.
+
+A ``Tape`` records ``temp = expression`` statements in which every expression is small and refers
+to earlier temps, so that derivations never expand the quantities they build (the expression swell
+of naive symbolic dynamics).  Identical expressions are recorded once (hash-consing), which is
+common-subexpression elimination on the fly.  The tape also differentiates (forward mode, through
+the statements with the chain rule), evaluates numerically (numpy, for checks) and counts
+operations.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+
+import numpy as np
+import sympy
+
+from ..arithmetic import count_ops, evaluate_expression
+
+Expr = sympy.Expr
+
+
+class Tape:
+    """An append-only list of ``(symbol, expression)`` statements, each expression hash-consed."""
+
+    def __init__(self) -> None:
+        self.statements: list[tuple[sympy.Symbol, Expr]] = []
+        self.definitions: dict[sympy.Symbol, Expr] = {}
+        self._symbol_of: dict[Expr, sympy.Symbol] = {}
+
+    def let(self, expr: Expr) -> Expr:
+        """A temp (or atom) equal to ``expr``; composite expressions are recorded once."""
+        expr = sympy.sympify(expr)
+        if _is_free(expr):
+            return expr
+        existing = self._symbol_of.get(expr)
+        if existing is not None:
+            return existing
+        negated = self._symbol_of.get(-expr)
+        if negated is not None:
+            return -negated
+        symbol = sympy.Symbol(f"_t{len(self.statements)}", real=True)
+        self.statements.append((symbol, expr))
+        self.definitions[symbol] = expr
+        self._symbol_of[expr] = symbol
+        return symbol
+
+    def derivative(self, exprs: Sequence[Expr], seeds: Mapping[sympy.Symbol, Expr]) -> list[Expr]:
+        """Directional derivatives of ``exprs``: Σ_s ∂e/∂s · seeds[s] over the input symbols s.
+
+        Forward mode through the statements that ``exprs`` depend on; the derivative of each temp
+        is itself recorded on the tape.
+        """
+        tangent: dict[sympy.Symbol, Expr] = {s: sympy.sympify(v) for s, v in seeds.items() if v != 0}
+        for symbol in self.dependencies(exprs):
+            value = self._differentiate(self.definitions[symbol], tangent)
+            if value != 0:
+                tangent[symbol] = self.let(value)
+        return [self.let(self._differentiate(sympy.sympify(e), tangent)) for e in exprs]
+
+    @staticmethod
+    def _differentiate(expr: Expr, tangent: Mapping[sympy.Symbol, Expr]) -> Expr:
+        """Σ_s ∂expr/∂s · tangent[s]; sign(x) has derivative 0 (Coulomb friction is piecewise
+        constant: the derivative a solver can use, not sympy's DiracDelta)."""
+        terms = [sympy.diff(expr, s) * tangent[s] for s in expr.free_symbols if s in tangent]
+        result = sympy.Add(*terms)
+        if result.has(sympy.DiracDelta):
+            result = result.replace(sympy.DiracDelta, lambda *args: sympy.S.Zero)
+        return result
+
+    def substitute(self, exprs: Sequence[Expr], values: Mapping[sympy.Symbol, Expr]) -> list[Expr]:
+        """``exprs`` with the input symbols of ``values`` replaced by those values: the temps that
+        depend on them are recorded again with the values in (the others are shared)."""
+        mapping: dict[sympy.Symbol, Expr] = dict(values)
+        for symbol in self.dependencies(exprs):
+            definition = self.definitions[symbol]
+            if not definition.free_symbols.isdisjoint(mapping):
+                mapping[symbol] = self.let(definition.xreplace(mapping))
+        return [self.let(sympy.sympify(e).xreplace(mapping)) for e in exprs]
+
+    def dependencies(self, exprs: Iterable[Expr]) -> list[sympy.Symbol]:
+        """The temps that ``exprs`` need, in tape order."""
+        needed: set[sympy.Symbol] = set()
+        stack = [s for e in exprs for s in sympy.sympify(e).free_symbols if s in self.definitions]
+        while stack:
+            symbol = stack.pop()
+            if symbol in needed:
+                continue
+            needed.add(symbol)
+            stack.extend(s for s in self.definitions[symbol].free_symbols if s in self.definitions and s not in needed)
+        return [symbol for symbol, _ in self.statements if symbol in needed]
+
+    def unshared_ops(self, exprs: Sequence[Expr]) -> list[int]:
+        """Operations of each expression if every temp were written out in full at each use."""
+        size: dict[sympy.Symbol, int] = {}
+
+        def written(expr: Expr) -> int:
+            return count_ops(expr) + sum(size.get(node, 0) for node in sympy.preorder_traversal(expr))
+
+        for symbol in self.dependencies(exprs):
+            size[symbol] = written(self.definitions[symbol])
+        return [written(sympy.sympify(e)) for e in exprs]
+
+    def inline(self, expr: Expr) -> Expr:
+        """``expr`` with every temp replaced by its full definition (for small outputs only)."""
+        values: dict[sympy.Symbol, Expr] = {}
+        for symbol in self.dependencies([expr]):
+            values[symbol] = self.definitions[symbol].xreplace(values)
+        return sympy.sympify(expr).xreplace(values)
+
+    def evaluate(self, exprs: Sequence[Expr], inputs: Mapping[sympy.Symbol, np.ndarray]) -> list[np.ndarray]:
+        """Numeric values of ``exprs`` for arrays of input values (broadcast elementwise)."""
+        values: dict[sympy.Symbol, np.ndarray] = {s: np.asarray(v, dtype=float) for s, v in inputs.items()}
+        for symbol in self.dependencies(exprs):
+            values[symbol] = evaluate_expression(self.definitions[symbol], values)
+        shape = np.broadcast_shapes(*(np.shape(v) for v in values.values())) if values else ()
+        return [np.broadcast_to(evaluate_expression(sympy.sympify(e), values), shape) for e in exprs]
+
+
+def _is_free(expr: Expr) -> bool:
+    """Atoms and negated atoms cost nothing and are never recorded."""
+    if expr.is_Atom:
+        return True
+    return expr.is_Mul and len(expr.args) == 2 and expr.args[0] == -1 and expr.args[1].is_Atom

@@ -1,0 +1,6 @@
+"""Front ends: robot descriptions → the model.
+
+``spec`` reads and validates YAML (with ``expressions``, its own grammar of values, and ``checks``,
+the value checks every reader shares); ``dh`` turns DH rows into a ``Chain``, ``urdf`` a URDF
+file; ``robot`` reads any description file once into a ``Robot``, what every later stage takes.
+"""

@@ -1,0 +1,81 @@
+"""Front end, DH rows: a ``RobotSpec`` (standard or modified DH) → the ``Chain`` model.
+
+Body frame i has the axis of joint i as its z axis and is reached from body frame i-1 by a fixed
+placement followed by the joint motion Rz(θ_i) Tz(d_i), where θ_i = q_i + θ-offset for a revolute
+joint and d_i = q_i + d-offset for a prismatic one.  The constant part of the motion (d for a
+revolute joint, θ for a prismatic one) joins the placement, so every joint moves about e_z.
+
+- modified (Craig): placement Rx(α_{i-1}) Tx(a_{i-1}); the body frame is DH frame i.
+- standard: placement Tx(a_{i-1}) Rx(α_{i-1}) (identity for the first joint); DH frame i is
+  body frame i moved by Tx(a_i) Rx(α_i), so the link's inertial data are carried over here.
+
+The tool frame is the spec's ``tool`` (xyz, then roll-pitch-yaw as in URDF) in DH frame n.
+Everything stays exact sympy over the spec's parameters (``Chain.numeric`` substitutes them).
+"""
+
+from __future__ import annotations
+
+import sympy
+from sympy import ImmutableMatrix as Matrix
+
+from ..model import (
+    Chain,
+    Joint,
+    compose,
+    homogeneous,
+    inertia_matrix,
+    rot_x,
+    rot_z,
+    rpy_rotation,
+)
+from .spec import Link, RobotSpec
+
+E_Z = Matrix([0, 0, 1])
+
+
+def chain_from_dh(spec: RobotSpec) -> Chain:
+    """The chain of body frames of the DH rows of ``spec`` (values symbolic, as the spec holds them)."""
+    joints = []
+    previous: Link | None = None
+    for link in spec.links:
+        link_frame = (Matrix.eye(3), Matrix.zeros(3, 1))
+        if spec.convention == "modified":
+            rotation, translation = rot_x(link.alpha), Matrix([link.a, 0, 0])
+            com, inertia = Matrix(link.com), inertia_matrix(link.inertia)
+        else:
+            if previous is None:
+                rotation, translation = Matrix.eye(3), Matrix.zeros(3, 1)
+            else:
+                rotation, translation = rot_x(previous.alpha), Matrix([previous.a, 0, 0])
+            link_frame = (rot_x(link.alpha), Matrix([link.a, 0, 0]))
+            to_body = link_frame[0]
+            com = link_frame[1] + to_body * Matrix(link.com)
+            inertia = to_body * inertia_matrix(link.inertia) * to_body.T
+        if link.joint == "revolute":
+            translation, offset = translation + rotation * Matrix([0, 0, link.d]), link.theta
+        else:
+            rotation, offset = rotation * rot_z(link.theta), link.d
+        joints.append(Joint(link.name, link.joint, rotation, translation, E_Z, offset, link.mass, com, inertia,
+                            link.viscous, link.coulomb, link.armature, link_frame))
+        previous = link
+    xyz, rpy = spec.tool
+    tool = compose(joints[-1].link_frame, (rpy_rotation(*rpy), Matrix(xyz)))
+    return Chain(spec.name, tuple(joints), Matrix(spec.gravity), f"{spec.convention} DH", spec.text_hash,
+                 spec.parameters, tool)
+
+
+def dh_transform(link: Link, convention: str, variable: sympy.Expr) -> Matrix:
+    """The 4x4 DH transform of one row (i-1 → i), with the joint variable ``variable``."""
+    theta = link.theta + (variable if link.joint == "revolute" else 0)
+    d = link.d + (0 if link.joint == "revolute" else variable)
+    parts = [homogeneous(rot_z(theta)), _translate(0, 0, d), _translate(link.a, 0, 0), homogeneous(rot_x(link.alpha))]
+    if convention == "modified":
+        parts = [parts[3], parts[2], parts[0], parts[1]]
+    result = Matrix.eye(4)
+    for part in parts:
+        result = result * part
+    return result
+
+
+def _translate(x: sympy.Expr, y: sympy.Expr, z: sympy.Expr) -> Matrix:
+    return homogeneous(Matrix.eye(3), Matrix([x, y, z]))

@@ -1,0 +1,131 @@
+"""Front ends → the model: a robot description file (a YAML DH spec, a YAML spec that points at a
+URDF, or a URDF file) read into a ``Robot``, the ``Chain`` model with what the reading found."""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from ..errors import SpecError
+from ..model import Chain
+from .checks import check_name
+from .dh import chain_from_dh
+from .spec import RobotSpec, UrdfReference, parse_spec
+from .urdf import parse_urdf
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A robot as read: the ``chain`` (exact, over the spec's parameters for a DH spec), the DH
+    ``spec`` where it came from one, ``notes`` on what the front end did (locked joints, merged
+    bodies) and ``warnings`` about physically odd data, one line each."""
+
+    chain: Chain
+    spec: RobotSpec | None = None
+    notes: tuple[str, ...] = ()
+    warnings: tuple[str, ...] = ()
+
+    @property
+    def name(self) -> str:
+        return self.chain.name
+
+    @property
+    def n(self) -> int:
+        return self.chain.n
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return self.chain.joint_names
+
+    @property
+    def key(self) -> str:
+        """The content hash of what was read and every choice that shapes the model."""
+        return self.chain.source_hash
+
+    def numeric(self, runtime: tuple[str, ...] = ()) -> Chain:
+        """The chain with every parameter replaced by its value, but the ``runtime`` ones (checked
+        by ``runtime_parameters``), which stay symbols (``Chain.parameters`` holds them, in order)."""
+        if self.spec is not None:
+            return replace(chain_from_dh(self.spec.numeric(runtime)), name=self.chain.name,
+                           source_hash=self.chain.source_hash)
+        return self.chain.numeric()
+
+    def runtime_parameters(self, extra: tuple[str, ...] = ()) -> tuple[str, ...]:
+        """The spec's runtime parameters followed by those of ``extra`` (``--runtime``; ``all``
+        for every parameter) that it does not list already, checked."""
+        if not extra:
+            return self.spec.runtime if self.spec else ()
+        if self.spec is None:
+            raise SpecError(f"--runtime: {self.name} is read from a URDF, which has no named parameters; "
+                            "write a YAML spec with parameters to make values runtime")
+        if list(extra) == ["all"]:
+            return self.spec.check_runtime(["all"], "--runtime")
+        return self.spec.check_runtime([*self.spec.runtime, *(e for e in extra if e not in self.spec.runtime)],
+                                       "--runtime")
+
+
+def from_spec(spec: RobotSpec, name: str | None = None, strict: bool = False) -> Robot:
+    """The robot of a DH ``spec``; ``name`` renames it; ``strict`` refuses what only warned."""
+    if strict and spec.warnings:
+        raise SpecError(spec.warnings[0].replace("; built as given", "; refused under --strict"))
+    chain = chain_from_dh(spec)
+    if name and name != spec.name:
+        chain = replace(chain, name=name, source_hash=_hash(spec.text_hash, name))
+    return Robot(chain, spec, (), spec.warnings)
+
+
+def as_robot(robot: Robot | RobotSpec | str | Path, **choices) -> Robot:
+    """``robot`` as a ``Robot``: a ``RobotSpec`` is turned into one, a description file is read
+    with the front-end ``choices`` of ``load_robot`` (base, tip, lock, name, strict)."""
+    if isinstance(robot, Robot):
+        return robot
+    if isinstance(robot, RobotSpec):
+        return from_spec(robot)
+    return load_robot(robot, **choices)
+
+
+def load_robot(path: str | Path, *, base: str | None = None, tip: str | None = None,
+               lock: dict[str, float] | None = None, name: str | None = None, strict: bool = False) -> Robot:
+    """Read the description at ``path``: a URDF (``.urdf``/``.xml``, or text that starts with ``<``)
+    or a YAML spec.  ``base``, ``tip`` and ``lock`` choose the chain of a URDF and override a YAML
+    spec's choices; ``name`` names the module; ``strict`` refuses physically impossible inertias."""
+    path = Path(path)
+    if name is not None:
+        check_name(name, "--name")
+    data = _read(path)
+    if path.suffix.lower() in (".urdf", ".xml") or data.lstrip()[:1] == b"<":
+        return _from_urdf(data, str(path), base, tip, lock or {}, name, None, strict)
+    spec = parse_spec(data, source=str(path))
+    if isinstance(spec, RobotSpec):
+        chosen = [option for option, value in (("base", base), ("tip", tip), ("lock", lock)) if value]
+        if chosen:
+            raise SpecError(f"{path}: {', '.join(chosen)} apply to URDF robots; this spec has DH rows")
+        return from_spec(spec, name, strict)
+    return _from_reference(spec, path, base, tip, lock, name, strict)
+
+
+def _from_reference(reference: UrdfReference, path: Path, base, tip, lock, name, strict) -> Robot:
+    target = path.parent / reference.urdf
+    if target.suffix.lower() not in (".urdf", ".xml"):
+        raise SpecError(f"{path}: urdf: expected a .urdf or .xml file, got {reference.urdf!r}")
+    data = _read(target)
+    locked = dict(reference.lock) | dict(lock or {})
+    return _from_urdf(data, str(target), base or reference.base, tip or reference.tip, locked,
+                      name or reference.name, reference.gravity, strict or reference.strict)
+
+
+def _from_urdf(data: bytes, source: str, base, tip, lock, name, gravity, strict) -> Robot:
+    read = parse_urdf(data, source, base=base, tip=tip, lock=lock, name=name, gravity=gravity, strict=strict)
+    return Robot(read.chain, None, read.notes, read.warnings)
+
+
+def _read(path: Path) -> bytes:
+    try:
+        return path.read_bytes()
+    except OSError as error:
+        raise SpecError(f"{path}: cannot read ({error.strerror or error})") from None
+
+
+def _hash(*parts: str) -> str:
+    return hashlib.sha256("\0".join(parts).encode()).hexdigest()

@@ -1,0 +1,426 @@
+"""Front end, YAML: spec text → a validated, typed ``RobotSpec`` (DH rows) or ``UrdfReference``.
+
+All validation of YAML input lives here (the URDF reader, ``urdf``, shares the checks of values).
+Every problem raises ``SpecError`` with a message that names the key path (``links[2].inertia.xy``)
+and says what was expected; later stages rely on what this module guarantees (identifiers, finite
+values, masses >= 0, symmetric positive semi-definite inertia tensors).  A tensor that breaks the
+triangle inequality is physically impossible but appears in published tables: it is accepted with
+a warning (``RobotSpec.warnings``), and refused under ``strict``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import sympy
+import yaml
+
+from ..errors import SpecError
+from .checks import check_inertia, check_mass, check_name, kind_of, printable, shown
+from .expressions import ExpressionError, parse_expression
+
+JOINT_TYPES = ("revolute", "prismatic")
+CONVENTIONS = ("standard", "modified")
+INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
+_TOP_KEYS = ("name", "convention", "gravity", "parameters", "runtime", "links", "strict", "tool")
+_TOOL_KEYS = ("xyz", "rpy")
+_URDF_KEYS = ("urdf", "name", "base", "tip", "lock", "gravity", "strict")
+_LINK_KEYS = ("name", "joint", "a", "alpha", "d", "theta", "mass", "com", "inertia", "friction", "armature", "motor")
+_FRICTION_KEYS = ("viscous", "coulomb")
+_MOTOR_KEYS = ("inertia", "gear_ratio")
+_MAX_LINKS = 30
+
+
+@dataclass(frozen=True)
+class Link:
+    """One DH row with its joint and the inertial parameters of the link it moves.
+
+    Values are sympy expressions over the spec's parameter symbols.  ``com`` is the centre of mass
+    in link frame i; ``inertia`` is (xx, yy, zz, xy, xz, yz) about the centre of mass, frame-i axes.
+    ``viscous`` and ``coulomb`` are the joint's friction coefficients, ``armature`` its reflected
+    rotor inertia (given, or G² Jm of a ``motor``).
+    """
+
+    name: str
+    joint: str
+    a: sympy.Expr
+    alpha: sympy.Expr
+    d: sympy.Expr
+    theta: sympy.Expr
+    mass: sympy.Expr
+    com: tuple[sympy.Expr, sympy.Expr, sympy.Expr]
+    inertia: tuple[sympy.Expr, ...]
+    viscous: sympy.Expr = sympy.S.Zero
+    coulomb: sympy.Expr = sympy.S.Zero
+    armature: sympy.Expr = sympy.S.Zero
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """A validated robot description.
+
+    ``parameters`` maps each parameter symbol to its exact value; ``uses`` names, per parameter
+    defined from others, the ones its definition reads; ``runtime`` names the parameters that the
+    generated code takes as inputs; ``text_hash`` is the SHA-256 of the spec's text, named in
+    generated preambles and used in cache keys.
+    """
+
+    name: str
+    convention: str
+    gravity: tuple[sympy.Expr, sympy.Expr, sympy.Expr]
+    parameters: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
+    links: tuple[Link, ...]
+    text_hash: str
+    warnings: tuple[str, ...] = ()
+    tool: tuple[tuple[sympy.Expr, ...], tuple[sympy.Expr, ...]] = ((0, 0, 0), (0, 0, 0))
+    runtime: tuple[str, ...] = ()
+    uses: tuple[tuple[str, tuple[str, ...]], ...] = ()
+
+    @property
+    def n(self) -> int:
+        return len(self.links)
+
+    def check_runtime(self, names: Iterable[str], path: str) -> tuple[str, ...]:
+        """``names`` (``all``: every parameter) checked to be parameters that no other parameter's
+        definition reads (it would keep the value it was defined with); ``path`` names the source."""
+        declared = [symbol.name for symbol, _ in self.parameters]
+        names = declared if list(names) == ["all"] else list(names)
+        for index, name in enumerate(names):
+            where = f"{path}[{index}]" if path == "runtime" else path
+            if name not in declared:
+                close = difflib.get_close_matches(str(name), declared, n=1)
+                hint = f"did you mean {close[0]!r}?" if close else (
+                    f"expected one of {', '.join(declared)}" if declared else "the spec has no parameters")
+                raise SpecError(f"{where}: {printable(str(name))!r} is not a parameter; {hint}")
+            if name in names[:index]:
+                raise SpecError(f"{where}: parameter {name!r} is listed twice")
+        for dependent, used in self.uses:
+            late = [name for name in used if name in names]
+            if late and dependent not in names:
+                raise SpecError(f"{path}: parameter {dependent!r} is defined from runtime parameter {late[0]!r}; "
+                                f"make {dependent!r} runtime too, or give it a value of its own")
+        return tuple(names)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(link.name for link in self.links)
+
+    def numeric(self, keep: tuple[str, ...] = ()) -> RobotSpec:
+        """The same robot with every parameter but those named in ``keep`` replaced by its value."""
+        values = {symbol: value for symbol, value in self.parameters if symbol.name not in keep}
+        kept = tuple((symbol, value) for name in keep for symbol, value in self.parameters if symbol.name == name)
+
+        def sub(expr: sympy.Expr) -> sympy.Expr:
+            return sympy.sympify(expr).xreplace(values) if values else expr
+
+        links = tuple(
+            Link(
+                name=link.name,
+                joint=link.joint,
+                a=sub(link.a),
+                alpha=sub(link.alpha),
+                d=sub(link.d),
+                theta=sub(link.theta),
+                mass=sub(link.mass),
+                com=tuple(sub(c) for c in link.com),
+                inertia=tuple(sub(c) for c in link.inertia),
+                viscous=sub(link.viscous),
+                coulomb=sub(link.coulomb),
+                armature=sub(link.armature),
+            )
+            for link in self.links
+        )
+        return RobotSpec(
+            self.name, self.convention, tuple(sub(g) for g in self.gravity), kept, links, self.text_hash, self.warnings,
+            tuple(tuple(sub(v) for v in part) for part in self.tool), keep,
+        )
+
+
+@dataclass(frozen=True)
+class UrdfReference:
+    """A YAML spec that points at a URDF file: the path as written (relative to the spec) and the
+    choices that make a serial chain of it (``lock`` maps joint names to the values they are held at)."""
+
+    urdf: str
+    name: str | None
+    base: str | None
+    tip: str | None
+    lock: tuple[tuple[str, float], ...]
+    gravity: tuple[float, float, float] | None
+    strict: bool
+    text_hash: str
+
+
+def load_spec(path: str | Path) -> RobotSpec | UrdfReference:
+    """Read and validate the spec file at ``path``."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except OSError as error:
+        raise SpecError(f"{path}: cannot read spec ({error.strerror or error})") from None
+    return parse_spec(data, source=str(path))
+
+
+def parse_spec(data: bytes | str, source: str = "<spec>") -> RobotSpec | UrdfReference:
+    """Validate spec text (bytes must be UTF-8) and return the ``RobotSpec`` (DH rows) or the
+    ``UrdfReference`` it describes."""
+    if isinstance(data, bytes):
+        try:
+            text = data.decode("utf-8")
+        except UnicodeDecodeError as error:
+            raise SpecError(f"{source}: not UTF-8 text (invalid byte at offset {error.start})") from None
+    else:
+        text = data
+    try:
+        document = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+    except yaml.MarkedYAMLError as error:
+        mark = error.problem_mark
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise SpecError(f"{source}: YAML syntax error{where}: {error.problem}") from None
+    except yaml.YAMLError as error:
+        raise SpecError(f"{source}: YAML error: {str(error).splitlines()[0]}") from None
+    except RecursionError:
+        raise SpecError(f"{source}: YAML nested too deeply") from None
+    except (ValueError, TypeError, KeyError, IndexError, AttributeError) as error:
+        # PyYAML's constructors of tagged or date-like values raise these on values they cannot take
+        raise SpecError(f"{source}: YAML value that cannot be read ({type(error).__name__}: "
+                        f"{printable(str(error).splitlines()[0] if str(error) else '')})") from None
+    try:
+        spec = _Validator(text).robot(document)
+    except SpecError as error:
+        raise SpecError(f"{source}: {error}") from None
+    if isinstance(spec, RobotSpec) and spec.warnings:
+        spec = replace(spec, warnings=tuple(f"{source}: {w}" for w in spec.warnings))
+    return spec
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """A SafeLoader that rejects duplicate mapping keys."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        if not isinstance(node, yaml.MappingNode):
+            raise yaml.constructor.ConstructorError(None, None, "expected a mapping", node.start_mark)
+        seen: set = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            try:
+                hash(key)
+            except TypeError:
+                key = []
+            if isinstance(key, (list, dict, set)):
+                raise yaml.constructor.ConstructorError(
+                    None, None, "mapping keys must be plain strings", key_node.start_mark
+                )
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r}", key_node.start_mark
+                )
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
+class _Validator:
+    """Walks the YAML document, building typed values and raising ``SpecError`` on the first fault."""
+
+    def __init__(self, text: str):
+        self.text_hash = hashlib.sha256(text.encode("utf-8")).hexdigest()
+        self.symbols: dict[str, sympy.Symbol] = {}
+        self.values: dict[sympy.Symbol, sympy.Expr] = {}
+        self.uses: dict[str, tuple[str, ...]] = {}
+        self.strict = False
+        self.warnings: list[str] = []
+
+    # -- structure -------------------------------------------------------------------------------
+
+    def mapping(self, value: Any, path: str, allowed: tuple[str, ...], required: tuple[str, ...]) -> dict:
+        if not isinstance(value, dict):
+            raise SpecError(f"{path or 'spec'}: expected a mapping with keys {', '.join(allowed)}, got {kind_of(value)}")
+        for key in value:
+            if not isinstance(key, str):
+                raise SpecError(f"{_join(path, str(key))}: keys must be strings")
+            if key not in allowed:
+                close = difflib.get_close_matches(key, allowed, n=1)
+                hint = f"; did you mean {close[0]!r}?" if close else f"; expected one of {', '.join(allowed)}"
+                raise SpecError(f"{_join(path, key)}: unknown key{hint}")
+        for key in required:
+            if key not in value:
+                raise SpecError(f"{_join(path, key)}: required key is missing")
+        return value
+
+    def identifier(self, value: Any, path: str) -> str:
+        return check_name(value, path)
+
+    def choice(self, value: Any, path: str, options: tuple[str, ...]) -> str:
+        if value not in options:
+            close = difflib.get_close_matches(str(value), options, n=1) if isinstance(value, str) else []
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise SpecError(f"{path}: expected one of {', '.join(options)}, got {shown(value)}{hint}")
+        return value
+
+    def vector(self, value: Any, path: str) -> tuple[sympy.Expr, sympy.Expr, sympy.Expr]:
+        if not isinstance(value, list) or len(value) != 3:
+            raise SpecError(f"{path}: expected a list of 3 values, got {shown(value)}")
+        return tuple(self.scalar(item, f"{path}[{index}]") for index, item in enumerate(value))
+
+    # -- values ----------------------------------------------------------------------------------
+
+    def scalar(self, value: Any, path: str) -> sympy.Expr:
+        """A number or an expression over the parameters, checked to evaluate to a finite real."""
+        if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+            raise SpecError(f"{path}: expected a number or an expression, got {shown(value)}")
+        if isinstance(value, str):
+            try:
+                expr = parse_expression(value, self.symbols)
+            except ExpressionError as error:
+                raise SpecError(f"{path}: invalid expression {value!r}: {error}") from None
+        elif isinstance(value, int):
+            expr = sympy.Integer(value)
+        else:
+            expr = sympy.Float(value)
+        self.evaluate(expr, path)
+        return expr
+
+    def evaluate(self, expr: sympy.Expr, path: str) -> float:
+        try:
+            result = complex(sympy.sympify(expr).xreplace(self.values).evalf(30))
+        except (TypeError, ValueError, OverflowError):
+            raise SpecError(f"{path}: expected a finite real value") from None
+        if abs(result.imag) > 1e-12 * max(1.0, abs(result.real)) or not math.isfinite(result.real):
+            raise SpecError(f"{path}: expected a finite real value, got {result:g}")
+        return result.real
+
+    # -- sections --------------------------------------------------------------------------------
+
+    def flag(self, value: Any, path: str) -> bool:
+        if not isinstance(value, bool):
+            raise SpecError(f"{path}: expected true or false, got {shown(value)}")
+        return value
+
+    def robot(self, document: Any) -> RobotSpec | UrdfReference:
+        if document is None:
+            raise SpecError("spec is empty; expected a mapping with name, convention and links")
+        if isinstance(document, dict) and "urdf" in document:
+            return self.urdf_reference(document)
+        top = self.mapping(document, "", _TOP_KEYS, ("name", "convention", "links"))
+        self.strict = self.flag(top.get("strict", False), "strict")
+        name = self.identifier(top["name"], "name")
+        convention = self.choice(top["convention"], "convention", CONVENTIONS)
+        self.parameters(top.get("parameters", {}))
+        gravity = self.vector(top.get("gravity", [0, 0, -9.81]), "gravity")
+        links = top["links"]
+        if not isinstance(links, list) or not links:
+            raise SpecError(f"links: expected a non-empty list of DH rows, got {shown(links)}")
+        if len(links) > _MAX_LINKS:
+            raise SpecError(f"links: at most {_MAX_LINKS} links are supported, got {len(links)}")
+        parsed = tuple(self.link(row, index) for index, row in enumerate(links))
+        names = [link.name for link in parsed]
+        for index, link_name in enumerate(names):
+            if link_name in names[:index]:
+                raise SpecError(f"links[{index}].name: joint name {link_name!r} is used twice")
+            for derived in (f"{link_name}_dot", f"{link_name}_ddot"):
+                if derived in names:
+                    raise SpecError(f"links[{names.index(derived)}].name: {derived!r} is the rate of joint {link_name!r}")
+            for derived in (link_name, f"{link_name}_dot", f"{link_name}_ddot"):
+                if derived in self.symbols:
+                    raise SpecError(f"links[{index}].name: {derived!r} (this joint's variable or rate) is also a parameter name")
+        tool = self.mapping(top.get("tool", {}), "tool", _TOOL_KEYS, ())
+        tool = tuple(self.vector(tool.get(key, [0, 0, 0]), f"tool.{key}") for key in _TOOL_KEYS)
+        spec = RobotSpec(name, convention, gravity, tuple(self.values.items()), parsed, self.text_hash,
+                         tuple(self.warnings), tool, (), tuple(self.uses.items()))
+        runtime = top.get("runtime", [])
+        if runtime != "all" and not (isinstance(runtime, list) and all(isinstance(item, str) for item in runtime)):
+            raise SpecError(f"runtime: expected a list of parameter names or all, got {shown(runtime)}")
+        return replace(spec, runtime=spec.check_runtime(["all"] if runtime == "all" else runtime, "runtime"))
+
+    def urdf_reference(self, document: dict) -> UrdfReference:
+        top = self.mapping(document, "", _URDF_KEYS, ("urdf",))
+        path = top["urdf"]
+        if not isinstance(path, str) or not path.strip():
+            raise SpecError(f"urdf: expected the path of a URDF file, relative to this spec, got {shown(path)}")
+        if "://" in path or Path(path).is_absolute():
+            raise SpecError(f"urdf: expected a relative path (no URL, no absolute path), got {path!r}")
+        links = {key: self.link_name(top[key], key) for key in ("base", "tip") if top.get(key) is not None}
+        lock = top.get("lock") or {}
+        if not isinstance(lock, dict):
+            raise SpecError(f"lock: expected a mapping of joint names to values, got {kind_of(lock)}")
+        locked = tuple((self.link_name(joint, _join("lock", str(joint))),
+                        self.evaluate(self.scalar(value, _join("lock", str(joint))), _join("lock", str(joint))))
+                       for joint, value in lock.items())
+        gravity = top.get("gravity")
+        if gravity is not None:
+            gravity = tuple(self.evaluate(g, f"gravity[{k}]") for k, g in enumerate(self.vector(gravity, "gravity")))
+        name = self.identifier(top["name"], "name") if top.get("name") is not None else None
+        return UrdfReference(path, name, links.get("base"), links.get("tip"), locked, gravity,
+                             self.flag(top.get("strict", False), "strict"), self.text_hash)
+
+    def link_name(self, value: Any, path: str) -> str:
+        if not isinstance(value, str) or not value:
+            raise SpecError(f"{path}: expected a URDF link or joint name, got {shown(value)}")
+        return value
+
+    def parameters(self, value: Any) -> None:
+        if value is None:
+            return
+        if not isinstance(value, dict):
+            raise SpecError(f"parameters: expected a mapping of names to values, got {kind_of(value)}")
+        for key, item in value.items():
+            path = _join("parameters", str(key))
+            name = self.identifier(key, path)
+            expr = self.scalar(item, path)
+            symbol = sympy.Symbol(name, real=True)
+            used = tuple(sorted(s.name for s in sympy.sympify(expr).free_symbols))
+            if used:
+                self.uses[name] = used
+            self.values[symbol] = sympy.sympify(expr).xreplace(self.values)
+            self.symbols[name] = symbol
+
+    def link(self, row: Any, index: int) -> Link:
+        path = f"links[{index}]"
+        row = self.mapping(row, path, _LINK_KEYS, ("joint", "mass", "inertia"))
+        name = self.identifier(row.get("name", f"q{index + 1}"), f"{path}.name")
+        joint = self.choice(row["joint"], f"{path}.joint", JOINT_TYPES)
+        geometry = {key: self.scalar(row.get(key, 0), f"{path}.{key}") for key in ("a", "alpha", "d", "theta")}
+        mass = self.scalar(row["mass"], f"{path}.mass")
+        check_mass(self.evaluate(mass, f"{path}.mass"), f"{path}.mass")
+        com = self.vector(row.get("com", [0, 0, 0]), f"{path}.com")
+        inertia = self.inertia(row["inertia"], f"{path}.inertia")
+        friction = self.mapping(row.get("friction", {}), f"{path}.friction", _FRICTION_KEYS, ())
+        viscous, coulomb = (self.coefficient(friction.get(key, 0), f"{path}.friction.{key}") for key in _FRICTION_KEYS)
+        return Link(name, joint, mass=mass, com=com, inertia=inertia, viscous=viscous, coulomb=coulomb,
+                    armature=self.armature(row, path), **geometry)
+
+    def coefficient(self, value: Any, path: str) -> sympy.Expr:
+        """A value that must be >= 0 (friction, armature, rotor inertia, gear ratio)."""
+        expr = self.scalar(value, path)
+        if self.evaluate(expr, path) < 0:
+            raise SpecError(f"{path}: expected a value >= 0, got {self.evaluate(expr, path):g}")
+        return expr
+
+    def armature(self, row: dict, path: str) -> sympy.Expr:
+        """The reflected rotor inertia: ``armature``, or G² Jm of ``motor: {inertia: Jm, gear_ratio: G}``."""
+        if "armature" in row and "motor" in row:
+            raise SpecError(f"{path}.motor: give either armature or motor, not both (armature = gear_ratio**2 * inertia)")
+        if "motor" in row:
+            motor = self.mapping(row["motor"], f"{path}.motor", _MOTOR_KEYS, _MOTOR_KEYS)
+            rotor, ratio = (self.coefficient(motor[key], f"{path}.motor.{key}") for key in _MOTOR_KEYS)
+            return ratio**2 * rotor
+        return self.coefficient(row.get("armature", 0), f"{path}.armature")
+
+    def inertia(self, value: Any, path: str) -> tuple[sympy.Expr, ...]:
+        table = self.mapping(value, path, INERTIA_KEYS, ("xx", "yy", "zz"))
+        entries = tuple(self.scalar(table.get(key, 0), f"{path}.{key}") for key in INERTIA_KEYS)
+        warning = check_inertia(tuple(self.evaluate(e, path) for e in entries), path, self.strict)
+        if warning:
+            self.warnings.append(warning)
+        return entries
+
+
+def _join(path: str, key: str) -> str:
+    key = printable(key)
+    return f"{path}.{key}" if path else key

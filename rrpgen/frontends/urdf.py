@@ -1,0 +1,477 @@
+"""Front end, URDF: robot XML → the ``Chain`` model, from a base link to a tip link.
+
+The XML is read by the standard library's expat with every DTD refused (so no entity expansion
+and no external entity can be declared), a size limit, and nothing else opened: meshes,
+``package://`` names and ``<transmission>``/``<gazebo>`` blocks are ignored.  Only ``<link>``,
+``<joint>`` and what they hold are read; each error names the element and its line.
+
+The chain runs from ``base`` (default: the root link) to ``tip`` (default: the end of the only
+chain of movable joints).  Fixed joints, and movable joints off the chain or named in ``lock``
+(held at the given value, default 0; a mimic joint follows the joint it mimics), are merged into
+the body they hang from: masses, centres of mass and inertia tensors combined exactly.  Bodies
+rigidly attached to the base do not move and are dropped.
+
+Exactness: an angle that is the double nearest to a multiple of π/2 (``1.5707963267948966``) is
+that multiple of ``pi``, an axis along a coordinate axis is exactly ±e_k, and a number with an
+integer value is an integer; every other number stays the double it is written as.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import re
+import xml.parsers.expat
+from dataclasses import dataclass, field
+
+import sympy
+from sympy import ImmutableMatrix as Matrix
+
+from ..errors import SpecError
+from ..model import Chain, Joint, axis_rotation, compose, inertia_matrix, rpy_rotation
+from .checks import check_inertia, check_mass, is_reserved, printable
+
+MAX_BYTES = 16 * 2**20
+MAX_MAGNITUDE = 1e100
+"""No number in a URDF is larger in magnitude: products of such numbers stay finite doubles."""
+MOVABLE = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}
+REFUSED = ("floating", "planar")
+_JOINT_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.:/\-]*\Z")
+_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?\Z")
+_IDENTITY = (Matrix.eye(3), Matrix.zeros(3, 1))
+
+
+@dataclass
+class _Element:
+    tag: str
+    attributes: dict[str, str]
+    line: int
+    children: list[_Element] = field(default_factory=list)
+
+    def find(self, tag: str) -> _Element | None:
+        return next((child for child in self.children if child.tag == tag), None)
+
+
+@dataclass(frozen=True)
+class _Body:
+    """Inertial data in some frame: mass, centre of mass and inertia about it."""
+
+    mass: sympy.Expr
+    com: Matrix
+    inertia: Matrix
+
+
+@dataclass(frozen=True)
+class _Joint:
+    name: str
+    kind: str
+    parent: str
+    child: str
+    origin: tuple[Matrix, Matrix]
+    axis: Matrix
+    viscous: sympy.Expr
+    coulomb: sympy.Expr
+    mimic: tuple[str, float, float] | None
+    line: int
+
+
+@dataclass(frozen=True)
+class UrdfChain:
+    """What the reader made of a URDF: the chain and what it did to get it (one line each)."""
+
+    chain: Chain
+    notes: tuple[str, ...]
+    warnings: tuple[str, ...]
+
+
+def parse_urdf(data: bytes | str, source: str = "<urdf>", *, base: str | None = None, tip: str | None = None,
+               lock: dict[str, float] | None = None, name: str | None = None,
+               gravity: tuple[float, float, float] | None = None, strict: bool = False) -> UrdfChain:
+    """The serial chain from ``base`` to ``tip`` of the URDF text ``data``; ``SpecError`` if the
+    file or the choices cannot give one."""
+    try:
+        raw = data.encode("utf-8") if isinstance(data, str) else data
+    except UnicodeEncodeError as error:
+        raise SpecError(f"{source}: not UTF-8 text (a lone surrogate at offset {error.start})") from None
+    if len(raw) > MAX_BYTES:
+        raise SpecError(f"{source}: URDF is {len(raw):,} bytes; at most {MAX_BYTES:,} are read")
+    reader = _Reader(source, strict)
+    robot = reader.document(raw)
+    gravity = tuple(float(g) for g in (gravity if gravity is not None else (0, 0, -9.81)))
+    lock = {joint: float(value) for joint, value in (lock or {}).items()}
+    choices = repr((base, tip, sorted(lock.items()), name, gravity))
+    digest = hashlib.sha256(raw + b"\0" + choices.encode()).hexdigest()
+    return reader.chain(robot, base, tip, lock, name, gravity, digest)
+
+
+def robot_identifier(text: str) -> str:
+    """A robot name made into an identifier: other characters become _, a leading digit gets r_."""
+    name = re.sub(r"\W", "_", text, flags=re.ASCII).strip("_") or "robot"
+    name = f"r_{name}" if name[0].isdigit() else name
+    return f"{name}_robot" if is_reserved(name) else name
+
+
+class _Reader:
+    def __init__(self, source: str, strict: bool):
+        self.source, self.strict = source, strict
+        self.warnings: list[str] = []
+
+    def error(self, element: _Element | None, message: str) -> SpecError:
+        where = f", line {element.line}" if element is not None else ""
+        return SpecError(f"{self.source}{where}: {message}")
+
+    # -- XML ------------------------------------------------------------------------------------
+
+    def document(self, raw: bytes) -> _Element:
+        """The element tree of ``raw``, refusing any DTD, then the checked ``<robot>`` root."""
+        parser = xml.parsers.expat.ParserCreate()
+        stack: list[_Element] = []
+        roots: list[_Element] = []
+
+        def start(tag: str, attributes: dict[str, str]) -> None:
+            element = _Element(tag, attributes, parser.CurrentLineNumber)
+            (stack[-1].children if stack else roots).append(element)
+            stack.append(element)
+
+        def refuse_dtd(*_) -> None:
+            raise SpecError(f"{self.source}, line {parser.CurrentLineNumber}: a DOCTYPE (DTD, entities) is not "
+                            "accepted in a URDF")
+
+        parser.StartElementHandler = start
+        parser.EndElementHandler = lambda tag: stack.pop()
+        parser.StartDoctypeDeclHandler = refuse_dtd
+        parser.EntityDeclHandler = refuse_dtd
+        parser.ExternalEntityRefHandler = refuse_dtd
+        try:
+            parser.Parse(raw, True)
+        except xml.parsers.expat.ExpatError as error:
+            message = xml.parsers.expat.ErrorString(error.code)
+            raise SpecError(f"{self.source}, line {error.lineno}: malformed XML: {message}") from None
+        except (LookupError, ValueError) as error:  # an encoding the declaration names but Python lacks
+            raise SpecError(f"{self.source}: cannot read the XML ({printable(str(error))})") from None
+        if not roots or roots[0].tag != "robot":
+            raise SpecError(f"{self.source}: expected a <robot> root element, got "
+                            f"{'<' + roots[0].tag + '>' if roots else 'no element'}")
+        return roots[0]
+
+    def attribute(self, element: _Element, key: str, what: str) -> str:
+        value = element.attributes.get(key)
+        if value is None or not value.strip():
+            raise self.error(element, f"{what}: missing attribute {key}=")
+        return value.strip()
+
+    def numbers(self, element: _Element | None, key: str, count: int, what: str, default: str) -> list[float]:
+        text = default if element is None else element.attributes.get(key, default)
+        parts = text.split()
+        if len(parts) != count or not all(_NUMBER.match(p) for p in parts):
+            raise self.error(element, f"{what} <{element.tag}> {key}=: expected {count} finite number"
+                             f"{'s' * (count > 1)}, got {text!r}")
+        values = [float(p) for p in parts]
+        if not all(abs(v) <= MAX_MAGNITUDE for v in values):
+            raise self.error(element, f"{what} <{element.tag}> {key}=: expected numbers of magnitude at most "
+                             f"{MAX_MAGNITUDE:g}, got {text!r}")
+        return values
+
+    def origin(self, element: _Element, what: str) -> tuple[Matrix, Matrix]:
+        origin = element.find("origin")
+        xyz = self.numbers(origin, "xyz", 3, what, "0 0 0")
+        roll, pitch, yaw = (_angle(v) for v in self.numbers(origin, "rpy", 3, what, "0 0 0"))
+        return rpy_rotation(roll, pitch, yaw), Matrix([_exact(v) for v in xyz])
+
+    # -- elements -------------------------------------------------------------------------------
+
+    def link(self, element: _Element) -> tuple[str, _Body | None]:
+        name = self.attribute(element, "name", "<link>")
+        inertial = element.find("inertial")
+        if inertial is None:
+            return name, None
+        what = f"link {name!r} <inertial>"
+        mass_element, inertia_element = inertial.find("mass"), inertial.find("inertia")
+        if mass_element is None or inertia_element is None:
+            missing = "<mass>" if mass_element is None else "<inertia>"
+            raise self.error(inertial, f"{what}: missing {missing}")
+        (mass,) = self.numbers(mass_element, "value", 1, what, "")
+        check_mass(mass, f"{self.source}, line {mass_element.line}: {what} <mass> value=")
+        keys = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+        entries = []
+        for key in keys:
+            entries += self.numbers(inertia_element, key, 1, what, "")
+        warning = check_inertia(tuple(entries), f"{self.source}, line {inertia_element.line}: {what} <inertia>",
+                                self.strict)
+        if warning:
+            self.warnings.append(warning)
+        rotation, com = self.origin(inertial, what)
+        inertia = rotation * inertia_matrix(tuple(_exact(v) for v in entries)) * rotation.T
+        return name, _Body(_exact(mass), com, Matrix(inertia))
+
+    def joint(self, element: _Element) -> _Joint:
+        name = self.attribute(element, "name", "<joint>")
+        what = f"joint {name!r}"
+        kind = self.attribute(element, "type", what)
+        if kind in REFUSED:
+            raise self.error(element, f"{what}: a {kind} joint is not supported (rrpgen builds fixed-base serial "
+                             "chains of revolute, continuous and prismatic joints)")
+        if kind not in (*MOVABLE, "fixed"):
+            raise self.error(element, f"{what}: unknown type {kind!r}; expected revolute, continuous, prismatic or fixed")
+        ends = []
+        for end in ("parent", "child"):
+            tag = element.find(end)
+            if tag is None:
+                raise self.error(element, f"{what}: missing <{end} link=...>")
+            ends.append(self.attribute(tag, "link", f"{what} <{end}>"))
+        axis_element = element.find("axis")
+        axis = self.numbers(axis_element, "xyz", 3, what, "1 0 0")
+        length = math.hypot(*axis)
+        if kind in MOVABLE and length < 1e-9:
+            raise self.error(axis_element or element, f"{what} <axis> xyz=: expected a nonzero vector")
+        dynamics = element.find("dynamics")
+        damping, friction = (self.numbers(dynamics, key, 1, what, "0")[0] for key in ("damping", "friction"))
+        for key, value in (("damping", damping), ("friction", friction)):
+            if value < 0:
+                raise self.error(dynamics, f"{what} <dynamics> {key}=: expected a coefficient >= 0, got {value:g}")
+        mimic_element = element.find("mimic")
+        mimic = None
+        if mimic_element is not None:
+            mimic = (self.attribute(mimic_element, "joint", f"{what} <mimic>"),
+                     self.numbers(mimic_element, "multiplier", 1, what, "1")[0],
+                     self.numbers(mimic_element, "offset", 1, what, "0")[0])
+        return _Joint(name, MOVABLE.get(kind, "fixed"), ends[0], ends[1], self.origin(element, what),
+                      _unit(axis, length), _exact(damping), _exact(friction), mimic, element.line)
+
+    # -- the chain ------------------------------------------------------------------------------
+
+    def chain(self, robot: _Element, base: str | None, tip: str | None, lock: dict[str, float],
+              name: str | None, gravity: tuple[float, float, float], digest: str) -> UrdfChain:
+        """The chain from ``base`` to ``tip`` with the joints in ``lock`` held, and what was done."""
+        root = self.tree(robot)
+        base = base or root
+        if base not in self.bodies:
+            raise SpecError(f"{self.source}: base link {base!r} is not in the URDF")
+        tip = tip or self.default_tip(base, lock)
+        if tip not in self.bodies:
+            raise SpecError(f"{self.source}: tip link {tip!r} is not in the URDF")
+        for joint_name in lock:
+            if joint_name not in self.joints:
+                raise SpecError(f"{self.source}: cannot lock joint {joint_name!r}: no such joint")
+            if self.joints[joint_name].kind == "fixed":
+                raise SpecError(f"{self.source}: cannot lock joint {joint_name!r}: it is fixed already")
+        path = self.path(base, tip)
+        movable = [j for j in path if j.kind != "fixed" and j.name not in lock]
+        if not movable:
+            raise SpecError(f"{self.source}: no movable joint between base {base!r} and tip {tip!r}")
+        self.check_coordinates(movable)
+        values = self.locked_values(path, movable, lock)
+        notes = []
+        if values:
+            notes.append("locked joints: " + ", ".join(
+                f"{printable(j)} = {v:g}" + (" (mimic)" if self.joints[j].mimic and j not in lock else "")
+                for j, v in values.items()))
+        fixed = [j.name for j in path if j.kind == "fixed"]
+        if fixed:
+            notes.append("fixed joints merged on the chain: " + _names(fixed))
+        model_joints, tool = self.model_joints(path, movable, values)
+        robot_name = name or robot_identifier(robot.attributes.get("name", "robot"))
+        chain = Chain(robot_name, tuple(model_joints), Matrix([_exact(v) for v in gravity]), "URDF", digest, tool=tool)
+        return UrdfChain(chain, tuple(notes), tuple(self.warnings))
+
+    def tree(self, robot: _Element) -> str:
+        """Read every link and joint, check that they form a tree, and give its root link."""
+        self.bodies: dict[str, _Body | None] = {}
+        self.joints: dict[str, _Joint] = {}
+        lines: dict[str, int] = {}
+        parent_joint: dict[str, _Joint] = {}
+        for element in robot.children:
+            if element.tag == "link":
+                link, body = self.link(element)
+                if link in self.bodies:
+                    raise self.error(element, f"link {link!r} is defined twice (first at line {lines[link]})")
+                self.bodies[link], lines[link] = body, element.line
+        for element in robot.children:
+            if element.tag != "joint":
+                continue
+            joint = self.joint(element)
+            if joint.name in self.joints:
+                raise self.error(element, f"joint {joint.name!r} is defined twice (first at line "
+                                 f"{self.joints[joint.name].line})")
+            for end in (joint.parent, joint.child):
+                if end not in self.bodies:
+                    raise self.error(element, f"joint {joint.name!r}: link {end!r} is not defined")
+            if joint.child in parent_joint:
+                raise self.error(element, f"joint {joint.name!r}: link {joint.child!r} already has a parent joint "
+                                 f"({parent_joint[joint.child].name!r}); a URDF is a tree")
+            self.joints[joint.name], parent_joint[joint.child] = joint, joint
+        if not self.bodies:
+            raise self.error(robot, "<robot> has no <link>")
+        roots = [link for link in self.bodies if link not in parent_joint]
+        if len(roots) != 1:
+            raise self.error(robot, "the joints form a cycle" if not roots else
+                             f"expected one root link, found {len(roots)}: {_names(roots)}")
+        self.children: dict[str, list[_Joint]] = {link: [] for link in self.bodies}
+        self.parents = parent_joint
+        for joint in self.joints.values():
+            self.children[joint.parent].append(joint)
+        unreached = sorted(set(self.bodies) - self.descendants(roots[0]))
+        if unreached:
+            raise self.error(robot, f"links {_names(unreached)} are joined in a cycle, not reached from the root")
+        return roots[0]
+
+    def check_coordinates(self, movable: list[_Joint]) -> None:
+        """The chain joints name the coordinates: plain names, no rate of one another, no mimic."""
+        names = {joint.name for joint in movable}
+        for joint in movable:
+            if not _JOINT_NAME.match(joint.name):
+                raise SpecError(f"{self.source}, line {joint.line}: joint name {joint.name!r} on the chain: expected "
+                                "a letter or digit, then letters, digits and _ . : / - (it names a coordinate)")
+            for rate in (joint.name + "_dot", joint.name + "_ddot"):
+                if rate in names:
+                    raise SpecError(f"{self.source}, line {joint.line}: joint names {joint.name!r} and {rate!r} "
+                                    "clash (the second is the rate of the first)")
+            if joint.mimic:
+                raise SpecError(f"{self.source}, line {joint.line}: joint {joint.name!r} on the chain mimics "
+                                f"{joint.mimic[0]!r}; coupled joints are not supported: lock it or choose another tip")
+
+    def descendants(self, link: str) -> set[str]:
+        found, stack = set(), [link]
+        while stack:
+            current = stack.pop()
+            if current not in found:
+                found.add(current)
+                stack.extend(j.child for j in self.children[current])
+        return found
+
+    def default_tip(self, base: str, lock: dict[str, float]) -> str:
+        """The end of the longest chain of movable joints not in ``lock``, if every other chain is
+        part of it."""
+        leaves = sorted(link for link in self.descendants(base) if not self.children[link])
+        chains = {leaf: [j.name for j in self.path(base, leaf) if j.kind != "fixed" and j.name not in lock]
+                  for leaf in leaves}
+        longest = max(chains.values(), key=len)
+        if not longest:
+            raise SpecError(f"{self.source}: no movable joint below the base link {base!r}")
+        if all(c == longest[:len(c)] for c in chains.values()):
+            return self.joints[longest[-1]].child
+        raise SpecError(f"{self.source}: several chains end below {base!r}, at the leaf links "
+                        f"{_names(leaves)}; choose one with --tip (or tip: in a YAML spec)")
+
+    def path(self, base: str, tip: str) -> list[_Joint]:
+        """The joints from ``base`` down to ``tip``."""
+        joints, link = [], tip
+        while link != base:
+            joint = self.parents.get(link)
+            if joint is None:
+                raise SpecError(f"{self.source}: the tip link {tip!r} is not below the base link {base!r}")
+            joints.append(joint)
+            link = joint.parent
+        return joints[::-1]
+
+
+    def locked_values(self, path: list[_Joint], movable: list[_Joint], lock: dict[str, float]) -> dict[str, float]:
+        """Every movable joint that is not a chain joint, with the value it is held at."""
+        chain_names = {j.name for j in movable}
+        below = set().union(*(self.descendants(j.child) for j in movable))
+        held = sorted(j.name for link in below for j in self.children[link] if j.kind != "fixed" and j.name not in chain_names)
+        held += [j.name for j in path if j.name in lock]
+        values: dict[str, float] = {}
+        for joint_name in held:
+            joint = self.joints[joint_name]
+            if joint_name in lock or joint.mimic is None:
+                values[joint_name] = lock.get(joint_name, 0.0)
+                continue
+            leader, multiplier, offset = joint.mimic
+            if leader in chain_names:
+                raise SpecError(f"{self.source}, line {joint.line}: joint {joint_name!r} mimics the chain joint "
+                                f"{leader!r}; coupled joints are not supported: lock {joint_name!r} with --lock")
+            values[joint_name] = multiplier * lock.get(leader, 0.0) + offset
+        return values
+
+    def model_joints(self, path: list[_Joint], movable: list[_Joint],
+                     values: dict[str, float]) -> tuple[list[Joint], tuple[Matrix, Matrix]]:
+        """One model joint per chain joint, with its placement and the merged body it moves; and the
+        tip link's frame in the last body frame (the tool frame)."""
+        placement = _IDENTITY
+        result = []
+        for joint in path:
+            placement = compose(placement, joint.origin)
+            if joint in movable:
+                body_links = self.rigid(joint.child, path, values)
+                body = _merge([(self.transform_body(link, frame)) for link, frame in body_links])
+                result.append(Joint(joint.name, joint.kind, placement[0], placement[1], joint.axis, sympy.S.Zero,
+                                    body.mass, body.com, body.inertia, joint.viscous, joint.coulomb))
+                placement = _IDENTITY
+            else:
+                placement = compose(placement, self.held(joint, values))
+        return result, placement
+
+    def rigid(self, link: str, path: list[_Joint], values: dict[str, float]) -> list[tuple[str, tuple[Matrix, Matrix]]]:
+        """The links moving rigidly with ``link`` (held joints included) and their frames in its frame."""
+        chain_joints = {j.name for j in path if j.kind != "fixed" and j.name not in values}
+        found, stack = [], [(link, _IDENTITY)]
+        while stack:
+            current, frame = stack.pop()
+            found.append((current, frame))
+            for joint in sorted(self.children[current], key=lambda j: j.name, reverse=True):
+                if joint.name not in chain_joints:
+                    stack.append((joint.child, compose(compose(frame, joint.origin), self.held(joint, values))))
+        return found
+
+    def held(self, joint: _Joint, values: dict[str, float]) -> tuple[Matrix, Matrix]:
+        """The motion of a fixed or held joint at its value."""
+        if joint.kind == "fixed" or values.get(joint.name, 0.0) == 0:
+            return _IDENTITY
+        value = _exact(values[joint.name])
+        if joint.kind == "revolute":
+            return axis_rotation(joint.axis, value), Matrix.zeros(3, 1)
+        return Matrix.eye(3), joint.axis * value
+
+    def transform_body(self, link: str, frame: tuple[Matrix, Matrix]) -> _Body | None:
+        body = self.bodies[link]
+        if body is None:
+            return None
+        rotation, translation = frame
+        return _Body(body.mass, Matrix(rotation * body.com + translation), Matrix(rotation * body.inertia * rotation.T))
+
+
+def _names(names: list[str]) -> str:
+    """Names for a one-line message: as they are when printable, else as reprs."""
+    return ", ".join(printable(name) for name in names)
+
+
+def _merge(bodies: list[_Body | None]) -> _Body:
+    """One body of several in the same frame: total mass, combined centre of mass, and the inertia
+    tensors moved to it by the parallel-axis theorem (exact arithmetic; one body passes unchanged)."""
+    present = [b for b in bodies if b is not None and (b.mass != 0 or b.inertia != Matrix.zeros(3, 3))]
+    if not present:
+        return _Body(sympy.S.Zero, Matrix.zeros(3, 1), Matrix.zeros(3, 3))
+    if len(present) == 1:
+        return present[0]
+    mass = sympy.Add(*(b.mass for b in present))
+    com = Matrix(sum((b.mass * b.com for b in present), Matrix.zeros(3, 1)) / mass) if mass != 0 else Matrix.zeros(3, 1)
+    inertia = Matrix.zeros(3, 3)
+    for b in present:
+        d = b.com - com
+        inertia += b.inertia + b.mass * ((d.T * d)[0] * Matrix.eye(3) - d * d.T)
+    return _Body(mass, com, Matrix(inertia))
+
+
+def _exact(value: float) -> sympy.Expr:
+    """An integer-valued double as an Integer, any other as the Float it is."""
+    value = float(value)
+    if value.is_integer() and abs(value) < 2**53:
+        return sympy.Integer(int(value))
+    return sympy.Float(value)
+
+
+def _angle(value: float) -> sympy.Expr:
+    """k π/2 when ``value`` is the double nearest to it, else ``value`` as written."""
+    k = round(value / (math.pi / 2))
+    if k and abs(k) <= 64 and value in (k * (math.pi / 2), float(k * sympy.pi / 2)):
+        return k * sympy.pi / 2
+    return _exact(value)
+
+
+def _unit(axis: list[float], length: float) -> Matrix:
+    """``axis`` scaled to unit length; exactly ±e_k when it lies along a coordinate axis."""
+    nonzero = [k for k in range(3) if axis[k] != 0]
+    if len(nonzero) == 1:
+        return Matrix([int(math.copysign(1, axis[k])) if k in nonzero else 0 for k in range(3)])
+    return Matrix([_exact(v) if length == 1 else sympy.Float(v / length) for v in axis])

@@ -1,0 +1,150 @@
+"""Optimize: ``Dynamics`` → ``Kernels``.
+
+For each public function of the generated module, the statements its outputs need (dead code is
+dropped), one ``sympy.cse`` pass over them to share what the tape's hash-consing missed, temps
+renumbered ``x0, x1, ...`` in a dependency order, and operation counts before and after sharing.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import sympy
+
+from ..arithmetic import count_ops
+from ..derive.tape import Tape
+from ..derive.types import Dynamics
+from .catalogue import KERNEL_SPECS, KernelSpec, result_shape
+
+Expr = sympy.Expr
+
+
+@dataclass(frozen=True)
+class Kernel:
+    """One function's straight-line program.
+
+    ``temps`` are ``(symbol, expression)`` in evaluation order; ``results`` give each output entry;
+    ``ops`` counts operations as emitted, ``ops_unshared`` as if every temp were written out;
+    ``part_names`` name the results of a kernel with several (a tuple ``shape``).
+    """
+
+    name: str
+    inputs: tuple[str, ...]
+    output: str
+    shape: str | tuple[str, ...]
+    doc: str
+    temps: tuple[tuple[sympy.Symbol, Expr], ...]
+    results: tuple[Expr, ...]
+    ops: int
+    ops_unshared: int
+    part_names: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Kernels:
+    """All kernels of one robot and the C name of each input symbol (``q[0]``, ``qd[2]``,
+    ``params[1]``...); ``runtime_names``/``runtime_values`` the parameters every kernel takes in
+    ``params`` and their spec values; ``parameter_values`` the inertial parameters π at those."""
+
+    name: str
+    n: int
+    joint_names: tuple[str, ...]
+    method: str
+    kernels: tuple[Kernel, ...]
+    input_names: dict[sympy.Symbol, str]
+    parameter_names: tuple[str, ...]
+    parameter_values: tuple[float, ...]
+    base_parameter_names: tuple[str, ...] = ()
+    base_parameter_map: tuple[tuple[float, ...], ...] = ()
+    runtime_names: tuple[str, ...] = ()
+    runtime_values: tuple[float, ...] = ()
+
+    def shape(self, kind: str) -> tuple[int, ...]:
+        """The array shape of one result of a kernel of ``kind`` (see ``catalogue.result_shape``)."""
+        return result_shape(kind, self.n, len(self.parameter_names), len(self.base_parameter_names))
+
+
+def optimize(dynamics: Dynamics, shared: bool = True, terms: bool = False) -> Kernels:
+    """Kernels for every public function (``terms`` only if asked for, the regressor and the
+    derivatives where the dynamics has them); ``shared=False`` skips the final ``sympy.cse`` pass."""
+    chain = dynamics.chain
+    input_names: dict[sympy.Symbol, str] = {}
+    for array, symbols in (("q", chain.q), ("qd", chain.qd), ("qdd", chain.qdd), ("tau", dynamics.tau_in)):
+        input_names.update({symbol: f"{array}[{i}]" for i, symbol in enumerate(symbols)})
+    input_names.update({symbol: f"params[{i}]" for i, (symbol, _) in enumerate(chain.parameters)})
+    defaults = dict(chain.parameters)
+    present = {"": True, "terms": terms, "regressor": dynamics.regressor is not None, "derivatives": dynamics.derivatives is not None}
+    specs = [spec for spec in KERNEL_SPECS if present[spec.group]]
+    kernels = tuple(_kernel(dynamics, spec, shared) for spec in specs)
+    base = dynamics.base
+    return Kernels(chain.name, chain.n, tuple(j.name for j in chain.joints), dynamics.method, kernels, input_names,
+                   dynamics.parameter_names, tuple(float(v.xreplace(defaults)) for v in dynamics.parameter_values),
+                   base.names if base else (), base.map if base else (),
+                   tuple(symbol.name for symbol, _ in chain.parameters), tuple(float(v) for _, v in chain.parameters))
+
+
+def _kernel(dynamics: Dynamics, spec: KernelSpec, shared: bool) -> Kernel:
+    tape = dynamics.tape
+    outputs = [sympy.sympify(e) for e in spec.select(dynamics)]
+    unshared = sum(tape.unshared_ops(outputs))
+    ordered, outputs = program(tape, outputs, shared)
+    joints = dynamics.chain.joints
+    armature, friction = any(j.armature != 0 for j in joints), any(j.viscous != 0 or j.coulomb != 0 for j in joints)
+    doc = spec.doc.format(armature=" (armature Ia on the diagonal)" if armature else "",
+                          friction=" + Fv qd + Fc sign(qd)" if friction else "",
+                          minus_friction=" - Fv qd - Fc sign(qd)" if friction else "",
+                          rotors=" (rotors included)" if armature else "")
+    prefix = _temp_prefix(dynamics)
+    renaming = {old: sympy.Symbol(f"{prefix}{k}", real=True) for k, (old, _) in enumerate(ordered)}
+    temps = tuple((renaming[old], expr.xreplace(renaming)) for old, expr in ordered)
+    results = tuple(sympy.sympify(e).xreplace(renaming) for e in outputs)
+    ops = sum(count_ops(e) for _, e in temps) + sum(count_ops(e) for e in results)
+    return Kernel(spec.name, spec.inputs, spec.output, spec.shape, doc, temps, results, ops, unshared, spec.part_names)
+
+
+def program(tape: Tape, outputs: list[Expr], shared: bool = True) -> tuple[list[tuple[sympy.Symbol, Expr]], list[Expr]]:
+    """The straight-line program of ``outputs``: the tape's statements they need (dead code
+    dropped), one ``sympy.cse`` pass over them unless ``shared`` is off, each statement after
+    the ones it uses; returns (statements, outputs in terms of them)."""
+    definitions = {symbol: tape.definitions[symbol] for symbol in tape.dependencies(outputs)}
+    if shared and definitions:
+        symbols = list(definitions)
+        generator = sympy.numbered_symbols("_c", real=True)
+        replacements, reduced = sympy.cse([definitions[s] for s in symbols] + outputs, symbols=generator, order="none")
+        definitions = dict(replacements) | dict(zip(symbols, reduced[: len(symbols)]))
+        outputs = reduced[len(symbols):]
+    return _order(definitions, outputs), outputs
+
+
+def _temp_prefix(dynamics: Dynamics) -> str:
+    """``x`` for temps x0, x1, ..., or the first other letter that no input symbol is named like."""
+    chain = dynamics.chain
+    names = {symbol.name for symbol in (*chain.q, *chain.qd, *chain.qdd, *(s for s, _ in chain.parameters))}
+    return next(p for p in ("x", "t", "u", "w", "v", "xt") if not any(re.fullmatch(p + r"\d+", n) for n in names))
+
+
+def _order(definitions: dict[sympy.Symbol, Expr], outputs: list[Expr]) -> list[tuple[sympy.Symbol, Expr]]:
+    """Definitions reachable from ``outputs``, each after the ones it uses (depth first, stable)."""
+    ordered: list[tuple[sympy.Symbol, Expr]] = []
+    done: set[sympy.Symbol] = set()
+    position = {symbol: index for index, symbol in enumerate(definitions)}
+    for root in outputs:
+        stack = [(s, False) for s in sorted(_temps(root, definitions), key=position.get, reverse=True)]
+        while stack:
+            symbol, expanded = stack.pop()
+            if symbol in done:
+                continue
+            if expanded:
+                done.add(symbol)
+                ordered.append((symbol, definitions[symbol]))
+                continue
+            stack.append((symbol, True))
+            children = [s for s in _temps(definitions[symbol], definitions) if s not in done]
+            stack.extend((s, False) for s in sorted(children, key=position.get, reverse=True))
+    return ordered
+
+
+def _temps(expr: Expr, definitions: dict[sympy.Symbol, Expr]) -> set[sympy.Symbol]:
+    return {s for s in sympy.sympify(expr).free_symbols if s in definitions}
+

@@ -1,0 +1,151 @@
+"""Independent models for the tests: Pinocchio built from the same DH rows or read from the same
+URDF by Pinocchio's own parser, and finite differences.
+
+Only the spec stage of rrpgen is used here (to read the YAML); kinematics and dynamics are
+rebuilt from the DH rows with numpy and Pinocchio.  URDFs are read by ``pinocchio.buildModelFromXML``
+alone, with joints off the chain locked by ``pinocchio.buildReducedModel``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from rrpgen.frontends.spec import RobotSpec
+
+
+def _f(expr) -> float:
+    return float(expr)
+
+
+def _rx(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def _rz(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def _se3(rotation: np.ndarray, translation) -> pin.SE3:
+    return pin.SE3(np.asarray(rotation, float), np.asarray(translation, float))
+
+
+class Pinocchio:
+    """Numpy-style accessors for each dynamics quantity of a Pinocchio model with one
+    coordinate per joint (continuous joints, nq = 2 in Pinocchio, take (cos q, sin q))."""
+
+    def configuration(self, q) -> np.ndarray:
+        q = np.asarray(q, float)
+        if self.model.nq == self.n:
+            return q
+        result = np.empty(self.model.nq)
+        for joint in self.model.joints[1:]:
+            angle = q[joint.idx_v]
+            result[joint.idx_q:joint.idx_q + joint.nq] = [np.cos(angle), np.sin(angle)] if joint.nq == 2 else [angle]
+        return result
+
+    def M(self, q):
+        M = pin.crba(self.model, self.data, self.configuration(q)).copy()
+        return np.triu(M) + np.triu(M, 1).T
+
+    def g(self, q):
+        return pin.computeGeneralizedGravity(self.model, self.data, self.configuration(q)).copy()
+
+    def bias(self, q, qd):
+        return pin.nonLinearEffects(self.model, self.data, self.configuration(q), np.asarray(qd, float)).copy()
+
+    def Cqd(self, q, qd):
+        return self.bias(q, qd) - self.g(q)
+
+    def tau(self, q, qd, qdd):
+        return pin.rnea(self.model, self.data, self.configuration(q), *(np.asarray(v, float) for v in (qd, qdd))).copy()
+
+    def qdd(self, q, qd, tau):
+        return pin.aba(self.model, self.data, self.configuration(q), *(np.asarray(v, float) for v in (qd, tau))).copy()
+
+    def kinetic(self, q, qd):
+        return float(pin.computeKineticEnergy(self.model, self.data, self.configuration(q), np.asarray(qd, float)))
+
+    def potential(self, q):
+        return float(pin.computePotentialEnergy(self.model, self.data, self.configuration(q)))
+
+    def christoffel(self, q, qd, step: float = 1e-6):
+        """The Christoffel C(q, qd) from central differences of Pinocchio's M."""
+        return christoffel(self.M, q, qd, step)
+
+
+class PinocchioUrdf(Pinocchio):
+    """Pinocchio's own reading of a URDF text, with the joints in ``lock`` held at their values.
+
+    Pinocchio's RNEA and ABA leave out the joint friction it reads from ``<dynamics damping
+    friction>`` (``model.damping``, ``model.friction``); ``tau`` and ``qdd`` add it as
+    damping q̇ + friction sign(q̇)."""
+
+    def friction(self, qd):
+        qd = np.asarray(qd, float)
+        return self.model.damping * qd + self.model.friction * np.sign(qd)
+
+    def tau(self, q, qd, qdd):
+        return super().tau(q, qd, qdd) + self.friction(qd)
+
+    def qdd(self, q, qd, tau):
+        return super().qdd(q, qd, np.asarray(tau, float) - self.friction(qd))
+
+    def __init__(self, text: str, lock: dict[str, float] | None = None):
+        model = pin.buildModelFromXML(text)
+        lock = lock or {}
+        if lock:
+            reference = pin.neutral(model)
+            ids = []
+            for name, value in lock.items():
+                joint = model.joints[model.getJointId(name)]
+                reference[joint.idx_q:joint.idx_q + joint.nq] = [np.cos(value), np.sin(value)] if joint.nq == 2 else [value]
+                ids.append(model.getJointId(name))
+            model = pin.buildReducedModel(model, ids, reference)
+        self.model, self.data = model, model.createData()
+        self.n = model.nv
+        self.joint_names = tuple(model.names[1:])
+
+
+class PinocchioArm(Pinocchio):
+    """A Pinocchio model of ``spec`` with numpy-style accessors for each dynamics quantity."""
+
+    def __init__(self, spec: RobotSpec):
+        spec = spec.numeric()
+        model = pin.Model()
+        parent = 0
+        previous = None
+        for link in spec.links:
+            a, alpha, d, theta = (_f(v) for v in (link.a, link.alpha, link.d, link.theta))
+            motion = _se3(_rz(theta), [0, 0, d])  # the constant part of Rz(theta) Tz(d)
+            if spec.convention == "modified":
+                placement = _se3(_rx(alpha), [0, 0, 0]) * _se3(np.eye(3), [a, 0, 0]) * motion
+                body = pin.SE3.Identity()
+            else:
+                before = pin.SE3.Identity() if previous is None else (
+                    _se3(np.eye(3), [_f(previous.a), 0, 0]) * _se3(_rx(_f(previous.alpha)), [0, 0, 0]))
+                placement = before * motion
+                body = _se3(np.eye(3), [a, 0, 0]) * _se3(_rx(alpha), [0, 0, 0])
+            joint = pin.JointModelRZ() if link.joint == "revolute" else pin.JointModelPZ()
+            parent = model.addJoint(parent, joint, placement, link.name)
+            xx, yy, zz, xy, xz, yz = (_f(v) for v in link.inertia)
+            inertia = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+            model.appendBodyToJoint(parent, pin.Inertia(_f(link.mass), np.array([_f(c) for c in link.com]), inertia), body)
+            previous = link
+        model.gravity.linear = np.array([_f(g) for g in spec.gravity])
+        self.model, self.data, self.n = model, model.createData(), spec.n
+
+
+def christoffel(mass_matrix, q, qd, step: float = 1e-6) -> np.ndarray:
+    """C_ij = Σ_k ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j - ∂M_jk/∂q_i) qd_k, derivatives by central differences."""
+    q = np.asarray(q, float)
+    n = q.size
+    dM = np.empty((n, n, n))  # dM[k] = ∂M/∂q_k
+    for k in range(n):
+        e = np.zeros(n)
+        e[k] = step
+        dM[k] = (mass_matrix(q + e) - mass_matrix(q - e)) / (2 * step)
+    gamma = 0.5 * (np.einsum("kij->ijk", dM) + np.einsum("jik->ijk", dM) - np.einsum("ijk->ijk", dM))
+    return gamma @ np.asarray(qd, float)

@@ -1,0 +1,2 @@
+"""The user tools on top of the pipeline: ``show`` (the equations, in text, Markdown or LaTeX),
+``check`` (the derivations against each other), ``new`` (a starter spec)."""

@@ -1,0 +1,151 @@
+"""``rrpgen check``: the two derivations against each other, and the properties that must hold.
+
+Both derivations run on the numeric spec; their outputs are evaluated on the tape (numpy) at random
+states.  Where the expressions are small, the Lagrange-Euler and Newton-Euler mass matrices and
+gravity vectors are also compared symbolically.  Each line of the report is one property with its
+worst deviation, relative to max(1, |reference|).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import sympy
+
+from ..derive.dynamics import Dynamics, derive
+from ..frontends.robot import Robot
+
+TOLERANCE = 1e-9
+_SYMBOLIC_BUDGET = 400
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One checked property: what, the worst deviation seen, and whether it is within tolerance."""
+
+    name: str
+    deviation: float
+    ok: bool
+    how: str
+
+
+def check(robot: Robot, states: int = 50, seed: int = 0) -> list[Finding]:
+    """Derive ``robot`` both ways and check agreement and the structural properties."""
+    chain = robot.numeric()
+    fast, paper = derive(chain, "newton_euler"), derive(chain, "lagrange")
+    n = chain.n
+    rng = np.random.default_rng(seed)
+    inputs = {s: rng.uniform(-np.pi, np.pi, states) for s in chain.q}
+    inputs |= {s: rng.uniform(-2, 2, states) for s in (*chain.qd, *chain.qdd, *fast.tau_in, *paper.tau_in)}
+    where = f"{states} random states"
+
+    def values(dynamics: Dynamics, exprs) -> np.ndarray:
+        return np.stack(dynamics.tape.evaluate(list(exprs), inputs))
+
+    def flat(matrix) -> list:
+        return [e for row in matrix for e in row]
+
+    M, C, g = values(fast, flat(fast.M)), values(fast, flat(fast.C)), values(fast, fast.g)
+    findings = []
+    symbolic = _symbolic_difference(fast, paper)
+    if symbolic is not None:
+        findings.append(Finding("M, g: Lagrange-Euler = Newton-Euler", symbolic, symbolic <= 1e-12,
+                                "symbolic, expanded and reduced by sin² + cos² = 1"))
+    for label, left, right in [
+        ("M: Lagrange-Euler = Newton-Euler", fast.M, paper.M),
+        ("C: Lagrange-Euler = Newton-Euler", fast.C, paper.C),
+    ]:
+        findings.append(_compare(label, values(fast, flat(left)), values(paper, flat(right)), where))
+    findings.append(_compare("g: Lagrange-Euler = Newton-Euler", g, values(paper, paper.g), where))
+    findings.append(_compare("tau: Lagrange-Euler = Newton-Euler", values(fast, fast.tau), values(paper, paper.tau), where))
+
+    matrices = M.T.reshape(states, n, n)
+    asymmetry = float(np.max(np.abs(matrices - matrices.transpose(0, 2, 1))))
+    smallest = float(np.min(np.linalg.eigvalsh(matrices)))
+    findings.append(Finding("M symmetric", asymmetry, asymmetry == 0.0, where))
+    findings.append(Finding("M positive definite (smallest eigenvalue)", smallest, smallest > 0, where))
+
+    qd = np.stack([inputs[s] for s in chain.qd])
+    rate = values(fast, fast.tape.derivative(flat(fast.M), {q: v for q, v in zip(chain.q, chain.qd)}))
+    skew = (rate - 2 * C).T.reshape(states, n, n)
+    findings.append(_compare("dM/dt - 2C skew-symmetric", skew + skew.transpose(0, 2, 1), 0 * skew, where + ", dM/dt exact"))
+
+    coriolis = np.einsum("ijs,js->is", C.reshape(n, n, states), qd)
+    friction = values(fast, fast.friction)
+    bias = values(fast, fast.bias) - g - friction
+    findings.append(_compare("C qd = Newton-Euler bias", coriolis, bias, where))
+    if any(j.viscous != 0 or j.coulomb != 0 or j.armature != 0 for j in chain.joints):
+        findings.append(_compare("tau - (M qdd + C qd + g) = Ia qdd + Fv qd + Fc sign(qd)",
+                                 _joint_terms(fast, inputs, M, coriolis, g),
+                                 _friction_and_armature(chain, inputs), where))
+    gradient = values(fast, [fast.tape.derivative([fast.potential], {q: 1})[0] for q in chain.q])
+    findings.append(_compare("g = dP/dq", g, gradient, where + ", dP/dq exact"))
+    findings.append(_compare("forward dynamics inverts inverse dynamics",
+                             _forward_of_inverse(fast, inputs, chain), np.stack([inputs[s] for s in chain.qdd]), where))
+    return findings
+
+
+def _joint_terms(dynamics: Dynamics, inputs: dict, M: np.ndarray, coriolis: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """τ minus the rigid-body terms M q̈ + C q̇ + g, with M's armature taken out again."""
+    chain = dynamics.chain
+    n = chain.n
+    qdd = np.stack([inputs[s] for s in chain.qdd])
+    armature = np.array([float(j.armature) for j in chain.joints])
+    rigid = M.reshape(n, n, -1) - np.diag(armature)[:, :, None]
+    tau = np.stack(dynamics.tape.evaluate(list(dynamics.tau), inputs))
+    return tau - np.einsum("ijs,js->is", rigid, qdd) - coriolis - g
+
+
+def _friction_and_armature(chain, inputs: dict) -> np.ndarray:
+    """Ia q̈ + Fv q̇ + Fc sign(q̇) from the joints' coefficients, with numpy."""
+    return np.stack([float(j.armature) * inputs[a] + float(j.viscous) * inputs[v] + float(j.coulomb) * np.sign(inputs[v])
+                     for j, v, a in zip(chain.joints, chain.qd, chain.qdd)])
+
+
+def _compare(name: str, value: np.ndarray, reference: np.ndarray, how: str) -> Finding:
+    scale = np.maximum(1.0, np.max(np.abs(reference), axis=0))
+    deviation = float(np.max(np.abs(value - reference) / scale))
+    return Finding(name, deviation, deviation <= TOLERANCE, how)
+
+
+def _forward_of_inverse(dynamics: Dynamics, inputs: dict, chain) -> np.ndarray:
+    tau = dynamics.tape.evaluate(list(dynamics.tau), inputs)
+    replaced = dict(inputs) | dict(zip(dynamics.tau_in, tau))
+    return np.stack(dynamics.tape.evaluate(list(dynamics.qdd), replaced))
+
+
+def _symbolic_difference(fast: Dynamics, paper: Dynamics) -> float | None:
+    """The largest coefficient left in (Newton-Euler - Lagrange-Euler) for M and g, once expanded and
+    reduced modulo sin² + cos² = 1; None when the expressions are too big to compare this way."""
+    chain = fast.chain
+    sines = [sympy.Symbol(f"_s{i}") for i in range(chain.n)]
+    cosines = [sympy.Symbol(f"_c{i}") for i in range(chain.n)]
+    trig = {f(q): v for q, s, c in zip(chain.q, sines, cosines) for f, v in ((sympy.sin, s), (sympy.cos, c))}
+    identities = [s**2 + c**2 - 1 for s, c in zip(sines, cosines)]
+    generators = [*sines, *cosines, *chain.q]
+    pairs = [(a, b) for ra, rb in zip(fast.M, paper.M) for a, b in zip(ra, rb)] + list(zip(fast.g, paper.g))
+    largest = 0.0
+    for a, b in pairs:
+        left, right = fast.tape.inline(a), paper.tape.inline(b)
+        if sympy.count_ops(left) + sympy.count_ops(right) > _SYMBOLIC_BUDGET:
+            return None
+        difference = sympy.expand(sympy.expand_trig(left - right)).xreplace(trig)
+        if difference == 0:
+            continue
+        remainder = sympy.reduced(difference, identities, *generators)[1]
+        coefficients = sympy.Poly(remainder, *generators).coeffs() if remainder != 0 else []
+        largest = max([largest, *(abs(float(c)) for c in coefficients)])
+    return largest
+
+
+def report(robot: Robot, findings: list[Finding]) -> str:
+    """The findings as a table, one line per property."""
+    width = max(len(f.name) for f in findings)
+    lines = [f"{robot.name}: {robot.n} joints, {robot.chain.source}; tolerance {TOLERANCE:g} relative",
+             f"  {'property':<{width}}  {'worst deviation':>15}  result  how"]
+    for f in findings:
+        lines.append(f"  {f.name:<{width}}  {f.deviation:>15.3e}  {'ok' if f.ok else 'FAILED':<6}  {f.how}")
+    failed = sum(not f.ok for f in findings)
+    lines.append(f"{len(findings) - failed} passed, {failed} failed")
+    return "\n".join(lines)

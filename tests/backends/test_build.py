@@ -1,0 +1,200 @@
+"""Building, caching, installing, and the generated module's Python API."""
+
+from __future__ import annotations
+
+import inspect
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from support import ROOT, assert_matches_single, random_arm
+
+import rrpgen
+from rrpgen.cli import main
+from rrpgen.compiler import build, generate
+from rrpgen.frontends.spec import load_spec
+
+RRP = ROOT / "examples" / "rrp.yaml"
+
+
+@pytest.fixture(scope="module")
+def rrp():
+    return rrpgen.build(RRP)
+
+
+def test_golden_files(request):
+    """generated/rrp/ is what the current code generates for examples/rrp.yaml."""
+    _, sources = generate(load_spec(RRP))
+    golden = ROOT / "generated" / "rrp"
+    if request.config.getoption("--update-golden"):
+        for name, text in sources.files.items():
+            (golden / name).write_text(text)
+    for name, text in sources.files.items():
+        assert (golden / name).read_text() == text, f"{name} differs; rerun with pytest --update-golden"
+
+
+def test_generation_is_deterministic(tmp_path):
+    spec = load_spec(RRP)
+    first = generate(spec)[1].files
+    env = dict(os.environ, PYTHONHASHSEED="123")
+    code = ("import sys, json; from rrpgen.compiler import generate; from rrpgen.frontends.spec import load_spec; "
+            "print(json.dumps(generate(load_spec(sys.argv[1]))[1].files))")
+    other = subprocess.run([sys.executable, "-c", code, str(RRP)], env=env, capture_output=True, text=True, check=True)
+    import json
+    assert json.loads(other.stdout) == first
+
+
+def test_second_build_is_served_from_the_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("RRPGEN_CACHE_DIR", str(tmp_path / "cache"))
+    first = build(RRP)
+    second = build(RRP)
+    assert not first.cached and second.cached and first.package == second.package
+    assert str(first.package).startswith(str(tmp_path / "cache"))
+    assert build(RRP, force=True).cached is False
+
+
+def test_concurrent_builds_of_one_robot(tmp_path):
+    spec = tmp_path / "arm.yaml"
+    spec.write_text(random_arm(42, 3, "modified"))
+    env = dict(os.environ, RRPGEN_CACHE_DIR=str(tmp_path / "cache"))
+    code = "import sys, rrpgen; m = rrpgen.build(sys.argv[1]); print(m.M([0.1, 0.2, 0.3])[0, 0])"
+    runs = [subprocess.Popen([sys.executable, "-c", code, str(spec)], env=env, stdout=subprocess.PIPE, text=True) for _ in range(3)]
+    outputs = [run.communicate(timeout=300)[0] for run in runs]
+    assert all(run.returncode == 0 for run in runs)
+    assert len(set(outputs)) == 1
+    builds = [p for p in (tmp_path / "cache").iterdir() if not p.name.startswith(".")]
+    assert len(builds) == 1 and not any(p.name.startswith(".arm42-") and p.is_dir() for p in (tmp_path / "cache").iterdir())
+
+
+def test_cli_build_writes_the_package(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["build", str(RRP), "-o", str(out)]) == 0
+    files = sorted(p.name for p in (out / "rrp").iterdir())
+    assert files[:1] == ["__init__.py"] and "rrp.c" in files and "rrp.h" in files
+    assert any(name.startswith("_rrp.") and name.endswith((".so", ".pyd")) for name in files)
+    text = capsys.readouterr().out
+    assert "rrp: 3 joints" in text and str(out / "rrp") in text
+    assert main(["build", str(RRP), "-o", str(out)]) == 0  # replacing an existing copy
+    code = f"import sys; sys.path.insert(0, {str(out)!r}); import rrp; print(rrp.n, rrp.joint_names)"
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "3 ('theta1', 'theta2', 'd3')"
+
+
+def test_cli_help():
+    result = subprocess.run([sys.executable, "-m", "rrpgen", "build", "--help"], capture_output=True, text=True)
+    assert result.returncode == 0 and "--method" in result.stdout and "generated" in result.stdout
+
+
+def test_batches_match_single_calls(rrp):
+    """Within 1e-13 (the SIMD batch: tests/test_simd.py), and the last states, past the last whole
+    multiple of 8 states (whole SIMD blocks of 8, 4 or 2), bit for bit."""
+    rng = np.random.default_rng(0)
+    q, qd, x = rng.uniform(-1, 1, (3, 50, 3))
+    for name, args in [("M", (q,)), ("C", (q, qd)), ("g", (q,)), ("inverse_dynamics", (q, qd, x)),
+                       ("forward_dynamics", (q, qd, x)), ("kinetic_energy", (q, qd)), ("potential_energy", (q,))]:
+        function = getattr(rrp, name)
+        batch = function(*args)
+        assert batch.shape[0] == 50 and batch.dtype == np.float64
+        singles = np.array([function(*(a[k] for a in args)) for k in range(50)])
+        for k in range(50):
+            assert_matches_single(batch[k], singles[k], rrp.M(q[k]) if name == "forward_dynamics" else None, name)
+        assert np.array_equal(batch[48:], singles[48:]), name
+
+
+def test_threads_and_out(rrp):
+    q = np.random.default_rng(1).uniform(-1, 1, (10000, 3))
+    out = np.empty((10000, 3, 3))
+    assert rrp.M(q, out=out, threads=2) is out
+    assert np.array_equal(out, rrp.M(q))
+    single = np.empty((3, 3))
+    assert rrp.M(q[0], out=single) is single
+
+
+def test_default_threads_follow_the_estimated_work(rrp, monkeypatch):
+    """threads=None: one thread per 2.5 ms of estimated work, up to every core; threads=k: k, but
+    at least 2048 states a thread.  The estimate (ns per state) grows with the kernel's ops."""
+    monkeypatch.setattr(rrp, "_CORES", 4)
+    cost = 20.0  # ns per state
+    assert [rrp._thread_count(None, count, cost) for count in (1, 100_000, 250_000, 500_000, 10**7)] == [1, 1, 2, 4, 4]
+    assert [rrp._thread_count(3, count, cost) for count in (1, 4095, 4096, 10**7)] == [1, 1, 2, 3]
+    costs = {name: float(re.search(rf"_call\(_lib\.rrp_{name}, _lib\.rrp_{name}_batch, \([0-9, ]*\), ([0-9.]+),",
+                                   (ROOT / "generated" / "rrp" / "__init__.py").read_text()).group(1))
+             for name in ("M", "C", "g", "forward_dynamics")}
+    assert costs["g"] < costs["M"] < costs["C"] and costs["g"] < costs["forward_dynamics"], costs
+
+
+def test_shapes(rrp):
+    assert rrp.M([0, 0, 0]).shape == (3, 3)
+    assert rrp.g(np.zeros((4, 3))).shape == (4, 3)
+    assert isinstance(rrp.kinetic_energy([0, 0, 0], [1, 2, 3]), float)
+    assert rrp.potential_energy(np.zeros((5, 3))).shape == (5,)
+
+
+def test_inputs_are_converted(rrp):
+    q = np.array([0.1, 0.2, 0.3])
+    expected = rrp.M(q)
+    assert np.array_equal(rrp.M(q.astype(np.float32).astype(np.float64)), rrp.M(np.float32(q).astype(float)))
+    assert np.array_equal(rrp.M([0.1, 0.2, 0.3]), expected)
+    assert np.array_equal(rrp.M(np.array([[0.1, 9, 0.2, 9, 0.3, 9]])[0, ::2]), expected)  # non-contiguous
+    assert np.allclose(rrp.M(q.astype(np.float32)), expected, rtol=1e-6)
+    assert np.array_equal(rrp.M(np.array([1, 2, 3])), rrp.M([1.0, 2.0, 3.0]))
+
+
+@pytest.mark.parametrize("call, error, message", [
+    (lambda m: m.M([0, 0]), ValueError, r"q must have shape \(3,\) or \(N, 3\), got \(2,\)"),
+    (lambda m: m.M(np.zeros((2, 2, 3))), ValueError, "q must have shape"),
+    (lambda m: m.M(0.5), ValueError, "q must have shape"),
+    (lambda m: m.M(["a", "b", "c"]), TypeError, "q must be numeric"),
+    (lambda m: m.C(np.zeros((4, 3)), np.zeros((5, 3))), ValueError, r"qd has shape \(5, 3\) but q has shape \(4, 3\)"),
+    (lambda m: m.C(np.zeros(3), np.zeros((1, 3))), ValueError, "qd has shape"),
+    (lambda m: m.M(np.zeros(3), out=np.zeros((3, 2))), ValueError, r"out must have shape \(3, 3\)"),
+    (lambda m: m.M(np.zeros(3), out=np.zeros((3, 3), np.float32)), TypeError, "out must be a writeable"),
+    (lambda m: m.M(np.zeros(3), out=[0] * 9), TypeError, "out must be a writeable"),
+])
+def test_bad_arguments(rrp, call, error, message):
+    with pytest.raises(error, match=message):
+        call(rrp)
+
+
+def test_generated_package_needs_only_numpy_and_cffi(tmp_path):
+    out = tmp_path / "out"
+    assert main(["build", str(RRP), "-o", str(out)]) == 0
+    code = ("import sys; sys.modules['sympy'] = None; sys.modules['rrpgen'] = None; sys.modules['jinja2'] = None; "
+            f"sys.path.insert(0, {str(out)!r}); import rrp; print(rrp.g([0, 0.5, 0.1]))")
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, cwd=Path(tmp_path))
+
+
+def test_fast_path_matches_the_general_path(rrp):
+    """The public functions are the C fast path; the general path (``_GENERAL``) gives the same bits."""
+    rng = np.random.default_rng(5)
+    q, qd, qdd = rng.uniform(-1, 1, (3, 3))
+    general = dict(zip((f.__name__ for f in rrp._GENERAL), rrp._GENERAL))
+    for name, args in [("M", (q,)), ("C", (q, qd)), ("inverse_dynamics", (q, qd, qdd)), ("forward_dynamics", (q, qd, qdd)),
+                       ("jacobian", (q,)), ("link_poses", (q,))]:
+        assert np.array_equal(getattr(rrp, name)(*args), general[name](*args)), name
+    assert rrp.kinetic_energy(q, qd) == general["kinetic_energy"](q, qd) == rrp.kinetic_energy(q[None], qd[None])[0]
+    assert type(rrp.M).__name__ == "builtin_function_or_method" and rrp.M.__module__ == rrp.__name__
+    assert str(inspect.signature(rrp.M)) == "(q, *, out=None, threads=None)" and rrp.M.__doc__.startswith("Joint-space")
+
+
+@pytest.mark.parametrize("arguments", [
+    ([0.0, 0.0, 0.0],), (np.zeros(3, np.float32),), (np.zeros(6)[::2],), (np.zeros((1, 3)),),
+])
+def test_fast_path_hands_on_what_it_cannot_take(rrp, arguments):
+    general = rrp._GENERAL[0]
+    assert general.__name__ == "M"
+    np.testing.assert_array_equal(rrp.M(*arguments), general(*arguments))
+
+
+@pytest.mark.parametrize("arguments, keywords, error", [
+    ((np.zeros(4),), {}, ValueError), ((), {}, TypeError), ((np.zeros(3), np.zeros(3)), {}, TypeError),
+    ((np.zeros(3),), {"bogus": 1}, TypeError),
+])
+def test_fast_path_hands_on_errors(rrp, arguments, keywords, error):
+    with pytest.raises(error) as raised:
+        rrp.M(*arguments, **keywords)
+    assert "_general" not in str(raised.value)

@@ -1,0 +1,67 @@
+"""Helpers of the tests: the repository's root, the comparisons of a batch with single calls,
+the refusal of a bad description, the SIMD lanes of a build; and, re-exported from
+``rrpgen.testing`` (what the benchmarks share), random arms and the relative error."""
+
+from __future__ import annotations
+
+import functools
+import re
+import shlex
+import subprocess
+import sysconfig
+from pathlib import Path
+
+import numpy as np
+
+from rrpgen.testing import random_arm, relative_error
+
+__all__ = ["ROOT", "SIMD_TOLERANCE", "assert_matches_single", "assert_refused", "lanes", "random_arm", "relative_error"]
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+SIMD_TOLERANCE = 1e-13
+"""How far a state of a batch may be from the single call: the extension's batches run the SIMD
+path, whose sin and cos are within 1 ulp of libm's (tests/test_simd.py)."""
+
+
+def assert_matches_single(row, single, mass=None, what: str = "") -> None:
+    """A state ``row`` of a batch against the ``single`` call of the same kernel: within
+    SIMD_TOLERANCE of max(1, |single|); for a kernel that applies M^-1 (pass M as ``mass``), the
+    residual mass (row - single) within SIMD_TOLERANCE of max(1, |mass single|), since M's
+    conditioning magnifies a one-ulp difference of sin/cos in the result itself."""
+    row, single = np.asarray(row, float), np.asarray(single, float)
+    assert row.shape == single.shape, what
+    difference, scale = row - single, single
+    if mass is not None:
+        mass = np.asarray(mass, float)
+        difference, scale = mass @ difference.reshape(len(mass), -1), mass @ single.reshape(len(mass), -1)
+    error = float(np.max(np.abs(difference), initial=0.0)) / max(1.0, float(np.max(np.abs(scale), initial=0.0)))
+    assert error <= SIMD_TOLERANCE, f"{what}: {error:.2e} from the single call"
+
+
+def assert_refused(capsys, path: Path, expected: str, source: Path | None = None) -> None:
+    """``rrpgen build path`` exits 1 with one error line naming ``source`` (default ``path``) and
+    containing ``expected``, prints nothing else and writes nothing."""
+    from rrpgen.cli import main
+
+    out = path.parent / "out"
+    assert main(["build", str(path), "-o", str(out)]) == 1
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"rrpgen: error: {source or path}"), captured.err
+    assert expected in lines[0], lines[0]
+    assert "Traceback" not in captured.err and captured.out == "" and not out.exists()
+
+
+@functools.cache
+def lanes(package: Path) -> int:
+    """The states in one SIMD block of the built package at ``package``: ``RRPGEN_W`` as its
+    ``<name>_simd.c`` defines it under the flags the build compiled it with."""
+    from rrpgen.backends.c.build import machine_flags
+
+    source = next(Path(package).glob("*_simd.c"))
+    compiler = shlex.split(sysconfig.get_config_var("CC") or "cc")
+    macros = subprocess.run([*compiler, *machine_flags()[0], "-dM", "-E", "-I", str(package), str(source)],
+                            capture_output=True, text=True, check=True).stdout
+    return int(re.search(r"^#define RRPGEN_W (\d+)", macros, re.M).group(1))
