@@ -82,11 +82,7 @@ def derive_kernels(robot: Robot | RobotSpec | str | Path, options: Options = Opt
     """Run the symbolic stages that every back end shares (model, dynamics, optimize); return the kernels."""
     timings = [] if timings is None else timings
     robot = _read(robot, {}, timings)
-    chain = _stage(progress, timings, "model", robot.numeric, robot.runtime_parameters(options.runtime))
-    if options.regressor:
-        _check_regressor_inputs(chain)
-    dynamics = _stage(progress, timings, "dynamics", derive, chain, options.method, options.regressor, options.derivatives)
-    return _stage(progress, timings, "optimize", optimize, dynamics, options.cse, options.terms)
+    return _kernels(robot, robot.runtime_parameters(options.runtime), options, progress, timings)
 
 
 def generate(robot: Robot | RobotSpec | str | Path, options: Options = Options(), progress: Progress | None = None,
@@ -94,9 +90,18 @@ def generate(robot: Robot | RobotSpec | str | Path, options: Options = Options()
     """Run the symbolic stages and the C back end; return the kernels and the generated sources."""
     timings = [] if timings is None else timings
     robot = _read(robot, {}, timings)
-    kernels = derive_kernels(robot, options, progress, timings)
-    sources = _stage(progress, timings, "emit", emit, kernels, robot.key)
-    return kernels, sources
+    kernels = _kernels(robot, robot.runtime_parameters(options.runtime), options, progress, timings)
+    return kernels, _stage(progress, timings, "emit", emit, kernels, robot.key)
+
+
+def _kernels(robot: Robot, runtime: tuple[str, ...], options: Options, progress: Progress | None,
+             timings: list[tuple[str, float]]) -> Kernels:
+    """The kernels of ``robot`` with the ``runtime`` parameters (as ``Robot.runtime_parameters`` gave them)."""
+    chain = _stage(progress, timings, "model", robot.numeric, runtime)
+    if options.regressor:
+        _check_regressor_inputs(chain)
+    dynamics = _stage(progress, timings, "dynamics", derive, chain, options.method, options.regressor, options.derivatives)
+    return _stage(progress, timings, "optimize", optimize, dynamics, options.cse, options.terms)
 
 
 def _stage(progress: Progress | None, timings: list[tuple[str, float]], label: str, function, *args):
@@ -124,11 +129,15 @@ def _check_regressor_inputs(chain: Chain) -> None:
 
 @functools.cache
 def _fingerprint() -> str:
-    """A hash of rrpgen's own code and templates, so that a changed generator never hits old builds."""
+    """``source_fingerprint`` of this rrpgen, so that a changed generator never hits old builds."""
+    return source_fingerprint(Path(__file__).parent, template_root())
+
+
+def source_fingerprint(package: Path, templates: Path) -> str:
+    """A hash of every ``*.py`` under ``package`` (subpackages included) and every template under
+    ``templates``, each with its path relative to its folder."""
     digest = hashlib.sha256()
-    root = Path(__file__).parent
-    templates = template_root()
-    files = [(path.relative_to(root).as_posix(), path) for path in root.rglob("*.py")]
+    files = [(path.relative_to(package).as_posix(), path) for path in package.rglob("*.py")]
     files += [("templates/" + path.relative_to(templates).as_posix(), path) for path in templates.rglob("*.jinja")]
     for name, path in sorted(files):
         digest.update(name.encode() + b"\0" + path.read_bytes())
@@ -149,7 +158,8 @@ def build(robot: Robot | RobotSpec | str | Path, options: Options = Options(), p
     lookup = cache.Lookup(None) if force else cache.cached_package(robot.name, key, required)
     if lookup.package:
         return Result(robot, lookup.package, key, True, timings)
-    kernels, sources = generate(robot, options, progress, timings)
+    kernels = _kernels(robot, runtime, options, progress, timings)
+    sources = _stage(progress, timings, "emit", emit, kernels, robot.key)
     if progress:
         progress("build")
     start = time.perf_counter()

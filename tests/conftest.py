@@ -17,9 +17,13 @@ def pytest_addoption(parser: pytest.Parser) -> None:
 
 
 @pytest.fixture(scope="session", autouse=True)
-def private_cache(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """Every test builds into one cache of its own, never the user's."""
-    path = tmp_path_factory.mktemp("rrpgen-cache")
+def private_cache(tmp_path_factory: pytest.TempPathFactory, worker_id: str) -> Path:
+    """Every test builds into one cache of this run's own, never the user's; the parallel workers
+    (pytest-xdist) share it, so a robot one worker built is served to the other (the cache is safe
+    for concurrent builds)."""
+    run = tmp_path_factory.getbasetemp() if worker_id == "master" else tmp_path_factory.getbasetemp().parent
+    path = run / "rrpgen-cache"
+    path.mkdir(exist_ok=True)
     patch = pytest.MonkeyPatch()
     patch.setenv("RRPGEN_CACHE_DIR", str(path))
     yield path
