@@ -15,7 +15,8 @@ import numpy as np
 
 from rrpgen.testing import random_arm, relative_error
 
-__all__ = ["ROOT", "SIMD_TOLERANCE", "assert_matches_single", "assert_refused", "lanes", "random_arm", "relative_error"]
+__all__ = ["BATCH", "ROOT", "SIMD_TOLERANCE", "assert_matches_single", "assert_refused", "lanes", "random_arm", "relative_error",
+           "with_joint_terms"]
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -65,3 +66,44 @@ def lanes(package: Path) -> int:
     macros = subprocess.run([*compiler, *machine_flags()[0], "-dM", "-E", "-I", str(package), str(source)],
                             capture_output=True, text=True, check=True).stdout
     return int(re.search(r"^#define RRPGEN_W (\d+)", macros, re.M).group(1))
+
+
+def with_joint_terms(text: str, seed: int) -> tuple[str, np.ndarray, np.ndarray, np.ndarray]:
+    """The arm's YAML with random friction on every joint and armature (or a motor) on most."""
+    rng = np.random.default_rng(seed)
+    rows = text.split("  - name: ")
+    n = len(rows) - 1
+    viscous, coulomb, armature = rng.uniform(0, 2, n), rng.uniform(0, 1, n), np.zeros(n)
+    for k in range(n):
+        extra = f"    friction: {{viscous: {float(viscous[k])!r}, coulomb: {float(coulomb[k])!r}}}\n"
+        if k % 3 == 1:
+            inertia, ratio = rng.uniform(1e-5, 1e-4), rng.uniform(20, 120)
+            armature[k] = ratio**2 * inertia
+            extra += f"    motor: {{inertia: {float(inertia)!r}, gear_ratio: {float(ratio)!r}}}\n"
+        elif k % 3 == 2:
+            armature[k] = rng.uniform(0.01, 0.5)
+            extra += f"    armature: {float(armature[k])!r}\n"
+        rows[k + 1] = rows[k + 1] + extra
+    return "  - name: ".join(rows), viscous, coulomb, armature
+
+
+BATCH = r"""
+static void batch(int k, size_t count, const double *q, const double *qd, const double *qdd, const double *tau,
+                  double *out)
+{
+    switch (k) {
+    case 0: @NAME@_M_batch(count, q, out); break;
+    case 1: @NAME@_C_batch(count, q, qd, out); break;
+    case 2: @NAME@_g_batch(count, q, out); break;
+    case 3: @NAME@_inverse_dynamics_batch(count, q, qd, qdd, out); break;
+    case 4: @NAME@_forward_dynamics_batch(count, q, qd, tau, out); break;
+    case 5: @NAME@_kinetic_energy_batch(count, q, qd, out); break;
+    case 6: @NAME@_potential_energy_batch(count, q, out); break;
+    case 7: @NAME@_forward_kinematics_batch(count, q, out); break;
+    case 8: @NAME@_link_poses_batch(count, q, out); break;
+    case 9: @NAME@_jacobian_batch(count, q, out); break;
+    default: @NAME@_jacobian_dot_qd_batch(count, q, qd, out); break;
+    }
+}
+"""
+"""The C function that runs kernel k of @NAME@ on a batch (the drivers of test_sanitizers.py and test_simd.py)."""

@@ -26,8 +26,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from support import ROOT, lanes, random_arm
-from test_sanitizers import BATCH
+from support import BATCH, ROOT, lanes, random_arm
 
 import rrpgen
 from rrpgen.compiler import generate

@@ -7,8 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from support import ROOT, assert_matches_single, random_arm
-from test_friction import with_joint_terms
+from support import ROOT, assert_matches_single, random_arm, with_joint_terms
 
 import rrpgen
 from rrpgen.frontends.spec import parse_spec

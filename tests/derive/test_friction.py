@@ -5,30 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from support import assert_refused, random_arm
+from support import assert_refused, random_arm, with_joint_terms
 
 import rrpgen
 from rrpgen.frontends.spec import parse_spec
 from rrpgen.testing.pinocchio import PinocchioArm, PinocchioUrdf
-
-
-def with_joint_terms(text: str, seed: int) -> tuple[str, np.ndarray, np.ndarray, np.ndarray]:
-    """The arm's YAML with random friction on every joint and armature (or a motor) on most."""
-    rng = np.random.default_rng(seed)
-    rows = text.split("  - name: ")
-    n = len(rows) - 1
-    viscous, coulomb, armature = rng.uniform(0, 2, n), rng.uniform(0, 1, n), np.zeros(n)
-    for k in range(n):
-        extra = f"    friction: {{viscous: {float(viscous[k])!r}, coulomb: {float(coulomb[k])!r}}}\n"
-        if k % 3 == 1:
-            inertia, ratio = rng.uniform(1e-5, 1e-4), rng.uniform(20, 120)
-            armature[k] = ratio**2 * inertia
-            extra += f"    motor: {{inertia: {float(inertia)!r}, gear_ratio: {float(ratio)!r}}}\n"
-        elif k % 3 == 2:
-            armature[k] = rng.uniform(0.01, 0.5)
-            extra += f"    armature: {float(armature[k])!r}\n"
-        rows[k + 1] = rows[k + 1] + extra
-    return "  - name: ".join(rows), viscous, coulomb, armature
 
 
 @pytest.mark.parametrize("seed, convention", [(11, "modified"), (12, "standard")])

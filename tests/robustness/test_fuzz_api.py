@@ -660,7 +660,7 @@ def test_threads_counts(rrp, threads):
 
 
 @pytest.mark.parametrize("threads", [1.5, 2.9, "2", np.float64(2.0), "abc", math.nan, math.inf, 1j, [2],
-                                     "", object()], ids=repr)
+                                     "", object()], ids=lambda value: "object()" if type(value) is object else repr(value))
 def test_threads_not_an_int_single_state(rrp, threads):
     """A single state with a threads= that is not an int: refused naming threads (or, were it
     ever taken, the right result)."""

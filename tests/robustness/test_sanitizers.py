@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from support import ROOT, random_arm
+from support import BATCH, ROOT, random_arm
 
 import rrpgen
 from rrpgen.compiler import generate
@@ -58,27 +58,6 @@ EXAMPLES = [("panda", "panda.yaml"), ("ur5", "ur5.urdf"), ("puma560", "puma560.y
 RANDOM = [("arm41", 41, "standard", "RPPRR"), ("arm42", 42, "modified", "PRRPR"),
           ("arm43", 43, "modified", "RP"), ("arm44", 44, "standard", "P")]
 ARM_IDS = [arm_id for arm_id, _ in EXAMPLES[:4]] + [r[0] for r in RANDOM[:2]] + ["rrp"] + [r[0] for r in RANDOM[2:]]
-
-BATCH = r"""
-static void batch(int k, size_t count, const double *q, const double *qd, const double *qdd, const double *tau,
-                  double *out)
-{
-    switch (k) {
-    case 0: @NAME@_M_batch(count, q, out); break;
-    case 1: @NAME@_C_batch(count, q, qd, out); break;
-    case 2: @NAME@_g_batch(count, q, out); break;
-    case 3: @NAME@_inverse_dynamics_batch(count, q, qd, qdd, out); break;
-    case 4: @NAME@_forward_dynamics_batch(count, q, qd, tau, out); break;
-    case 5: @NAME@_kinetic_energy_batch(count, q, qd, out); break;
-    case 6: @NAME@_potential_energy_batch(count, q, out); break;
-    case 7: @NAME@_forward_kinematics_batch(count, q, out); break;
-    case 8: @NAME@_link_poses_batch(count, q, out); break;
-    case 9: @NAME@_jacobian_batch(count, q, out); break;
-    default: @NAME@_jacobian_dot_qd_batch(count, q, qd, out); break;
-    }
-}
-"""
-"""The C function that runs kernel k of @NAME@ on a batch (the drivers here and in test_simd.py)."""
 
 DRIVER = r"""
 #include <stdio.h>
