@@ -202,7 +202,7 @@ def _progress(stage: str) -> None:
 
 def _summary(result: Result, target: Path) -> str:
     spec = result.robot
-    lines = [f"{spec.name}: {spec.n} joints ({', '.join(spec.joint_names)}), {spec.chain.source}"]
+    lines = [f"{spec.name}: {spec.n} joint{'s' * (spec.n != 1)} ({', '.join(spec.joint_names)}), {spec.chain.source}"]
     lines += [f"  {note}" for note in spec.notes]
     if result.cached:
         lines.append(f"  served from the cache ({result.package.parent})")
@@ -211,9 +211,9 @@ def _summary(result: Result, target: Path) -> str:
         stages = ", ".join(f"{label} {seconds:.2f} s" for label, seconds in result.timings)
         lines.append(f"  stages: {stages}; total {total:.2f} s")
         width = max(len(kernel.name) for kernel in result.kernels.kernels)
-        lines.append(f"  {'kernel':<{width}} {'ops unshared':>14} {'ops after CSE':>14}")
+        lines.append(f"  {'kernel':<{width}} {'operations':>10}")
         for kernel in result.kernels.kernels:
-            lines.append(f"  {kernel.name:<{width}} {kernel.ops_unshared:>14,} {kernel.ops:>14,}")
+            lines.append(f"  {kernel.name:<{width}} {kernel.ops:>10,}")
     lines.append(f"  package: {target}/  (import {target.name} with {target.parent} on sys.path)")
     return "\n".join(lines)
 

@@ -5,11 +5,18 @@ and no external entity can be declared), a size limit, and nothing else opened: 
 ``package://`` names and ``<transmission>``/``<gazebo>`` blocks are ignored.  Only ``<link>``,
 ``<joint>`` and what they hold are read; each error names the element and its line.
 
-The chain runs from ``base`` (default: the root link) to ``tip`` (default: the end of the only
-chain of movable joints).  Fixed joints, and movable joints off the chain or named in ``lock``
-(held at the given value, default 0; a mimic joint follows the joint it mimics), are merged into
-the body they hang from: masses, centres of mass and inertia tensors combined exactly.  Bodies
-rigidly attached to the base do not move and are dropped.
+The chain runs from ``base`` (default: the root link) to ``tip`` (default: the end link of the only
+chain of movable joints, with the fixed links below its last joint while they do not branch).
+Fixed joints, and movable joints off the chain or named in ``lock`` (held at the given value,
+default 0; a mimic joint follows the joint it mimics), are merged into the body they hang from:
+masses, centres of mass and inertia tensors combined exactly.  Bodies rigidly attached to the base
+do not move and are dropped.
+
+As published files have them: the axis of a fixed joint is ignored (as URDF says); an inertia
+entry below ``INERTIA_FLOOR`` is round-off, read as 0; an axis component within ``AXIS_ROUND_OFF``
+of the axis's length is read as 0; only links that end up in a moving body are validated (a link
+fixed to the base with data no rigid body has is left out with one warning); a mimic joint must
+name a joint of the file.
 
 Exactness: an angle that is the double nearest to a multiple of π/2 (``1.5707963267948966``) is
 that multiple of ``pi``, an axis along a coordinate axis is exactly ±e_k, and a number with an
@@ -39,6 +46,14 @@ REFUSED = ("floating", "planar")
 _JOINT_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.:/\-]*\Z")
 _NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?\Z")
 _IDENTITY = (Matrix.eye(3), Matrix.zeros(3, 1))
+INERTIA_FLOOR = 1e-15
+"""An inertia entry of smaller magnitude (kg m², about 1e-4 of a 1 g bead's of 1 mm) is round-off
+and read as 0 (published files carry entries of 1e-18 to 1e-35)."""
+AXIS_ROUND_OFF = 1e-9
+"""An axis component within this fraction of the axis's length is round-off and read as 0, so
+that an axis ``0 -1 6.12e-17`` is exactly -e_y."""
+SHOWN = 6
+"""Names listed in one note or error line before "and N more"."""
 
 
 @dataclass
@@ -59,6 +74,16 @@ class _Body:
     mass: sympy.Expr
     com: Matrix
     inertia: Matrix
+
+
+@dataclass(frozen=True)
+class _Inertial:
+    """A link's inertial values as written, and where, for the checks of the bodies that move."""
+
+    mass: float
+    entries: tuple[float, ...]
+    mass_path: str
+    inertia_path: str
 
 
 @dataclass(frozen=True)
@@ -180,29 +205,51 @@ class _Reader:
 
     # -- elements -------------------------------------------------------------------------------
 
-    def link(self, element: _Element) -> tuple[str, _Body | None]:
+    def link(self, element: _Element) -> tuple[str, _Body | None, _Inertial | None]:
         name = self.attribute(element, "name", "<link>")
         inertial = element.find("inertial")
         if inertial is None:
-            return name, None
+            return name, None, None
         what = f"link {name!r} <inertial>"
         mass_element, inertia_element = inertial.find("mass"), inertial.find("inertia")
         if mass_element is None or inertia_element is None:
             missing = "<mass>" if mass_element is None else "<inertia>"
             raise self.error(inertial, f"{what}: missing {missing}")
         (mass,) = self.numbers(mass_element, "value", 1, what, "")
-        check_mass(mass, f"{self.source}, line {mass_element.line}: {what} <mass> value=")
         keys = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
         entries = []
         for key in keys:
             entries += self.numbers(inertia_element, key, 1, what, "")
-        warning = check_inertia(tuple(entries), f"{self.source}, line {inertia_element.line}: {what} <inertia>",
-                                self.strict)
-        if warning:
-            self.warnings.append(warning)
+        entries = [0.0 if abs(v) < INERTIA_FLOOR else v for v in entries]
+        record = _Inertial(mass, tuple(entries), f"{self.source}, line {mass_element.line}: {what} <mass> value=",
+                           f"{self.source}, line {inertia_element.line}: {what} <inertia>")
         rotation, com = self.origin(inertial, what)
         inertia = rotation * inertia_matrix(tuple(_exact(v) for v in entries)) * rotation.T
-        return name, _Body(_exact(mass), com, Matrix(inertia))
+        return name, _Body(_exact(mass), com, Matrix(inertia)), record
+
+    def check_body(self, links: list[str], moves: bool) -> None:
+        """Check the inertial data of the links of one body: for a body that moves, a negative mass or
+        an indefinite tensor is an error and a tensor that breaks the triangle inequality one warning
+        (an error under strict); a body fixed to the base is left out, with one warning if its data
+        are no rigid body's."""
+        problems = []
+        for link in links:
+            record = self.inertials.get(link)
+            if record is None:
+                continue
+            try:
+                check_mass(record.mass, record.mass_path)
+                problem = check_inertia(record.entries, record.inertia_path, self.strict and moves)
+            except SpecError as error:
+                if moves:
+                    raise
+                self.warnings.append(f"{error}; left out: the link is fixed to the base and does not move")
+                return
+            if problem and moves:
+                problems.append(problem)
+        if problems:
+            more = len(problems) - 1
+            self.warnings.append(problems[0] + (f" (and {more} more link{'s' * (more > 1)} of the same body)" if more else ""))
 
     def joint(self, element: _Element) -> _Joint:
         name = self.attribute(element, "name", "<joint>")
@@ -219,11 +266,13 @@ class _Reader:
             if tag is None:
                 raise self.error(element, f"{what}: missing <{end} link=...>")
             ends.append(self.attribute(tag, "link", f"{what} <{end}>"))
-        axis_element = element.find("axis")
+        axis_element = element.find("axis") if kind in MOVABLE else None  # URDF ignores the axis of a fixed joint
         axis = self.numbers(axis_element, "xyz", 3, what, "1 0 0")
         length = math.hypot(*axis)
-        if kind in MOVABLE and length < 1e-9:
+        if length < 1e-9:
             raise self.error(axis_element or element, f"{what} <axis> xyz=: expected a nonzero vector")
+        axis = [0.0 if abs(v) <= AXIS_ROUND_OFF * length else v for v in axis]
+        length = math.hypot(*axis)
         dynamics = element.find("dynamics")
         damping, friction = (self.numbers(dynamics, key, 1, what, "0")[0] for key in ("damping", "friction"))
         for key, value in (("damping", damping), ("friction", friction)):
@@ -263,12 +312,12 @@ class _Reader:
         values = self.locked_values(path, movable, lock)
         notes = []
         if values:
-            notes.append("locked joints: " + ", ".join(
-                f"{printable(j)} = {v:g}" + (" (mimic)" if self.joints[j].mimic and j not in lock else "")
-                for j, v in values.items()))
+            notes.append(f"locked joint{'s' * (len(values) > 1)} ({len(values)}): " + _capped(
+                [f"{j} = {v:g}" + (" (mimic)" if self.joints[j].mimic and j not in lock else "") for j, v in values.items()]))
         fixed = [j.name for j in path if j.kind == "fixed"]
         if fixed:
-            notes.append("fixed joints merged on the chain: " + _names(fixed))
+            notes.append(f"fixed joint{'s' * (len(fixed) > 1)} merged on the chain ({len(fixed)}): " + _capped(fixed))
+        self.check_body([link for link, _ in self.rigid(base, path, values)], moves=False)
         model_joints, tool = self.model_joints(path, movable, values)
         robot_name = name or robot_identifier(robot.attributes.get("name", "robot"))
         chain = Chain(robot_name, tuple(model_joints), Matrix([_exact(v) for v in gravity]), "URDF", digest, tool=tool)
@@ -277,15 +326,18 @@ class _Reader:
     def tree(self, robot: _Element) -> str:
         """Read every link and joint, check that they form a tree, and give its root link."""
         self.bodies: dict[str, _Body | None] = {}
+        self.inertials: dict[str, _Inertial] = {}
         self.joints: dict[str, _Joint] = {}
         lines: dict[str, int] = {}
         parent_joint: dict[str, _Joint] = {}
         for element in robot.children:
             if element.tag == "link":
-                link, body = self.link(element)
+                link, body, record = self.link(element)
                 if link in self.bodies:
                     raise self.error(element, f"link {link!r} is defined twice (first at line {lines[link]})")
                 self.bodies[link], lines[link] = body, element.line
+                if record:
+                    self.inertials[link] = record
         for element in robot.children:
             if element.tag != "joint":
                 continue
@@ -302,18 +354,35 @@ class _Reader:
             self.joints[joint.name], parent_joint[joint.child] = joint, joint
         if not self.bodies:
             raise self.error(robot, "<robot> has no <link>")
+        for joint in self.joints.values():
+            if joint.mimic and joint.mimic[0] not in self.joints:
+                raise SpecError(f"{self.source}, line {joint.line}: joint {joint.name!r} mimics {joint.mimic[0]!r}, "
+                                "which is not a joint of this URDF")
         roots = [link for link in self.bodies if link not in parent_joint]
+        if not roots:
+            raise self.cycle(next(iter(self.bodies)), parent_joint)
         if len(roots) != 1:
-            raise self.error(robot, "the joints form a cycle" if not roots else
-                             f"expected one root link, found {len(roots)}: {_names(roots)}")
+            raise self.error(robot, f"expected one root link, found {len(roots)}: {_capped(roots)}")
         self.children: dict[str, list[_Joint]] = {link: [] for link in self.bodies}
         self.parents = parent_joint
         for joint in self.joints.values():
             self.children[joint.parent].append(joint)
         unreached = sorted(set(self.bodies) - self.descendants(roots[0]))
         if unreached:
-            raise self.error(robot, f"links {_names(unreached)} are joined in a cycle, not reached from the root")
+            raise self.cycle(unreached[0], parent_joint)
         return roots[0]
+
+    def cycle(self, link: str, parent_joint: dict[str, _Joint]) -> SpecError:
+        """The error for the cycle of joints above ``link`` (a link no path from the root reaches)."""
+        seen: list[str] = []
+        while link not in seen:
+            seen.append(link)
+            link = parent_joint[link].parent
+        loop = seen[seen.index(link):]
+        joints = [parent_joint[member] for member in loop]
+        first = min(joints, key=lambda j: j.line)
+        return SpecError(f"{self.source}, line {first.line}: the joints {_capped([j.name for j in joints])} form a "
+                         f"cycle through the links {_capped(loop)}; a URDF is a tree")
 
     def check_coordinates(self, movable: list[_Joint]) -> None:
         """The chain joints name the coordinates: plain names, no rate of one another, no mimic."""
@@ -340,18 +409,27 @@ class _Reader:
         return found
 
     def default_tip(self, base: str, lock: dict[str, float]) -> str:
-        """The end of the longest chain of movable joints not in ``lock``, if every other chain is
-        part of it."""
+        """The end link of the only chain of movable joints (not in ``lock``) below ``base``: the
+        child of its last movable joint and the fixed links below it while they do not branch (a
+        flange, an end effector).  Every other chain must be part of it."""
         leaves = sorted(link for link in self.descendants(base) if not self.children[link])
-        chains = {leaf: [j.name for j in self.path(base, leaf) if j.kind != "fixed" and j.name not in lock]
+        chains = {leaf: tuple(j.name for j in self.path(base, leaf) if j.kind != "fixed" and j.name not in lock)
                   for leaf in leaves}
         longest = max(chains.values(), key=len)
         if not longest:
             raise SpecError(f"{self.source}: no movable joint below the base link {base!r}")
         if all(c == longest[:len(c)] for c in chains.values()):
-            return self.joints[longest[-1]].child
-        raise SpecError(f"{self.source}: several chains end below {base!r}, at the leaf links "
-                        f"{_names(leaves)}; choose one with --tip (or tip: in a YAML spec)")
+            end = self.joints[longest[-1]].child
+            while len(self.children[end]) == 1 and self.children[end][0].kind == "fixed":
+                end = self.children[end][0].child
+            return end
+        ends = {}
+        for leaf, chain in chains.items():
+            if chain and not any(other != chain and other[:len(chain)] == chain for other in chains.values()):
+                ends.setdefault(self.joints[chain[-1]].child, []).append(leaf)
+        shown = [f"{end} ({len(group)} leaf link{'s' * (len(group) > 1)})" for end, group in sorted(ends.items())]
+        raise SpecError(f"{self.source}: {len(ends)} chains of movable joints end below {base!r}, at "
+                        f"{_capped(shown)}; choose one with --tip LINK (tip= in Python, tip: in a YAML spec)")
 
     def path(self, base: str, tip: str) -> list[_Joint]:
         """The joints from ``base`` down to ``tip``."""
@@ -394,6 +472,7 @@ class _Reader:
             placement = compose(placement, joint.origin)
             if joint in movable:
                 body_links = self.rigid(joint.child, path, values)
+                self.check_body([link for link, _ in body_links], moves=True)
                 body = _merge([(self.transform_body(link, frame)) for link, frame in body_links])
                 result.append(Joint(joint.name, joint.kind, placement[0], placement[1], joint.axis, sympy.S.Zero,
                                     body.mass, body.com, body.inertia, joint.viscous, joint.coulomb))
@@ -431,9 +510,11 @@ class _Reader:
         return _Body(body.mass, Matrix(rotation * body.com + translation), Matrix(rotation * body.inertia * rotation.T))
 
 
-def _names(names: list[str]) -> str:
-    """Names for a one-line message: as they are when printable, else as reprs."""
-    return ", ".join(printable(name) for name in names)
+def _capped(names: list[str]) -> str:
+    """The first ``SHOWN`` names for a one-line message (as they are when printable, else as reprs),
+    then how many more there are."""
+    more = len(names) - SHOWN
+    return ", ".join(printable(name) for name in names[:SHOWN]) + (f" and {more} more" if more > 0 else "")
 
 
 def _merge(bodies: list[_Body | None]) -> _Body:
