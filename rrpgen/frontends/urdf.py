@@ -379,10 +379,9 @@ class _Reader:
             seen.append(link)
             link = parent_joint[link].parent
         loop = seen[seen.index(link):]
-        joints = [parent_joint[member] for member in loop]
-        first = min(joints, key=lambda j: j.line)
-        return SpecError(f"{self.source}, line {first.line}: the joints {_capped([j.name for j in joints])} form a "
-                         f"cycle through the links {_capped(loop)}; a URDF is a tree")
+        joints = sorted((parent_joint[member] for member in loop), key=lambda j: (j.line, j.name))
+        return SpecError(f"{self.source}, line {joints[0].line}: the joints {_capped([j.name for j in joints])} form a "
+                         f"cycle through the links {_capped(sorted(loop))}; a URDF is a tree")
 
     def check_coordinates(self, movable: list[_Joint]) -> None:
         """The chain joints name the coordinates: plain names, no rate of one another, no mimic."""
@@ -423,12 +422,13 @@ class _Reader:
             while len(self.children[end]) == 1 and self.children[end][0].kind == "fixed":
                 end = self.children[end][0].child
             return end
-        ends = {}
+        groups: dict[tuple[str, ...], list[str]] = {}
         for leaf, chain in chains.items():
-            if chain and not any(other != chain and other[:len(chain)] == chain for other in chains.values()):
-                ends.setdefault(self.joints[chain[-1]].child, []).append(leaf)
-        shown = [f"{end} ({len(group)} leaf link{'s' * (len(group) > 1)})" for end, group in sorted(ends.items())]
-        raise SpecError(f"{self.source}: {len(ends)} chains of movable joints end below {base!r}, at "
+            if chain:
+                groups.setdefault(chain, []).append(leaf)
+        shown = [group[0] if len(group) == 1 else f"{self.joints[chain[-1]].child} ({len(group)} leaf links)"
+                 for chain, group in sorted(groups.items(), key=lambda item: item[1][0])]
+        raise SpecError(f"{self.source}: {len(groups)} chains of movable joints end below {base!r}, at "
                         f"{_capped(shown)}; choose one with --tip LINK (tip= in Python, tip: in a YAML spec)")
 
     def path(self, base: str, tip: str) -> list[_Joint]:

@@ -63,14 +63,15 @@ def test_dh_arms_with_a_tool_agree_with_pinocchio(seed, convention, tmp_path):
     compare(module, oracle, frame, [1, 2, 3, 4, 5], offsets, seed)
 
 
-@pytest.mark.parametrize("path, choices", [("ur5.urdf", {}), ("panda.urdf", {"tip": "panda_hand"}), ("rrp.urdf", {})])
-def test_urdf_tip_frames_agree_with_pinocchio(path, choices):
+@pytest.mark.parametrize("path, choices, tip", [("ur5.urdf", {}, "tool0"), ("panda.urdf", {"tip": "panda_hand"}, "panda_hand"),
+                                               ("rrp.urdf", {}, "link3")])
+def test_urdf_tip_frames_agree_with_pinocchio(path, choices, tip):
+    """The tool frame is the tip link's frame; by default the end link of the only chain (UR5: tool0,
+    past the fixed flange)."""
     module = rrpgen.build(EXAMPLES / path, **choices)
     lock = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0} if "panda" in path else {}
     oracle = PinocchioUrdf((EXAMPLES / path).read_text(), lock)
-    tip = choices.get("tip") or oracle.model.frames[oracle.model.getFrameId(
-        oracle.model.names[oracle.model.njoints - 1], pin.FrameType.JOINT)].name
-    frame = oracle.model.getFrameId(tip) if choices else oracle.model.getFrameId(tip, pin.FrameType.JOINT)
+    frame = oracle.model.getFrameId(tip, pin.FrameType.BODY)
     joints = list(range(1, oracle.model.njoints))
     compare(module, oracle, frame, joints, [pin.SE3.Identity()] * len(joints), 3)
 

@@ -171,7 +171,7 @@ def test_cli_builds_a_urdf_and_says_what_it_locked(tmp_path, capsys):
     assert main(["build", str(EXAMPLES / "panda.urdf"), "--tip", "panda_hand", "--name", "hand_arm",
                  "--lock", "panda_finger_joint1=0.02", "-o", str(out)]) == 0
     printed = capsys.readouterr().out
-    assert "locked joints: panda_finger_joint1 = 0.02, panda_finger_joint2 = 0.02 (mimic)" in printed
+    assert "locked joints (2): panda_finger_joint1 = 0.02, panda_finger_joint2 = 0.02 (mimic)" in printed
     assert (out / "hand_arm" / "hand_arm.c").is_file()
 
 
@@ -214,7 +214,13 @@ BAD = {
     "missing child element": (_urdf(LINKS + '<joint name="j" type="revolute"><parent link="a"/></joint>'),
                               "line 5: joint 'j': missing <child link=...>"),
     "cycle": (_urdf(LINKS + JOINT + '<joint name="k" type="revolute"><parent link="b"/><child link="a"/></joint>'),
-              "the joints form a cycle"),
+              "line 5: the joints j, k form a cycle through the links a, b; a URDF is a tree"),
+    "cycle off the root": (_urdf('<link name="r"/><link name="a"/><link name="b"/><link name="c"/>\n'
+                                 '<joint name="j0" type="revolute"><parent link="r"/><child link="c"/></joint>\n' + JOINT +
+                                 '<joint name="k" type="revolute"><parent link="b"/><child link="a"/></joint>'),
+                           "line 5: the joints j, k form a cycle through the links a, b"),
+    "mimic of no joint": (_urdf(LINKS + JOINT.replace("</joint>", '<mimic joint="ghost"/></joint>')),
+                          "line 5: joint 'j' mimics 'ghost', which is not a joint of this URDF"),
     "two parents": (_urdf('<link name="a"/><link name="b"/><link name="c"/>\n' + JOINT +
                           '<joint name="k" type="fixed"><parent link="c"/><child link="b"/></joint>'),
                     "joint 'k': link 'b' already has a parent joint ('j')"),
@@ -237,8 +243,8 @@ def test_bad_urdf_is_one_line_and_writes_nothing(case, tmp_path, capsys):
 
 
 CHOICES = {
-    "several leaves": ({}, "several chains end below 'world', at the leaf links panda_hand_tcp, panda_leftfinger, "
-                           "panda_rightfinger; choose one with --tip"),
+    "several leaves": ({}, "3 chains of movable joints end below 'world', at panda_hand_tcp, panda_leftfinger, "
+                           "panda_rightfinger; choose one with --tip LINK (tip= in Python, tip: in a YAML spec)"),
     "unknown tip": ({"tip": "gripper"}, "tip link 'gripper' is not in the URDF"),
     "unknown base": ({"base": "table"}, "base link 'table' is not in the URDF"),
     "tip not below base": ({"base": "panda_link5", "tip": "panda_link3"}, "the tip link 'panda_link3' is not below the base link 'panda_link5'"),
@@ -297,3 +303,79 @@ def load_robot_from_chain(chain):
     from rrpgen.frontends.robot import Robot
 
     return Robot(chain)
+
+
+def _arm(joints: str, links: str = "") -> str:
+    """A URDF of a base, one revolute joint to link b with a unit mass, and ``joints``/``links`` added."""
+    body = ('<link name="base"/>\n<link name="b"><inertial><mass value="1"/>'
+            '<inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>\n' + links +
+            '<joint name="q1" type="revolute"><parent link="base"/><child link="b"/><axis xyz="0 0 1"/></joint>\n' + joints)
+    return _urdf(body)
+
+
+def test_the_axis_of_a_fixed_joint_is_ignored(tmp_path):
+    """xacro writes <axis xyz="0 0 0"/> on fixed joints; URDF ignores the axis of a fixed joint."""
+    text = _arm('<joint name="f" type="fixed"><parent link="b"/><child link="tool"/><axis xyz="0 0 0"/>'
+                '<origin xyz="0 0 0.2"/></joint>\n', '<link name="tool"/>\n')
+    chain = parse_urdf(text, "arm.urdf").chain
+    assert chain.n == 1 and [float(x) for x in chain.tool[1]] == [0, 0, 0.2]
+
+
+def test_round_off_in_inertias_and_axes_reads_as_zero():
+    """Entries of 1e-18 to 1e-35 (iCub) are round-off; an axis 0 -1 6.12e-17 is exactly -e_y."""
+    text = _arm("").replace('ixy="0" ixz="0" iyz="0"', 'ixy="1e-18" ixz="-3e-35" iyz="2e-20"').replace(
+        'xyz="0 0 1"', 'xyz="0 -1 6.123233995736766e-17"')
+    joint = parse_urdf(text, "arm.urdf").chain.joints[0]
+    assert list(joint.axis) == [0, -1, 0]
+    assert joint.inertia[0, 1] == 0 and joint.inertia[0, 2] == 0 and joint.inertia[1, 2] == 0
+    tiny = _arm("").replace('ixx="0.1" iyy="0.1" izz="0.1" ixy="0"', 'ixx="1e-18" iyy="0" izz="0" ixy="-5e-17"')
+    assert parse_urdf(tiny, "arm.urdf").chain.joints[0].inertia == sympy.zeros(3, 3)
+
+
+def test_only_moving_bodies_are_validated():
+    """A link fixed to the base with data no rigid body has (a 1e-6 kg antenna with an indefinite
+    tensor) is left out with one warning; the same link on the moving body is refused."""
+    antenna = ('<link name="antenna"><inertial><mass value="1e-6"/><inertia ixx="1e-9" iyy="1e-9" izz="1e-9" '
+               'ixy="5e-9" ixz="0" iyz="0"/></inertial></link>\n')
+    fixed_to_base = _arm('<joint name="fa" type="fixed"><parent link="base"/><child link="antenna"/></joint>\n', antenna)
+    read = parse_urdf(fixed_to_base, "arm.urdf")
+    assert read.chain.n == 1 and len(read.warnings) == 1
+    assert "link 'antenna'" in read.warnings[0] and "left out: the link is fixed to the base" in read.warnings[0]
+    on_the_arm = _arm('<joint name="fa" type="fixed"><parent link="b"/><child link="antenna"/></joint>\n', antenna)
+    with pytest.raises(SpecError, match="link 'antenna' <inertial> <inertia>: expected a positive semi-definite"):
+        parse_urdf(on_the_arm, "arm.urdf")
+
+
+def test_triangle_warnings_only_for_moving_bodies_and_once_a_body():
+    odd = '<inertia ixx="1" iyy="1" izz="3" ixy="0" ixz="0" iyz="0"/>'
+    links = "".join(f'<link name="{k}"><inertial><mass value="1"/>{odd}</inertial></link>\n' for k in ("s", "t", "u"))
+    joints = ('<joint name="fs" type="fixed"><parent link="base"/><child link="s"/></joint>\n'
+              '<joint name="ft" type="fixed"><parent link="b"/><child link="t"/></joint>\n'
+              '<joint name="fu" type="fixed"><parent link="t"/><child link="u"/></joint>\n')
+    warnings = parse_urdf(_arm(joints, links), "arm.urdf").warnings
+    assert len(warnings) == 1 and "link 't'" in warnings[0] and "(and 1 more link of the same body)" in warnings[0]
+
+
+def test_the_default_tip_is_the_end_link_of_the_chain():
+    """Past the last movable joint, the fixed links down to the flange, while they do not branch."""
+    flange = _arm('<joint name="f1" type="fixed"><parent link="b"/><child link="flange"/><origin xyz="0 0 0.1"/></joint>\n'
+                  '<joint name="f2" type="fixed"><parent link="flange"/><child link="tool0"/><origin xyz="0 0 0.05"/></joint>\n',
+                  '<link name="flange"/>\n<link name="tool0"/>\n')
+    assert [float(x) for x in parse_urdf(flange, "arm.urdf").chain.tool[1]] == [0, 0, pytest.approx(0.15)]
+    branching = flange.replace('<link name="tool0"/>', '<link name="tool0"/>\n<link name="camera"/>').replace(
+        "</robot>", '<joint name="f3" type="fixed"><parent link="flange"/><child link="camera"/></joint>\n</robot>')
+    assert [float(x) for x in parse_urdf(branching, "arm.urdf").chain.tool[1]] == [0, 0, pytest.approx(0.1)]
+    assert load_robot(EXAMPLES / "ur5.urdf").chain.tool == load_robot(EXAMPLES / "ur5.urdf", tip="tool0").chain.tool
+
+
+def test_a_build_report_a_person_can_read(tmp_path, capsys):
+    from rrpgen.cli import main
+
+    links = "".join(f'<link name="l{k}"/>\n' for k in range(12))
+    joints = "".join(f'<joint name="h{k}" type="revolute"><parent link="b"/><child link="l{k}"/></joint>\n' for k in range(12))
+    path = tmp_path / "many.urdf"
+    path.write_text(_arm(joints, links))
+    assert main(["build", str(path), "--tip", "b", "-o", str(tmp_path / "out")]) == 0
+    printed = capsys.readouterr().out
+    assert "1 joint (q1)" in printed and "ops unshared" not in printed
+    assert "locked joints (12): h0 = 0, h1 = 0, h10 = 0, h11 = 0, h2 = 0, h3 = 0 and 6 more" in printed

@@ -439,7 +439,8 @@ NUMBER_TEXT = st.one_of(
 )
 SMALL = st.floats(-2, 2).map(lambda v: repr(round(v, 3)))
 ANGLES = st.sampled_from(["0", "1.5707963267948966", "-1.5707963267948966", "3.141592653589793", "0.3"])
-AXES = st.sampled_from(["0 0 1", "1 0 0", "0 -1 0", "0.6 0.8 0", "1 1 1", "0 0 1e-5", "0.0 0.0 1.0"])
+AXES = st.sampled_from(["0 0 1", "1 0 0", "0 -1 0", "0.6 0.8 0", "1 1 1", "0 0 1e-5", "0.0 0.0 1.0",
+                        "0 -1 6.123233995736766e-17", "1e-12 0 1", "0 0 0"])  # round-off; zero (fine on a fixed joint)
 
 
 JUNK_RATES = [0, 0, 0, 3, 8, 15]
@@ -487,7 +488,8 @@ def inertial(draw, junk: int) -> str:
         parts.append(f"<mass{attr('value', mass)}/>")
     if _weighted(draw, st.just(True), st.booleans(), junk):
         moment = draw(st.floats(0, 1).map(repr))  # a physical tensor, so that many chains come out valid
-        good = {"ixx": moment, "iyy": moment, "izz": moment, "ixy": "0", "ixz": "0", "iyz": "0"}
+        off = draw(st.sampled_from(["0", "0", "1e-18", "-3e-35"]))  # round-off, read as 0
+        good = {"ixx": moment, "iyy": moment, "izz": moment, "ixy": off, "ixz": "0", "iyz": off}
         entries = _weighted(draw, st.just(good), st.fixed_dictionaries({key: NUMBER_TEXT for key in good}), junk)
         keys = _weighted(draw, st.just(sorted(entries)), st.sets(st.sampled_from(sorted(entries))), junk // 2)
         parts.append("<inertia" + "".join(attr(key, entries[key]) for key in sorted(keys)) + "/>")
