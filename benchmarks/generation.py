@@ -332,8 +332,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeat", type=int, default=3, metavar="N", help="cold builds per arm; medians are quoted (default 3)")
     parser.add_argument("--method", default="newton_euler", help="rrpgen derivation method (default newton_euler)")
     parser.add_argument("--plot", type=Path, metavar="PATH", help="also write a PNG plot here")
+    parser.add_argument("--quick", action="store_true", help="a smoke test: one cold build of rrp and puma560")
     parser.add_argument("--_child", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.quick:
+        args.arms, args.repeat = args.arms or ["rrp", "puma560"], 1
     if args._child:
         child(args._child, args.method)
         return 0

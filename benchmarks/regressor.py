@@ -4,7 +4,7 @@
 For each arm (default panda, from ``examples/``): rrpgen's ``regressor`` and ``base_regressor``
 on one state, and per state in one batched call of N states (``threads=1``, with and without a
 preallocated ``out=``); Pinocchio's call on one state and in a Python loop over the states, with a
-model built from the same DH rows (``tests/oracle.py``).  Then ``inverse_dynamics`` of the
+model built from the same DH rows (``rrpgen.testing.pinocchio``).  Then ``inverse_dynamics`` of the
 constant build against a build with every spec parameter at run time (``runtime: all``, for the
 Panda its lengths: the kernels keep them as inputs), single call and per state in a batch.  Medians over repeats; ratio = Pinocchio / rrpgen (> 1: rrpgen
 is faster).  The two are checked against each other first (modified DH: column for column).
@@ -111,7 +111,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--arms", nargs="+", metavar="ARM", help="example names or spec paths (default: panda)")
     parser.add_argument("--batch", type=int, default=20000, metavar="N", help="states in a batch (default 20,000)")
+    parser.add_argument("--quick", action="store_true", help="a smoke test: the RRP arm, a batch of 1,000")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.arms, args.batch = args.arms or ["rrp"], 1000
     specs, notes = find_specs(args.arms, ("panda",))
     for line in notes:
         print(line)

@@ -28,7 +28,7 @@ Then **threads**: M, C, g, ID and FD on ``--scaling-batch`` states (default 10^6
 one thread against every core this process may use (``threads=None``, the default), and the
 speedup.
 
-Then **growth with joints**: random arms of n = 3 .. 20 joints (``tests/conftest.random_arm``,
+Then **growth with joints**: random arms of n = 3 .. 20 joints (``rrpgen.testing.random_arm``,
 standard DH, revolute and prismatic joints, full inertia tensors): the build time in this process
 with an empty cache (derive, optimize, emit, compile; sympy already imported), and ops and SIMD ns
 per state (batch of ``--growth-batch``) of M, C, g, ID and FD.

@@ -5,7 +5,7 @@ inverse dynamics (ID) and forward dynamics (FD), it times:
 
 - **rrpgen**: the generated module (``rrpgen.build(spec)``), one call on arrays of shape (n,);
   and one batched call on (N, n) arrays (``threads=1``).
-- **Pinocchio** (``pin``), a model built from the same DH rows (``tests/oracle.py``):
+- **Pinocchio** (``pin``), a model built from the same DH rows (``rrpgen.testing.pinocchio``):
   ``crba`` (upper triangle only), ``computeCoriolisMatrix``, ``computeGeneralizedGravity``,
   ``rnea``, ``aba``.  Batch: a Python loop over the N states.
 - **Robotics Toolbox for Python** (RTB): the toolbox's own DH models ``rtb.models.DH.Puma560()``

@@ -48,6 +48,7 @@ def test_generation_is_deterministic(tmp_path):
     assert json.loads(other.stdout) == first
 
 
+@pytest.mark.slow
 def test_second_build_is_served_from_the_cache(tmp_path, monkeypatch):
     monkeypatch.setenv("RRPGEN_CACHE_DIR", str(tmp_path / "cache"))
     first = build(RRP)
@@ -57,6 +58,7 @@ def test_second_build_is_served_from_the_cache(tmp_path, monkeypatch):
     assert build(RRP, force=True).cached is False
 
 
+@pytest.mark.slow
 def test_concurrent_builds_of_one_robot(tmp_path):
     spec = tmp_path / "arm.yaml"
     spec.write_text(random_arm(42, 3, "modified"))

@@ -192,6 +192,7 @@ def states(n: int, count: int, seed: int) -> np.ndarray:
     return np.vstack([zero, np.hstack([q, qd, qdd, tau])])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("which", ["rrp", "arm6"])
 def test_plain_c_program_matches_python_module(which, request, tmp_path):
     package, module = request.getfixturevalue(which)
@@ -235,6 +236,7 @@ def test_c_example_builds_and_runs(tmp_path):
     assert "all checks passed" in result.stdout
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("make") is None, reason="make is not installed")
 def test_c_example_runs_on_another_robot(arm6, tmp_path):
     package, _ = arm6

@@ -42,6 +42,7 @@ DAMAGE = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", sorted(DAMAGE))
 def test_a_damaged_entry_is_rebuilt_with_one_warning(case, tmp_path, monkeypatch, capsys):
     cache = tmp_path / "cache"
@@ -61,6 +62,7 @@ def test_a_damaged_entry_is_rebuilt_with_one_warning(case, tmp_path, monkeypatch
     assert "served from the cache" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_the_python_api_rebuilds_a_damaged_entry(tmp_path, monkeypatch):
     cache = tmp_path / "cache"
     monkeypatch.setenv("RRPGEN_CACHE_DIR", str(cache))
@@ -70,6 +72,7 @@ def test_the_python_api_rebuilds_a_damaged_entry(tmp_path, monkeypatch):
     assert not result.cached and "is damaged" in result.cache_notes[0]
 
 
+@pytest.mark.slow
 def test_a_killed_build_never_leaves_a_broken_entry(tmp_path):
     """SIGKILL a build at several moments; every entry left is whole, and the next build works."""
     cache = tmp_path / "cache"
@@ -94,6 +97,7 @@ def test_a_killed_build_never_leaves_a_broken_entry(tmp_path):
     assert not leftovers, leftovers
 
 
+@pytest.mark.slow
 def test_a_cache_that_cannot_be_written_falls_back_with_a_warning(tmp_path, monkeypatch, capsys):
     blocker = tmp_path / "file"
     blocker.write_text("not a folder")
@@ -107,6 +111,7 @@ def test_a_cache_that_cannot_be_written_falls_back_with_a_warning(tmp_path, monk
         assert rrpgen.build(RRP).n == 3
 
 
+@pytest.mark.slow
 def test_a_full_disk_stops_with_one_line(tmp_path):
     """Writes limited to 4 KiB (RLIMIT_FSIZE): the build stops with one error line, no traceback."""
     script = (

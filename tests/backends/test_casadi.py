@@ -80,12 +80,14 @@ def compare(compiled, module, kernels, states: int = 4, seed: int = 0, params=No
     return worst
 
 
+@pytest.mark.slow
 def test_rrp_functions_equal_the_compiled_module(rrp):
     compiled, module, kernels = rrp
     assert [k.name for k in kernels.kernels] == [name for name in module.__all__ if isinstance(getattr(module, name), ca.Function)]
     compare(compiled, module, kernels)
 
 
+@pytest.mark.slow
 def test_random_arm_functions_equal_the_compiled_module(arm5):
     compare(*arm5)
 
@@ -164,6 +166,7 @@ def test_functions_in_an_opti_problem(rrp):
     assert np.linalg.norm(np.array(module.forward_kinematics(solution.value(q)).full())[:3, 3] - target) < 1e-5
 
 
+@pytest.mark.slow
 def test_runtime_parameters_carry_over(tmp_path):
     compiled, module, kernels = pair(RRP, tmp_path, runtime=("m3", "l3", "g"))
     assert module.parameter_names == compiled.parameter_names == ("m3", "l3", "g")
@@ -173,6 +176,7 @@ def test_runtime_parameters_carry_over(tmp_path):
     compare(compiled, module, kernels, states=1, params=np.array(module.parameter_values))
 
 
+@pytest.mark.slow
 def test_sx_operation_counts_match_the_c_kernels(rrp, arm5):
     """Each Function's SX algorithm is the C kernel's program: its operations (casadi's instructions
     less inputs, outputs, constants and negations, which the C count takes as free) are never more
@@ -189,6 +193,7 @@ def test_sx_operation_counts_match_the_c_kernels(rrp, arm5):
         assert total >= 0.95 * total_c, (kernels.name, total, total_c)
 
 
+@pytest.mark.slow
 def test_build_casadi_returns_the_package_imported(rrp, tmp_path):
     out = tmp_path / "out"
     first = rrpgen.build_casadi(RRP, out=out)
@@ -220,7 +225,7 @@ def test_cli_writes_the_package_and_its_summary(tmp_path, capsys):
     assert main(["build", str(RRP), "--target", "casadi", "--terms", "-o", str(out)]) == 0
     text = capsys.readouterr().out
     assert "rrp: 3 joints (theta1, theta2, d3)" in text and "stages: " in text and "operations" in text
-    assert re.search(r"\n  terms +[0-9,]+ +[0-9,]+\n", text)
+    assert re.search(r"\n  terms +[0-9,]+\n", text)
     assert f"package: {out / 'rrp_casadi'}/  (import rrp_casadi with {out} on sys.path)" in text
     assert not (out / "rrp").exists()
     code = (f"import sys; sys.path.insert(0, {str(out)!r}); import rrp_casadi as r; "
@@ -240,6 +245,7 @@ def test_cli_refuses_an_unknown_target(tmp_path, capsys):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow
 def test_emit_is_deterministic():
     kernels = derive_kernels(load_robot(RRP), Options(terms=True))
     first = emit_casadi.emit(kernels, "hash")
@@ -276,6 +282,7 @@ def number(pattern: str, text: str) -> float:
     return float(match.group(1))
 
 
+@pytest.mark.slow
 def test_mpc_example_reaches_the_target_in_simulation():
     pytest.importorskip("scipy")
     start = time.perf_counter()
@@ -292,6 +299,7 @@ def test_mpc_example_reaches_the_target_in_simulation():
     assert seconds < 60, f"the example took {seconds:.1f} s"
 
 
+@pytest.mark.slow
 def test_mpc_example_writes_its_plot(tmp_path):
     pytest.importorskip("scipy")
     pytest.importorskip("matplotlib")

@@ -32,6 +32,8 @@ import rrpgen
 from rrpgen.compiler import generate
 from rrpgen.frontends.robot import load_robot
 
+pytestmark = pytest.mark.slow  # compilers, sanitizers and every instruction set
+
 GCC = shutil.which("gcc")
 TOLERANCE = 1e-13
 BOUND = 65536.0  # RRPGEN_TRIG_BOUND

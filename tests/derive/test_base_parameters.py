@@ -44,6 +44,7 @@ def check_base(module, rng, states: int = 40) -> None:
     assert_matches_single(Yb[3], module.base_regressor(q[3], qd[3], qdd[3]), what="base_regressor")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed, convention", [(31, "modified"), (32, "standard"), (33, "modified")])
 def test_random_arms_against_pinocchio_rank(seed, convention, tmp_path):
     text = random_arm(seed, 5, convention)
@@ -54,6 +55,7 @@ def test_random_arms_against_pinocchio_rank(seed, convention, tmp_path):
     assert len(module.base_parameter_names) == pinocchio_rank(PinocchioArm(parse_spec(text)), rng)
 
 
+@pytest.mark.slow
 def test_panda_dh_and_urdf():
     """The Panda's 43 base parameters (Gaz et al. 2019 find 43 too), from the DH table and from the URDF."""
     rng = np.random.default_rng(5)
@@ -72,6 +74,7 @@ def test_panda_dh_and_urdf():
     assert friction == 7 and len(urdf.base_parameter_names) - friction == pinocchio_rank(oracle, rng)
 
 
+@pytest.mark.slow
 def test_classical_regrouping_is_exact():
     """Modified DH: link j's mass regroups into link j-1's inertias with a_j^2 and d_j^2 (Khalil's rules)."""
     module = rrpgen.build(EXAMPLES / "panda.yaml", regressor=True)
@@ -83,6 +86,7 @@ def test_classical_regrouping_is_exact():
     assert "m_q1" not in base and not module.base_parameter_map[:, names.index("m_q1")].any()
 
 
+@pytest.mark.slow
 def test_base_regressor_is_cheaper(tmp_path, capsys):
     assert main(["build", str(EXAMPLES / "rrp.yaml"), "--regressor", "--force", "-o", str(tmp_path)]) == 0
     table = {line.split()[0]: int(line.split()[-1].replace(",", "")) for line in capsys.readouterr().out.splitlines()

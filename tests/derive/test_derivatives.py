@@ -47,6 +47,7 @@ def check_against_pinocchio(module, oracle, rng, viscous=None, coulomb=None, sta
         close(module.mass_matrix_inverse(q), symmetric(pin.computeMinverse(oracle.model, oracle.data, q)))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed, convention", [(41, "modified"), (42, "standard")])
 def test_random_arms_against_pinocchio(seed, convention, tmp_path):
     text = random_arm(seed, 5, convention)
@@ -56,6 +57,7 @@ def test_random_arms_against_pinocchio(seed, convention, tmp_path):
     check_against_pinocchio(module, PinocchioArm(parse_spec(text)), np.random.default_rng(seed))
 
 
+@pytest.mark.slow
 def test_friction_and_armature(tmp_path):
     text, viscous, coulomb, armature = with_joint_terms(random_arm(43, 4, "modified"), 43)
     path = tmp_path / "arm.yaml"
@@ -67,6 +69,7 @@ def test_friction_and_armature(tmp_path):
     check_against_pinocchio(module, oracle, np.random.default_rng(43), viscous, coulomb)
 
 
+@pytest.mark.slow
 def test_panda_against_pinocchio_and_differences():
     module = rrpgen.build(EXAMPLES / "panda.yaml", derivatives=True)
     rng = np.random.default_rng(44)
@@ -87,6 +90,7 @@ def test_panda_against_pinocchio_and_differences():
             np.testing.assert_allclose(analytic[k], np.array(columns).T, rtol=1e-6, atol=1e-6)
 
 
+@pytest.mark.slow
 def test_batches_and_out(tmp_path):
     module = rrpgen.build(EXAMPLES / "rrp.yaml", derivatives=True, terms=True)
     rng = np.random.default_rng(45)
@@ -110,6 +114,7 @@ def test_batches_and_out(tmp_path):
         assert_matches_single(part, whole[3], what="terms")
 
 
+@pytest.mark.slow
 def test_coulomb_friction_has_no_dirac_delta(tmp_path):
     """sign(qd) counts as constant: its derivative is 0, not sympy's DiracDelta, in the C."""
     text = ("name: coulomb\nconvention: modified\nlinks:\n"

@@ -22,6 +22,7 @@ def scaled_arm(seed: int, scale: float) -> str:
     return "  - name: ".join(rows).replace(f"name: arm{seed}", f"name: tiny{seed}_{abs(int(np.log10(scale)))}")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scale", [1e-4, 1e-8])
 def test_as_accurate_as_a_dense_solve(scale, tmp_path):
     path = tmp_path / "arm.yaml"

@@ -12,6 +12,7 @@ from rrpgen.frontends.spec import parse_spec
 from rrpgen.testing.pinocchio import PinocchioArm, PinocchioUrdf
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed, convention", [(11, "modified"), (12, "standard")])
 def test_friction_and_armature_agree_with_pinocchio(seed, convention, tmp_path):
     text, viscous, coulomb, armature = with_joint_terms(random_arm(seed, 5, convention), seed)
@@ -35,6 +36,7 @@ def test_friction_and_armature_agree_with_pinocchio(seed, convention, tmp_path):
         assert abs(kinetic - 0.5 * qd @ module.M(q) @ qd) <= 1e-12 * max(1, kinetic)
 
 
+@pytest.mark.slow
 def test_urdf_dynamics_are_the_joint_friction(tmp_path):
     text = ('<robot name="r"><link name="a"/>'
             '<link name="b"><inertial><origin xyz="0.2 0 0"/><mass value="1"/><inertia ixx="0.01" iyy="0.02" izz="0.02" ixy="0" ixz="0" iyz="0"/></inertial></link>'

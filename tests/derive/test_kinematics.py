@@ -46,6 +46,7 @@ def compare(module, oracle, frame: int, link_joints: list[int], link_offsets: li
             np.testing.assert_allclose(poses[k + 1], (data.oMi[joint] * offset).homogeneous, rtol=0, atol=1e-12)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed, convention", [(31, "modified"), (32, "standard"), (33, "standard")])
 def test_dh_arms_with_a_tool_agree_with_pinocchio(seed, convention, tmp_path):
     text = random_arm(seed, 5, convention).replace("links:\n", TOOL + "links:\n", 1)
@@ -63,6 +64,7 @@ def test_dh_arms_with_a_tool_agree_with_pinocchio(seed, convention, tmp_path):
     compare(module, oracle, frame, [1, 2, 3, 4, 5], offsets, seed)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path, choices, tip", [("ur5.urdf", {}, "tool0"), ("panda.urdf", {"tip": "panda_hand"}, "panda_hand"),
                                                ("rrp.urdf", {}, "link3")])
 def test_urdf_tip_frames_agree_with_pinocchio(path, choices, tip):

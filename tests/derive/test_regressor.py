@@ -21,6 +21,7 @@ def build(text: str, tmp_path):
     return rrpgen.build(path, regressor=True)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [21, 22])
 def test_agrees_with_pinocchio_column_for_column(seed, tmp_path):
     text = random_arm(seed, 6, "modified")
@@ -35,6 +36,7 @@ def test_agrees_with_pinocchio_column_for_column(seed, tmp_path):
         np.testing.assert_allclose(module.regressor(q, qd, qdd), Y, rtol=0, atol=1e-10 * max(1, np.abs(Y).max()))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", ["rrp.yaml", "puma560.yaml", "stanford.yaml", "panda.yaml", "ur5.urdf", "rrp.urdf"])
 def test_times_the_parameters_is_inverse_dynamics(path):
     module = rrpgen.build(EXAMPLES / path, regressor=True)
@@ -49,6 +51,7 @@ def test_times_the_parameters_is_inverse_dynamics(path):
     assert_matches_single(Y[7], module.regressor(q[7], qd[7], qdd[7]), what="regressor")
 
 
+@pytest.mark.slow
 def test_standard_dh_parameters_are_in_the_dh_link_frame(tmp_path):
     """Standard DH: π is the spec's own link-frame data (com in link frame i, I moved to its origin)."""
     module = build(random_arm(23, 4, "standard"), tmp_path)
@@ -64,6 +67,7 @@ def test_standard_dh_parameters_are_in_the_dh_link_frame(tmp_path):
                                module.inverse_dynamics(q, qd, qdd), rtol=0, atol=1e-11)
 
 
+@pytest.mark.slow
 def test_friction_and_armature_columns(tmp_path):
     text = ("name: fa\nconvention: modified\nlinks:\n"
             "  - {joint: revolute, mass: 1, com: [0.1, 0, 0], inertia: {xx: 0.1, yy: 0.1, zz: 0.1}, friction: {viscous: 0.5, coulomb: 0.2}}\n"

@@ -44,6 +44,7 @@ def states(n: int, count: int, seed: int = 0):
     return [rng.uniform(-1, 1, (count, n)) for _ in range(3)]
 
 
+@pytest.mark.slow
 def test_every_kernel_equals_a_rebuild(tmp_path):
     """rrp with link 3's mass and link 2's offset d2 (in the geometry) at run time."""
     runtime = build(RRP, tmp_path, "rrp_runtime", runtime=["m3", "d2"])
@@ -61,6 +62,7 @@ def test_every_kernel_equals_a_rebuild(tmp_path):
         np.testing.assert_array_equal(getattr(runtime, kernel)(*args), getattr(runtime, kernel)(*args, params=[1.5, 0.15]))
 
 
+@pytest.mark.slow
 def test_a_set_per_state_and_threads(tmp_path):
     module = build(RRP, tmp_path, "rrp_all", runtime="all")
     assert len(module.parameter_names) == len(parse_spec(RRP).parameters)
@@ -80,6 +82,7 @@ def test_a_set_per_state_and_threads(tmp_path):
     assert_matches_single(shared[9], module.M(q[9], params=params[7]), what="M, shared params")
 
 
+@pytest.mark.slow
 def test_panda_payload_against_pinocchio(tmp_path):
     """A payload at link 7's centre of mass as a runtime parameter of the Panda."""
     text = (EXAMPLES / "panda.yaml").read_text().replace("parameters:\n", "parameters:\n  payload: 0.0\n", 1)
@@ -101,6 +104,7 @@ def test_panda_payload_against_pinocchio(tmp_path):
     assert "#define PANDA_PAYLOAD_NPARAMS 1 /* params: [0] payload (spec value 0.0) */" in header
 
 
+@pytest.mark.slow
 def test_regressor_with_runtime_masses(tmp_path):
     module = build(RRP, tmp_path, "rrp_masses", runtime=["m2", "m3"], regressor=True)
     q, qd, qdd = states(3, 10, 4)
@@ -135,6 +139,7 @@ def test_bad_runtime_names(tmp_path, capsys):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow
 def test_bad_params_are_refused(tmp_path):
     module = build(RRP, tmp_path, "rrp_bad", runtime=["m3"])
     q = np.zeros(3)
@@ -150,6 +155,7 @@ def test_bad_params_are_refused(tmp_path):
         module.g(q, params=["heavy"])
 
 
+@pytest.mark.slow
 def test_the_spec_names_them_and_the_command_line_adds(tmp_path, capsys):
     text = RRP.replace("parameters:", "runtime: [m3]\nparameters:", 1)
     assert parse_spec(text).runtime == ("m3",)
@@ -167,6 +173,7 @@ _VALUES = st.recursive(st.none() | st.booleans() | st.integers() | st.floats() |
                        max_leaves=8)
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None, derandomize=True)
 @given(runtime=_VALUES | st.lists(st.sampled_from(["m1", "m3", "d2", "all", "mass3", "m3b", ""]), max_size=4))
 def test_any_runtime_value_is_taken_or_refused_in_one_line(runtime):

@@ -43,6 +43,7 @@ def test_noise_free_identification_recovers_beta():
     assert len(re.findall(r"^(?:Izz|Ixx|Ixy|Ixz|Iyz|mcx|mcy)_q\d", result.stdout, re.M)) == 43  # the whole table
 
 
+@pytest.mark.slow
 def test_noisy_identification_predicts_validation_torques(noisy):
     result, out = noisy
     assert result.returncode == 0, result.stdout + result.stderr

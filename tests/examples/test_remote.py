@@ -31,6 +31,7 @@ def in_a_fresh_process(payload: bytes, code: str) -> str:
     return result.stdout.decode()
 
 
+@pytest.mark.slow
 def test_functions_and_modules_pickle_as_their_build(tmp_path):
     module = rrpgen.build(EXAMPLES / "panda_urdf.yaml")  # a YAML spec pointing at a URDF: both files travel
     function = pickle.loads(pickle.dumps(module.inverse_dynamics))
@@ -43,6 +44,7 @@ def test_functions_and_modules_pickle_as_their_build(tmp_path):
     assert printed.split() == ["7", "panda_joint1", "builtin_function_or_method"]
 
 
+@pytest.mark.slow
 def test_options_travel_too(tmp_path):
     module = rrpgen.build(EXAMPLES / "rrp.yaml", runtime=["m3"], terms=True)
     clone = pickle.loads(pickle.dumps(module, protocol=pickle.HIGHEST_PROTOCOL))
@@ -81,6 +83,7 @@ def test_builds_compare_by_content():
     assert Build(files, (), rrpgen.build) == Build(files, (), rrpgen.build) and pickle.loads(pickle.dumps(Build(files, (), rrpgen.build))).n == 3
 
 
+@pytest.mark.slow
 def test_the_dask_example_on_two_worker_processes():
     pytest.importorskip("dask.distributed")
     result = subprocess.run([sys.executable, str(EXAMPLES / "dask_sweep.py"), "--states", "6000", "--chunk", "1500",

@@ -34,6 +34,7 @@ def test_simulation_conserves_energy_and_tracks():
     assert "note: d3 left" not in result.stdout  # the default motion stays physical
 
 
+@pytest.mark.slow
 def test_simulation_writes_plots(tmp_path):
     pytest.importorskip("matplotlib")
     result = run("--out", str(tmp_path), "--duration", "0.3", "--track-duration", "1.5")

@@ -146,6 +146,7 @@ PUBLISHED = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", sorted(PUBLISHED))
 def test_published_tables_build_as_given(case, tmp_path, capsys):
     """What physics allows builds; an impossible tensor warns in one line naming the link."""

@@ -111,6 +111,7 @@ def agree_with_pinocchio(module, oracle):
         assert_close(module.kinetic_energy(q[k], qd[k]), oracle.kinetic(q[k], qd[k]))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", range(6))
 def test_random_urdf_chains_agree_with_pinocchios_parser(seed, tmp_path):
     text, lock, chain = random_urdf(seed)
@@ -121,6 +122,7 @@ def test_random_urdf_chains_agree_with_pinocchios_parser(seed, tmp_path):
     agree_with_pinocchio(module, PinocchioUrdf(text, lock))
 
 
+@pytest.mark.slow
 def test_the_seed_arm_as_urdf_is_the_yaml_arm_and_as_lean():
     urdf, yaml = rrpgen.build(EXAMPLES / "rrp.urdf"), rrpgen.build(EXAMPLES / "rrp.yaml")
     q, qd, qdd = states(3, 20)
@@ -132,10 +134,12 @@ def test_the_seed_arm_as_urdf_is_the_yaml_arm_and_as_lean():
     agree_with_pinocchio(urdf, PinocchioUrdf((EXAMPLES / "rrp.urdf").read_text()))
 
 
+@pytest.mark.slow
 def test_ur5_agrees_with_pinocchio():
     agree_with_pinocchio(rrpgen.build(EXAMPLES / "ur5.urdf"), PinocchioUrdf((EXAMPLES / "ur5.urdf").read_text()))
 
 
+@pytest.mark.slow
 def test_panda_with_its_fingers_locked_agrees_with_pinocchio():
     module = rrpgen.build(EXAMPLES / "panda.urdf", tip="panda_hand", lock={"panda_finger_joint1": 0.03})
     oracle = PinocchioUrdf((EXAMPLES / "panda.urdf").read_text(),
@@ -166,6 +170,7 @@ def test_fixed_bodies_merge_exactly():
     assert joint.inertia == sympy.ImmutableMatrix([[0, 0, 0], [0, 4, 0], [0, 0, 4]])
 
 
+@pytest.mark.slow
 def test_cli_builds_a_urdf_and_says_what_it_locked(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["build", str(EXAMPLES / "panda.urdf"), "--tip", "panda_hand", "--name", "hand_arm",
@@ -274,6 +279,7 @@ def test_a_urdf_that_is_too_large_is_refused():
         parse_urdf(b" " * (17 * 2**20) + b"<robot/>")
 
 
+@pytest.mark.slow
 def test_show_and_check_work_on_a_urdf(capsys):
     assert main(["show", str(EXAMPLES / "rrp.urdf")]) == 0
     text = capsys.readouterr().out
@@ -284,6 +290,7 @@ def test_show_and_check_work_on_a_urdf(capsys):
     assert "11 passed, 0 failed" in capsys.readouterr().out  # with the symbolic comparison
 
 
+@pytest.mark.slow
 def test_joint_names_that_look_like_temporaries_are_safe():
     """Joints called x0, x1 (the C temporaries' names) build and agree with the same arm as j1, j2."""
     text, lock, chain = random_urdf(3)

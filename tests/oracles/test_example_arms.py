@@ -45,6 +45,7 @@ def random_states(spec, seed: int):
     return q, rng.normal(size=(STATES, n)), rng.normal(size=(STATES, n))
 
 
+@pytest.mark.slow
 def test_spec_names_its_sources(arm):
     spec, module, _ = arm
     path = EXAMPLES / f"{spec.name}.yaml"
@@ -52,6 +53,7 @@ def test_spec_names_its_sources(arm):
     assert module.n == spec.n and tuple(module.joint_names) == spec.joint_names
 
 
+@pytest.mark.slow
 def test_agrees_with_pinocchio(arm):
     spec, module, oracle = arm
     for q, qd, qdd in zip(*random_states(spec, 11)):
@@ -67,12 +69,14 @@ def test_agrees_with_pinocchio(arm):
         assert relative(module.potential_energy(q), oracle.potential(q)) < TOL
 
 
+@pytest.mark.slow
 def test_C_is_the_christoffel_matrix(arm):
     spec, module, oracle = arm
     for q, qd, _ in zip(*random_states(spec, 12)):
         assert relative(module.C(q, qd), oracle.christoffel(q, qd)) < TOL_CHRISTOFFEL
 
 
+@pytest.mark.slow
 def test_batch_matches_single_states(arm):
     spec, module, oracle = arm
     q, qd, qdd = random_states(spec, 13)

@@ -56,6 +56,7 @@ def arm(request, tmp_path_factory):
     return rrpgen.build(path), PinocchioArm(load_spec(path))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", range(4))
 def test_agrees_with_pinocchio(arm, seed):
     module, oracle = arm
@@ -70,6 +71,7 @@ def test_agrees_with_pinocchio(arm, seed):
     assert relative_error(module.potential_energy(q), oracle.potential(q)) < 1e-9
 
 
+@pytest.mark.slow
 def test_C_is_the_christoffel_matrix(arm):
     module, oracle = arm
     rng = np.random.default_rng(11)
@@ -77,6 +79,7 @@ def test_C_is_the_christoffel_matrix(arm):
         assert relative_error(module.C(q, qd), oracle.christoffel(q, qd)) < 1e-6
 
 
+@pytest.mark.slow
 def test_the_two_derivations_agree(tmp_path):
     path = tmp_path / "arm.yaml"
     path.write_text(random_arm(5, 5, "standard", "RRPRR"))

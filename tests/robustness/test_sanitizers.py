@@ -38,6 +38,8 @@ import rrpgen
 from rrpgen.compiler import generate
 from rrpgen.frontends.robot import load_robot
 
+pytestmark = pytest.mark.slow  # compilers, sanitizers and every instruction set
+
 GCC = shutil.which("gcc")
 SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer"]
 FLAGS = ["-std=c99", "-O1", "-g", *SANITIZE, "-Wall", "-Wextra"]

@@ -11,6 +11,7 @@ from rrpgen.frontends.spec import load_spec, parse_spec
 from rrpgen.tools.new import starter_spec
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("convention", ["modified", "standard"])
 @pytest.mark.parametrize("joints", ["R", "P", "RRP", "PRRP"])
 def test_written_spec_loads_and_builds(tmp_path, capsys, joints, convention):
