@@ -92,8 +92,9 @@ def _parser() -> argparse.ArgumentParser:
     show = commands.add_parser(
         "show", parents=[common], help="print a spec's model: DH table, link transforms, M, C, g",
         description="Print the DH table, the link transforms i-1_T_i and M(q), C(q, qd), g(q) of SPEC "
-                    "(Lagrange-Euler), in the spec's own parameter names.",
-        epilog="example:\n  rrpgen show examples/rrp.yaml --format latex > rrp.tex",
+                    "(Lagrange-Euler), in the spec's own parameter names; or, with --plot, draw the robot at q.",
+        epilog="examples:\n  rrpgen show examples/rrp.yaml --format latex > rrp.tex\n"
+               "  rrpgen show examples/rrp.yaml --plot rrp.png --q 0.5,0.6,0.35   # a picture at q",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     show.add_argument("spec", metavar="SPEC", help="robot description: a YAML spec or a URDF file")
@@ -107,6 +108,12 @@ def _parser() -> argparse.ArgumentParser:
                       help="derivation: lagrange (default, the seed paper's) or newton_euler")
     show.add_argument("--base-parameters", action="store_true",
                       help="print the base inertial parameters instead, as combinations of the regressor's (text)")
+    show.add_argument("--plot", metavar="FILE",
+                      help="draw the robot into the PNG FILE instead (frames, links, joint axes, centres of mass, "
+                           "tool; needs matplotlib)")
+    show.add_argument("--q", metavar="Q",
+                      help="with --plot: the configuration, n comma-separated numbers in rad or m (default: all 0); "
+                           "write --q=-0.5,0,1 when the first is negative")
     show.set_defaults(run=_show)
 
     new = commands.add_parser(
@@ -222,6 +229,10 @@ def _show(args: argparse.Namespace) -> int:
     from .tools.equations import base_parameters
     from .tools.show import show
 
+    if args.plot is not None:
+        return _plot(args)
+    if args.q is not None:
+        raise UsageError("--q is the configuration of --plot; give --plot FILE too")
     if args.base_parameters:
         if args.format != "text":
             raise UsageError("--base-parameters prints text only; leave out --format")
@@ -230,6 +241,20 @@ def _show(args: argparse.Namespace) -> int:
     _, text = show(_load(args), args.format, numeric=args.numeric, tau=args.tau, fragment=args.fragment,
                    method=args.method)
     print(text, end="")
+    return 0
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from .tools.plot import configuration, plot
+
+    text = [flag for flag, given in (("--format", args.format != "text"), ("--fragment", args.fragment),
+                                     ("--numeric", args.numeric), ("--tau", args.tau),
+                                     ("--base-parameters", args.base_parameters)) if given]
+    if text:
+        raise UsageError(f"--plot draws the robot instead of printing it; leave out {', '.join(text)}")
+    robot = _load(args)
+    path = plot(robot, args.plot, configuration(robot, args.q, "--q"))
+    print(f"wrote {path}", file=sys.stderr)
     return 0
 
 
