@@ -1,7 +1,7 @@
-"""rrpgen: a compiler from robot descriptions (DH rows or URDF, with inertial parameters) to fast
-dynamics.
+"""rrpgen: a compiler from robot descriptions (DH rows, URDF or xacro, with inertial parameters) to
+fast dynamics.
 
-``rrpgen.build("robot.yaml")`` (or ``"robot.urdf"``) derives M(q), C(q, q̇), g(q), inverse and
+``rrpgen.build("robot.yaml")`` (or ``"robot.urdf"``, ``"robot.urdf.xacro"``) derives M(q), C(q, q̇), g(q), inverse and
 forward dynamics symbolically, emits C, compiles it with cffi and returns the imported module
 (cached by content).  ``rrpgen.build_casadi("robot.yaml")`` writes and imports the same kernels as
 ``casadi.Function`` objects instead (the CasADi back end).
@@ -9,6 +9,7 @@ forward dynamics symbolically, emits C, compiles it with cffi and returns the im
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from types import ModuleType
 
@@ -24,19 +25,24 @@ __all__ = ["build", "build_casadi", "load_robot", "load_spec", "parse_spec", "Ro
 def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", force: bool = False, *,
           base: str | None = None, tip: str | None = None, lock: dict[str, float] | None = None,
           name: str | None = None, strict: bool = False, regressor: bool = False,
-          derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = ()) -> ModuleType:
-    """Compile ``robot`` (a YAML spec or URDF file, a ``Robot`` or a ``RobotSpec``) and return the
-    generated module.
+          derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
+          xacro_args: Mapping[str, str | float] | None = None,
+          package_paths: Sequence[str | Path] | str | Path = ()) -> ModuleType:
+    """Compile ``robot`` (a YAML spec, URDF or xacro file, a ``Robot`` or a ``RobotSpec``) and
+    return the generated module.
 
     For a URDF, ``base`` and ``tip`` choose the chain and ``lock`` holds other joints at values
     (default 0); ``name`` names the module; ``strict`` refuses inertias that no rigid body has;
+    for a xacro file (``pip install 'rrpgen[xacro]'``), ``xacro_args`` gives ``$(arg name)`` values
+    and ``package_paths`` the folders searched for ``$(find pkg)``, before ``$ROS_PACKAGE_PATH``;
     ``regressor`` adds ``regressor(q, qd, qdd)``, the Y of τ = Y π, and the base regressor;
     ``derivatives`` adds the derivatives of inverse and forward dynamics and ``mass_matrix_inverse``;
     ``terms`` adds ``terms(q, qd)``, M, C and g in one call;
     ``runtime`` names spec parameters (or ``"all"``) that the functions take in ``params=``.
     Front-end warnings (and a mass matrix found singular) are issued as ``RuntimeWarning``.
     A module built from a file, and its functions, pickle as the file's content and these options
-    (``rrpgen.remote``): another process (a Dask worker) builds the same robot from its own cache.
+    (``rrpgen.remote``; a xacro file as the URDF it expanded to): another process (a Dask worker)
+    builds the same robot from its own cache.
     Built once, then served from the cache (``$RRPGEN_CACHE_DIR``, default ``~/.cache/rrpgen``);
     ``force`` rebuilds.  Raises ``SpecError`` for a bad description.
     """
@@ -46,7 +52,8 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
     from .compiler import build as compile_build
     from .packages import load_package
 
-    choices = {"base": base, "tip": tip, "lock": lock, "name": name, "strict": strict}
+    choices = {"base": base, "tip": tip, "lock": lock, "name": name, "strict": strict, "xacro_args": xacro_args,
+               "package_paths": package_paths}
     options = Options(method=method, regressor=regressor, derivatives=derivatives, terms=terms, runtime=(runtime,) if isinstance(runtime, str) else tuple(runtime))
     result = compile_build(robot, options, force=force, **choices)
     try:
@@ -71,8 +78,9 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
 def build_casadi(robot: Robot | RobotSpec | str | Path, out: str | Path = "generated", method: str = "newton_euler", *,
                  base: str | None = None, tip: str | None = None, lock: dict[str, float] | None = None,
                  name: str | None = None, strict: bool = False, regressor: bool = False,
-                 derivatives: bool = False, terms: bool = False,
-                 runtime: tuple[str, ...] | list[str] | str = ()) -> ModuleType:
+                 derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
+                 xacro_args: Mapping[str, str | float] | None = None,
+                 package_paths: Sequence[str | Path] | str | Path = ()) -> ModuleType:
     """Generate the CasADi package of ``robot`` into ``out/<name>_casadi/`` and return it imported.
 
     The options are those of ``build``.  The package needs only casadi: every kernel is a
@@ -89,7 +97,8 @@ def build_casadi(robot: Robot | RobotSpec | str | Path, out: str | Path = "gener
     from .compiler import build_casadi as compile_build_casadi
     from .packages import import_package
 
-    choices = {"base": base, "tip": tip, "lock": lock, "name": name, "strict": strict}
+    choices = {"base": base, "tip": tip, "lock": lock, "name": name, "strict": strict, "xacro_args": xacro_args,
+               "package_paths": package_paths}
     options = Options(method=method, regressor=regressor, derivatives=derivatives, terms=terms,
                       runtime=(runtime,) if isinstance(runtime, str) else tuple(runtime))
     result = compile_build_casadi(robot, Path(out), options, **choices)

@@ -13,13 +13,16 @@ from .compiler import build as compile_build
 from .compiler import build_casadi as compile_build_casadi
 from .derive.dynamics import METHODS
 from .errors import RrpgenError, UsageError
+from .frontends.checks import XACRO_ARGUMENT
 from .packages import install_package, load_package
 
 DESCRIPTION = """\
 rrpgen compiles a robot description (a YAML file of Denavit-Hartenberg rows and inertial
-parameters, or a URDF) into a Python package of compiled C that evaluates M(q), C(q, qd), g(q),
-inverse and forward dynamics and the energies, for one state or a batch (or, with --target casadi,
-into a package of casadi.Function objects for optimal control)."""
+parameters, a URDF or a xacro file) into a Python package of compiled C that evaluates M(q),
+C(q, qd), g(q), inverse and forward dynamics and the energies, for one state or a batch (or, with
+--target casadi, into a package of casadi.Function objects for optimal control)."""
+
+SPEC_HELP = "robot description: a YAML spec, a URDF or a xacro file (.xacro)"
 
 TARGETS = ("c", "casadi")
 """The back ends of ``rrpgen build --target``."""
@@ -29,6 +32,7 @@ examples:
   rrpgen build examples/rrp.yaml            # writes generated/rrp/
   python -c "import sys; sys.path.insert(0, 'generated'); import rrp; print(rrp.M([0.1, 0.2, 0.3]))"
   rrpgen build examples/panda.urdf --tip panda_hand -o build   # fingers locked at 0
+  rrpgen build arm.urdf.xacro --xacro-arg length:=0.4 --package-path ~/ws/src   # needs rrpgen[xacro]
   rrpgen build examples/rrp.yaml --target casadi   # writes generated/rrp_casadi/ (needs only casadi)
 
 C builds are cached by content in $RRPGEN_CACHE_DIR (default ~/.cache/rrpgen)."""
@@ -67,7 +71,7 @@ def _parser() -> argparse.ArgumentParser:
                     "(or, with --target casadi, write the casadi package OUT/<name>_casadi/).",
         epilog=BUILD_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    build.add_argument("spec", metavar="SPEC", help="robot description: a YAML spec or a URDF file")
+    build.add_argument("spec", metavar="SPEC", help=SPEC_HELP)
     _frontend_options(build)
     build.add_argument("-o", "--out", default="generated", metavar="OUT",
                        help="folder that receives the package OUT/<name>/ (default: generated)")
@@ -96,7 +100,7 @@ def _parser() -> argparse.ArgumentParser:
         epilog="example:\n  rrpgen show examples/rrp.yaml --format latex > rrp.tex",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    show.add_argument("spec", metavar="SPEC", help="robot description: a YAML spec or a URDF file")
+    show.add_argument("spec", metavar="SPEC", help=SPEC_HELP)
     _frontend_options(show)
     show.add_argument("--format", choices=("text", "latex", "markdown"), default="text",
                       help="text (default), latex (a complete document) or markdown (with $...$ math)")
@@ -130,7 +134,7 @@ def _parser() -> argparse.ArgumentParser:
         "that M is symmetric positive definite, dM/dt - 2C skew-symmetric, C qd the Newton-Euler bias "
         "and g = dP/dq. Exit status 1 if any property fails.",
     )
-    check.add_argument("spec", metavar="SPEC", help="robot description: a YAML spec or a URDF file")
+    check.add_argument("spec", metavar="SPEC", help=SPEC_HELP)
     _frontend_options(check)
     check.add_argument("--states", type=int, default=50, metavar="N", help="random states to test (default 50)")
     check.set_defaults(run=_check)
@@ -146,7 +150,7 @@ def _names(text: str) -> tuple[str, ...]:
 
 
 def _frontend_options(parser: argparse.ArgumentParser) -> None:
-    group = parser.add_argument_group("URDF choices (a YAML spec may record them too)")
+    group = parser.add_argument_group("URDF and xacro choices (a YAML spec may record them too)")
     group.add_argument("--base", metavar="LINK", help="first link of the chain (default: the root link)")
     group.add_argument("--tip", metavar="LINK", help="last link of the chain (default: the end of the only chain)")
     group.add_argument("--lock", action="append", default=[], metavar="JOINT=VALUE",
@@ -154,6 +158,11 @@ def _frontend_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--name", metavar="NAME", help="module and C prefix (default: the robot's name)")
     group.add_argument("--strict", action="store_true",
                        help="refuse inertia tensors that break the triangle inequality (default: warn)")
+    group.add_argument("--xacro-arg", action="append", default=[], metavar="NAME:=VALUE",
+                       help="xacro: the value of $(arg NAME) (repeatable; needs pip install 'rrpgen[xacro]')")
+    group.add_argument("--package-path", action="append", default=[], metavar="DIR",
+                       help="xacro: a folder of ROS packages, or a package folder, for $(find pkg) and package:// "
+                            "(repeatable; searched before $ROS_PACKAGE_PATH)")
 
 
 def _choices(args: argparse.Namespace) -> dict:
@@ -168,7 +177,15 @@ def _choices(args: argparse.Namespace) -> dict:
         if not joint.strip() or not math.isfinite(value):
             raise UsageError(f"--lock {item!r}: expected JOINT=VALUE with a finite number VALUE")
         lock[joint.strip()] = value
-    return {"base": args.base, "tip": args.tip, "lock": lock, "name": args.name, "strict": args.strict}
+    xacro_args = {}
+    for item in args.xacro_arg:
+        argument, separator, value = item.partition(":=")
+        if not separator or not XACRO_ARGUMENT.match(argument):
+            raise UsageError(f"--xacro-arg {item!r}: expected NAME:=VALUE, NAME of letters, digits or _, "
+                             "not a digit first")
+        xacro_args[argument] = value
+    return {"base": args.base, "tip": args.tip, "lock": lock, "name": args.name, "strict": args.strict,
+            "xacro_args": xacro_args, "package_paths": tuple(args.package_path)}
 
 
 def _load(args: argparse.Namespace):

@@ -3,6 +3,11 @@ pickle as what the build read (the description file's bytes, and those of a URDF
 points at) and the build's options, and unpickle by building the same robot: from the cache of the
 process that unpickles (a Dask worker, a ``multiprocessing`` child), or compiled there once.
 
+A xacro file travels as the URDF it expanded to (``arm.urdf.xacro`` as ``arm.urdf``; a YAML spec
+that points at it as the same spec pointing at that URDF), without its arguments and package
+paths: the process that unpickles needs neither xacro nor the packages, and the URDF gives the same
+robot, with the same cache key, as the expansion did.
+
 The public functions of a generated module are C functions bound to a ``Build`` handle; pickle
 writes such a function as ``getattr(handle, name)``, and the handle as ``load(files, options,
 builder)``, which gives the built module; ``builder`` is the function that built it
@@ -20,8 +25,12 @@ from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 from types import ModuleType
 
+import yaml
+
 from .errors import SpecError
+from .frontends.checks import xacro_arguments
 from .frontends.spec import UrdfReference, parse_spec
+from .frontends.xacro import expand, is_xacro, urdf_name
 
 Builder = Callable[..., ModuleType]
 """``rrpgen.build``: a description file and keyword options → the built module."""
@@ -41,19 +50,39 @@ class Build:
 
 
 def describe(path: Path, options: dict, builder: Builder) -> Build:
-    """The ``Build`` of the description at ``path`` (already read once by ``builder``: it exists)."""
+    """The ``Build`` of the description at ``path`` (already read once by ``builder``: it exists),
+    a xacro file replaced by the URDF it expands to with the ``xacro_args`` and ``package_paths``
+    of ``options``."""
+    options = dict(options)
+    arguments = dict(xacro_arguments(options.pop("xacro_args", None), "xacro_args"))
+    package_paths = options.pop("package_paths", None) or ()
     data = path.read_bytes()
     files = [(path.name, data)]
-    if path.suffix.lower() not in (".urdf", ".xml") and data.lstrip()[:1] != b"<":
+    if is_xacro(path):
+        files = [(urdf_name(path.name), expand(path, data, arguments, package_paths).urdf)]
+    elif path.suffix.lower() not in (".urdf", ".xml") and data.lstrip()[:1] != b"<":
         spec = parse_spec(data, source=str(path))
         if isinstance(spec, UrdfReference):
-            reference = PurePosixPath(spec.urdf)
+            reference, target = PurePosixPath(spec.urdf), path.parent / spec.urdf
+            urdf = target.read_bytes()
+            if is_xacro(target):
+                urdf = expand(target, urdf, dict(spec.xacro_args) | arguments, package_paths).urdf
+                reference = reference.with_name(urdf_name(reference.name))
+                data = _pointing_at(data, str(reference))
             ups = sum(1 for part in reference.parts if part == "..")
             base = PurePosixPath(*(["d"] * ups)) if ups else PurePosixPath()
-            files = [(str(base / path.name), data),
-                     (_normal(base / reference), (path.parent / spec.urdf).read_bytes())]
+            files = [(str(base / path.name), data), (_normal(base / reference), urdf)]
     choices = tuple(sorted((key, _frozen(value)) for key, value in options.items()))
     return Build(tuple(files), choices, builder)
+
+
+def _pointing_at(spec: bytes, urdf: str) -> bytes:
+    """The YAML ``spec`` with ``urdf:`` set to ``urdf`` and no ``xacro_args`` (its other keys as
+    they were: they give the same choices)."""
+    document = yaml.safe_load(spec)
+    document["urdf"] = urdf
+    document.pop("xacro_args", None)
+    return yaml.safe_dump(document, sort_keys=False).encode("utf-8")
 
 
 _built: dict[tuple, ModuleType] = {}

@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import keyword
 import math
+import numbers
 import re
+from collections.abc import Mapping
 from typing import Any
 
 from ..errors import SpecError
@@ -16,6 +18,8 @@ from .expressions import RESERVED
 
 IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
 """A module name and C prefix: a letter, then letters, digits or _."""
+XACRO_ARGUMENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+"""The name of a xacro argument (``$(arg name)``): letters, digits or _, not a digit first."""
 
 _C_KEYWORDS = frozenset(
     "auto break case char const continue default do double else enum extern float for goto if "
@@ -85,6 +89,33 @@ def _symmetric_eigenvalues(tensor: list[list[float]]) -> list[float]:
     largest = q + 2 * p * math.cos(phi)
     smallest = q + 2 * p * math.cos(phi + 2 * math.pi / 3)
     return [largest, smallest, 3 * q - largest - smallest]
+
+
+def xacro_arguments(value: Any, path: str) -> tuple[tuple[str, str], ...]:
+    """A mapping of xacro argument names to strings, finite numbers or booleans (``None``: none) as
+    the (name, text) pairs that xacro takes (``true``/``false`` for booleans), checked;
+    ``SpecError`` naming ``path`` or ``path.name``."""
+    if value is None:
+        return ()
+    if not isinstance(value, Mapping):
+        raise SpecError(f"{path}: expected a mapping of xacro argument names to strings or numbers, got {kind_of(value)}")
+    pairs = []
+    for name, item in value.items():
+        where = f"{path}.{printable(str(name))}"
+        if not isinstance(name, str) or not XACRO_ARGUMENT.match(name):
+            raise SpecError(f"{where}: expected a xacro argument name (letters, digits or _, not a digit first)")
+        if isinstance(item, bool):
+            text = "true" if item else "false"
+        elif isinstance(item, numbers.Integral):
+            text = str(int(item))
+        elif isinstance(item, numbers.Real) and math.isfinite(item):
+            text = repr(float(item))
+        elif isinstance(item, str):
+            text = item
+        else:
+            raise SpecError(f"{where}: expected a string or a finite number, got {shown(item)}")
+        pairs.append((name, text))
+    return tuple(pairs)
 
 
 def printable(text: str) -> str:

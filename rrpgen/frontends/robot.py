@@ -1,18 +1,21 @@
 """Front ends → the model: a robot description file (a YAML DH spec, a YAML spec that points at a
-URDF, or a URDF file) read into a ``Robot``, the ``Chain`` model with what the reading found."""
+URDF or xacro file, a URDF file or a xacro file) read into a ``Robot``, the ``Chain`` model with
+what the reading found."""
 
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..errors import SpecError
 from ..model import Chain
-from .checks import check_name
+from .checks import check_name, xacro_arguments
 from .dh import chain_from_dh
 from .spec import RobotSpec, UrdfReference, parse_spec
 from .urdf import parse_urdf
+from .xacro import expand, is_xacro
 
 
 @dataclass(frozen=True)
@@ -77,7 +80,8 @@ def from_spec(spec: RobotSpec, name: str | None = None, strict: bool = False) ->
 
 def as_robot(robot: Robot | RobotSpec | str | Path, **choices) -> Robot:
     """``robot`` as a ``Robot``: a ``RobotSpec`` is turned into one, a description file is read
-    with the front-end ``choices`` of ``load_robot`` (base, tip, lock, name, strict)."""
+    with the front-end ``choices`` of ``load_robot`` (base, tip, lock, name, strict, xacro_args,
+    package_paths)."""
     if isinstance(robot, Robot):
         return robot
     if isinstance(robot, RobotSpec):
@@ -86,33 +90,61 @@ def as_robot(robot: Robot | RobotSpec | str | Path, **choices) -> Robot:
 
 
 def load_robot(path: str | Path, *, base: str | None = None, tip: str | None = None,
-               lock: dict[str, float] | None = None, name: str | None = None, strict: bool = False) -> Robot:
-    """Read the description at ``path``: a URDF (``.urdf``/``.xml``, or text that starts with ``<``)
-    or a YAML spec.  ``base``, ``tip`` and ``lock`` choose the chain of a URDF and override a YAML
-    spec's choices; ``name`` names the module; ``strict`` refuses physically impossible inertias."""
+               lock: dict[str, float] | None = None, name: str | None = None, strict: bool = False,
+               xacro_args: Mapping[str, str | float] | None = None,
+               package_paths: Sequence[str | Path] | str | Path = ()) -> Robot:
+    """Read the description at ``path``: a xacro file (``.xacro``), a URDF (``.urdf``/``.xml``, or
+    text that starts with ``<``) or a YAML spec.  ``base``, ``tip`` and ``lock`` choose the chain of
+    a URDF and override a YAML spec's choices; ``name`` names the module; ``strict`` refuses
+    physically impossible inertias; ``xacro_args`` (``$(arg name)`` values, over a spec's) and
+    ``package_paths`` (folders, or one folder, searched for ``$(find pkg)``) expand a xacro file."""
     path = Path(path)
     if name is not None:
         check_name(name, "--name")
+    xacro = (xacro_arguments(xacro_args, "xacro_args"), package_paths or ())
     data = _read(path)
+    if is_xacro(path):
+        return _from_xacro(path, data, dict(xacro[0]), xacro[1], base, tip, lock or {}, name, None, strict)
     if path.suffix.lower() in (".urdf", ".xml") or data.lstrip()[:1] == b"<":
+        _no_xacro(path, xacro, "this is a URDF")
         return _from_urdf(data, str(path), base, tip, lock or {}, name, None, strict)
     spec = parse_spec(data, source=str(path))
     if isinstance(spec, RobotSpec):
         chosen = [option for option, value in (("base", base), ("tip", tip), ("lock", lock)) if value]
         if chosen:
             raise SpecError(f"{path}: {', '.join(chosen)} apply to URDF robots; this spec has DH rows")
+        _no_xacro(path, xacro, "this spec has DH rows")
         return from_spec(spec, name, strict)
-    return _from_reference(spec, path, base, tip, lock, name, strict)
+    return _from_reference(spec, path, base, tip, lock, name, strict, xacro)
 
 
-def _from_reference(reference: UrdfReference, path: Path, base, tip, lock, name, strict) -> Robot:
+def _from_reference(reference: UrdfReference, path: Path, base, tip, lock, name, strict, xacro) -> Robot:
     target = path.parent / reference.urdf
-    if target.suffix.lower() not in (".urdf", ".xml"):
-        raise SpecError(f"{path}: urdf: expected a .urdf or .xml file, got {reference.urdf!r}")
+    if target.suffix.lower() not in (".urdf", ".xml", ".xacro"):
+        raise SpecError(f"{path}: urdf: expected a .urdf, .xml or .xacro file, got {reference.urdf!r}")
     data = _read(target)
     locked = dict(reference.lock) | dict(lock or {})
-    return _from_urdf(data, str(target), base or reference.base, tip or reference.tip, locked,
-                      name or reference.name, reference.gravity, strict or reference.strict)
+    choices = (base or reference.base, tip or reference.tip, locked, name or reference.name, reference.gravity,
+               strict or reference.strict)
+    if is_xacro(target):
+        return _from_xacro(target, data, dict(reference.xacro_args) | dict(xacro[0]), xacro[1], *choices)
+    _no_xacro(path, xacro, f"urdf: names a URDF, {reference.urdf!r}")
+    return _from_urdf(data, str(target), *choices)
+
+
+def _from_xacro(path: Path, data: bytes, arguments: dict[str, str], package_paths, *choices) -> Robot:
+    """The robot of the xacro file ``path`` (text ``data``) expanded; errors of the URDF it expands
+    to name ``path`` and the line of the expansion."""
+    expansion = expand(path, data, arguments, package_paths)
+    robot = _from_urdf(expansion.urdf, f"{path} (expanded)", *choices)
+    return replace(robot, chain=replace(robot.chain, source="URDF from xacro"), notes=expansion.notes + robot.notes)
+
+
+def _no_xacro(path: Path, xacro: tuple, what: str) -> None:
+    """Refuse xacro arguments or package paths for a description that is not a xacro file."""
+    given = [option for option, value in zip(("xacro_args", "package_paths"), xacro) if value]
+    if given:
+        raise SpecError(f"{path}: {', '.join(given)} apply to .xacro files; {what}")
 
 
 def _from_urdf(data: bytes, source: str, base, tip, lock, name, gravity, strict) -> Robot:

@@ -22,7 +22,7 @@ import sympy
 import yaml
 
 from ..errors import SpecError
-from .checks import check_inertia, check_mass, check_name, kind_of, printable, shown
+from .checks import check_inertia, check_mass, check_name, kind_of, printable, shown, xacro_arguments
 from .expressions import ExpressionError, parse_expression
 
 JOINT_TYPES = ("revolute", "prismatic")
@@ -30,7 +30,7 @@ CONVENTIONS = ("standard", "modified")
 INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
 _TOP_KEYS = ("name", "convention", "gravity", "parameters", "runtime", "links", "strict", "tool")
 _TOOL_KEYS = ("xyz", "rpy")
-_URDF_KEYS = ("urdf", "name", "base", "tip", "lock", "gravity", "strict")
+_URDF_KEYS = ("urdf", "name", "base", "tip", "lock", "gravity", "strict", "xacro_args")
 _LINK_KEYS = ("name", "joint", "a", "alpha", "d", "theta", "mass", "com", "inertia", "friction", "armature", "motor")
 _FRICTION_KEYS = ("viscous", "coulomb")
 _MOTOR_KEYS = ("inertia", "gear_ratio")
@@ -144,8 +144,9 @@ class RobotSpec:
 
 @dataclass(frozen=True)
 class UrdfReference:
-    """A YAML spec that points at a URDF file: the path as written (relative to the spec) and the
-    choices that make a serial chain of it (``lock`` maps joint names to the values they are held at)."""
+    """A YAML spec that points at a URDF (or xacro) file: the path as written (relative to the
+    spec), the choices that make a serial chain of it (``lock`` maps joint names to the values they
+    are held at) and, for a xacro file, the ``xacro_args`` it is expanded with, as (name, text)."""
 
     urdf: str
     name: str | None
@@ -155,6 +156,7 @@ class UrdfReference:
     gravity: tuple[float, float, float] | None
     strict: bool
     text_hash: str
+    xacro_args: tuple[tuple[str, str], ...] = ()
 
 
 def load_spec(path: str | Path) -> RobotSpec | UrdfReference:
@@ -356,8 +358,11 @@ class _Validator:
         if gravity is not None:
             gravity = tuple(self.evaluate(g, f"gravity[{k}]") for k, g in enumerate(self.vector(gravity, "gravity")))
         name = self.identifier(top["name"], "name") if top.get("name") is not None else None
+        arguments = xacro_arguments(top.get("xacro_args"), "xacro_args")
+        if arguments and not path.lower().endswith(".xacro"):
+            raise SpecError(f"xacro_args: apply to a .xacro file; urdf: names {path!r}")
         return UrdfReference(path, name, links.get("base"), links.get("tip"), locked, gravity,
-                             self.flag(top.get("strict", False), "strict"), self.text_hash)
+                             self.flag(top.get("strict", False), "strict"), self.text_hash, arguments)
 
     def link_name(self, value: Any, path: str) -> str:
         if not isinstance(value, str) or not value:

@@ -66,7 +66,7 @@ BAD = {
     "urdf lock not a mapping": ("urdf: robot.urdf\nlock: [a]\n", "lock: expected a mapping of joint names to values"),
     "urdf lock value": ("urdf: robot.urdf\nlock: {finger: 'x'}\n", "lock.finger: invalid expression 'x'"),
     "urdf missing file": ("urdf: none.urdf\n", "none.urdf: cannot read"),
-    "urdf wrong suffix": ("urdf: robot.txt\n", "urdf: expected a .urdf or .xml file"),
+    "urdf wrong suffix": ("urdf: robot.txt\n", "urdf: expected a .urdf, .xml or .xacro file"),
     "empty chain": ("name: arm\nconvention: standard\nlinks: []\n", "links: expected a non-empty list"),
     "parameter cycle": ("parameters: {a: b, b: 1}\n" + HEAD + LINK, "parameters.a: invalid expression 'b': unknown name 'b'"),
     "parameter clash": ("parameters: {q1: 1}\n" + HEAD + LINK, "links[0].name: 'q1' (this joint's variable or rate) is also a parameter name"),

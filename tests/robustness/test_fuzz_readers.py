@@ -107,6 +107,7 @@ def spec_clean(data: bytes | str) -> RobotSpec | UrdfReference | None:
     if isinstance(result, UrdfReference):
         assert all(_finite(v) for _, v in result.lock), result.lock
         assert result.gravity is None or all(_finite(g) for g in result.gravity), result.gravity
+        assert all(isinstance(name, str) and isinstance(text, str) for name, text in result.xacro_args), result.xacro_args
         return result
     assert 1 <= result.n <= 30
     assert len(set(result.joint_names)) == result.n, result.joint_names
@@ -403,7 +404,8 @@ def test_spec_document_from_scratch(document, flow):
 
 
 URDF_REFERENCE = st.fixed_dictionaries(
-    {"urdf": st.one_of(st.sampled_from(["robot.urdf", "arms/panda.urdf", "robot.xml"]), SCALAR, JUNK)},
+    {"urdf": st.one_of(st.sampled_from(["robot.urdf", "arms/panda.urdf", "robot.xml", "robot.urdf.xacro"]), SCALAR,
+                       JUNK)},
     optional={
         "name": st.one_of(st.sampled_from(["panda", "class"]), SCALAR),
         "base": st.one_of(st.sampled_from(["world", "base_link"]), SCALAR, JUNK),
@@ -413,6 +415,8 @@ URDF_REFERENCE = st.fixed_dictionaries(
         "gravity": st.one_of(VECTOR, JUNK),
         "strict": st.one_of(st.booleans(), SCALAR),
         "convention": SCALAR,
+        "xacro_args": st.one_of(st.dictionaries(st.one_of(st.sampled_from(["length", "prefix"]), KEY),
+                                                st.one_of(NUMBER, st.booleans(), SCALAR), max_size=3), JUNK),
     },
 )
 
