@@ -24,6 +24,7 @@ from ..derive.tape import Tape
 from ..frontends.dh import chain_from_dh, dh_transform
 from ..frontends.robot import Robot
 from ..frontends.spec import RobotSpec
+from ..kernels.catalogue import result_shape
 from ..kernels.optimize import program
 from ..model import Chain, homogeneous
 
@@ -162,7 +163,9 @@ def _entries(dynamics: Dynamics, key: str) -> list[Expr]:
 
 
 def _shape(key: str, entries: Sequence[Expr], n: int) -> Matrix:
-    return Matrix(n, n, list(entries)) if key in ("M", "C") else Matrix(n, 1, list(entries))
+    """The entries of quantity ``key`` as a matrix: M and C are matrices, g and τ columns."""
+    rows, *columns = result_shape("matrix" if key in ("M", "C") else "vector", n, 0, 0)
+    return Matrix(rows, columns[0] if columns else 1, list(entries))
 
 
 # -- simplification ------------------------------------------------------------------------------
