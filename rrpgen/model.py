@@ -56,12 +56,16 @@ class Joint:
 
 @dataclass(frozen=True)
 class Chain:
-    """A serial chain of joints from the base (body frame 0) to the tip.
+    """A kinematic tree of joints on a fixed base; a serial chain is the tree with one branch.
 
-    ``gravity`` is the base-frame gravitational acceleration; ``parameters`` maps the symbols the
-    values may use to their exact values; ``source`` says which front end and format it came from
+    Each joint moves one body; ``parents`` gives the body each joint's body hangs from (its
+    placement is in that body's frame; -1 is the base), every parent before its children, as
+    Pinocchio's ``parents``; empty for a serial chain (joint i hangs from body i-1).  ``gravity``
+    is the base-frame gravitational acceleration; ``parameters`` maps the symbols the values may
+    use to their exact values; ``source`` says which front end and format it came from
     (``"modified DH"``, ``"URDF"``); ``source_hash`` is the SHA-256 of what was read; ``tool`` is
-    the tool frame as (R, p) in the last body frame.
+    the tool frame as (R, p) in the last body frame; ``frames`` the named frames of a tree (name,
+    body, (R, p) in that body's frame), empty for the one tool frame of a chain.
     """
 
     name: str
@@ -71,10 +75,44 @@ class Chain:
     source_hash: str
     parameters: tuple[tuple[sympy.Symbol, sympy.Expr], ...] = ()
     tool: tuple[Matrix, Matrix] = (Matrix.eye(3), Matrix.zeros(3, 1))
+    parents: tuple[int, ...] = ()
+    frames: tuple[tuple[str, int, tuple[Matrix, Matrix]], ...] = ()
 
     @property
     def n(self) -> int:
         return len(self.joints)
+
+    @property
+    def serial(self) -> bool:
+        """Whether every joint hangs from the body before it."""
+        return self.parent == tuple(range(-1, self.n - 1))
+
+    @cached_property
+    def parent(self) -> tuple[int, ...]:
+        """The parent body of each joint's body (-1: the base)."""
+        return self.parents or tuple(range(-1, self.n - 1))
+
+    @cached_property
+    def children(self) -> tuple[tuple[int, ...], ...]:
+        """The bodies that hang from each body, in order."""
+        return tuple(tuple(k for k in range(self.n) if self.parent[k] == i) for i in range(self.n))
+
+    def ancestors(self, i: int) -> tuple[int, ...]:
+        """Body ``i`` and the bodies it hangs from, down to the base: i, λ(i), λ(λ(i)), ..."""
+        found = []
+        while i >= 0:
+            found.append(i)
+            i = self.parent[i]
+        return tuple(found)
+
+    def subtree(self, i: int) -> tuple[int, ...]:
+        """Body ``i`` and every body below it, in order."""
+        return tuple(k for k in range(i, self.n) if i in self.ancestors(k))
+
+    @property
+    def tool_frames(self) -> tuple[tuple[str, int, tuple[Matrix, Matrix]], ...]:
+        """The named frames of kinematics: ``frames``, or the tool frame on the last body."""
+        return self.frames or (("tool", self.n - 1, self.tool),)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -112,10 +150,11 @@ class Chain:
             for joint in self.joints
         )
         return replace(self, joints=joints, gravity=sub(self.gravity), parameters=(),
-                       tool=tuple(sub(part) for part in self.tool))
+                       tool=tuple(sub(part) for part in self.tool),
+                       frames=tuple((name, body, tuple(sub(part) for part in frame)) for name, body, frame in self.frames))
 
     def motion(self, i: int) -> tuple[Matrix, Matrix]:
-        """(R, p): body frame i in body frame i-1, as functions of q_i (0-based i)."""
+        """(R, p): body frame i in its parent's body frame, as functions of q_i (0-based i)."""
         joint = self.joints[i]
         variable = self.q[i] + joint.offset
         if joint.revolute:

@@ -98,6 +98,7 @@ def context(kernels: Kernels, text_hash: str, literal: Callable[[float], str]) -
         "name": kernels.name,
         "n": kernels.n,
         "joint_names": kernels.joint_names,
+        "frame_names": kernels.frame_names,
         "method": kernels.method,
         "runtime_names": kernels.runtime_names,
         "runtime_values": [literal(v) for v in kernels.runtime_values],

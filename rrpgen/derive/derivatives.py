@@ -29,10 +29,10 @@ def inverse_dynamics_derivatives(chain: Chain, tape: Tape, tau: Vector) -> tuple
     return jacobian_columns(tape, tau, chain.q), jacobian_columns(tape, tau, chain.qd)
 
 
-def mass_matrix_inverse(tape: Tape, M: Rows) -> Rows:
-    """M⁻¹, column by column from the LDLᵀ factors (symmetric: rows are columns)."""
+def mass_matrix_inverse(tape: Tape, M: Rows, parents: tuple[int, ...] = ()) -> Rows:
+    """M⁻¹, column by column from the LDLᵀ factors (symmetric: rows are columns); ``parents`` of a tree."""
     n = len(M)
-    columns = [solve_spd(tape, M, [sympy.S.One if i == j else sympy.S.Zero for i in range(n)]) for j in range(n)]
+    columns = [solve_spd(tape, M, [sympy.S.One if i == j else sympy.S.Zero for i in range(n)], parents) for j in range(n)]
     return tuple(tuple(columns[j][i] for j in range(n)) for i in range(n))
 
 
@@ -44,6 +44,6 @@ def forward_dynamics_derivatives(chain: Chain, tape: Tape, M: Rows, dtau: tuple[
     results = []
     for matrix in dtau:
         flat = tape.substitute([entry for row in matrix for entry in row], at_solution)
-        columns = [solve_spd(tape, M, [-flat[i * n + j] for i in range(n)]) for j in range(n)]
+        columns = [solve_spd(tape, M, [-flat[i * n + j] for i in range(n)], chain.parents) for j in range(n)]
         results.append(tuple(tuple(columns[j][i] for j in range(n)) for i in range(n)))
-    return results[0], results[1], mass_matrix_inverse(tape, M)
+    return results[0], results[1], mass_matrix_inverse(tape, M, chain.parents)

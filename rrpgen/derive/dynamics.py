@@ -53,7 +53,7 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     bias = tuple(tape.let(b + f) for b, f in zip(derived.bias, friction))
     kinetic = tape.let(derived.kinetic + sum((joint.armature * rate**2 for joint, rate in zip(joints, qd)), sympy.S.Zero) / 2)
     tau_in = tuple(sympy.Symbol(f"_tau{i}", real=True) for i in range(chain.n))
-    solution = solve_spd(tape, M, [tape.let(t - b) for t, b in zip(tau_in, bias)])
+    solution = solve_spd(tape, M, [tape.let(t - b) for t, b in zip(tau_in, bias)], chain.parents)
     names, values = regressor.inertial_parameters(chain)
     kin = frames(chain, tape)
     Y = regressor.regressor(chain, tape, kin) if with_regressor else None
@@ -64,8 +64,8 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     else:
         derived_derivatives = None
     poses = kinematics.body_poses(chain, tape, kin)
-    tool = kinematics.tool_pose(chain, tape, poses)
-    J = kinematics.jacobian(chain, tape, poses, tool)
+    tools = kinematics.tool_poses(chain, tape, poses)
+    J = kinematics.jacobians(chain, tape, poses, tools)
     return Dynamics(chain, method, tape, tau_in, M, derived.C, derived.g, friction, tau, bias, tuple(solution),
-                    kinetic, derived.potential, Y, base, derived_derivatives, names, values, kinematics.flat(tool),
+                    kinetic, derived.potential, Y, base, derived_derivatives, names, values, tuple(entry for tool in tools for entry in kinematics.flat(tool)),
                     kinematics.link_poses(chain, tape, poses), J, kinematics.jacobian_dot_qd(chain, tape, J))

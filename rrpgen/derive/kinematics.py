@@ -1,9 +1,10 @@
-"""Kinematics on the tape: link poses, the tool pose, its geometric Jacobian and J̇ q̇.
+"""Kinematics on the tape: link poses, the poses of the tool frames, their geometric Jacobians and J̇ q̇.
 
 Poses are base-frame 4x4 transforms of the link frames (``Joint.link_frame``: DH frame i, the URDF
-link frame) and of the tool frame (``Chain.tool``).  The Jacobian maps q̇ to the tool origin's
-linear velocity and the tool's angular velocity, rows linear then angular, in base-frame axes
-(Pinocchio's ``LOCAL_WORLD_ALIGNED``).  J̇ q̇ is the exact time derivative of J(q) q̇ at constant
+link frame) and of the tool frames (``Chain.tool_frames``: the tool of a chain, the named frames
+of a tree).  A frame's Jacobian maps q̇ to its origin's linear velocity and its angular velocity,
+rows linear then angular, in base-frame axes (Pinocchio's ``LOCAL_WORLD_ALIGNED``); the columns of
+joints that do not carry the frame are zero.  J̇ q̇ is the exact time derivative of J(q) q̇ at constant
 q̇, taken on the tape: the classical acceleration of the tool origin and the angular acceleration
 when q̈ = 0.
 """
@@ -22,12 +23,11 @@ Pose = tuple[Matrix, Matrix]
 
 def body_poses(chain: Chain, tape: Tape, kin: Frames) -> list[Pose]:
     """(R, p) of every body frame in the base frame."""
-    pose: Pose = (Matrix.eye(3), Matrix.zeros(3, 1))
-    poses = []
+    base: Pose = (Matrix.eye(3), Matrix.zeros(3, 1))
+    poses: list[Pose] = []
     for i in range(chain.n):
-        rotation, origin = pose
-        pose = (column(tape, rotation * kin.rotations[i]), column(tape, origin + rotation * kin.origins[i]))
-        poses.append(pose)
+        rotation, origin = poses[chain.parent[i]] if chain.parent[i] >= 0 else base
+        poses.append((column(tape, rotation * kin.rotations[i]), column(tape, origin + rotation * kin.origins[i])))
     return poses
 
 
@@ -45,27 +45,37 @@ def link_poses(chain: Chain, tape: Tape, poses: list[Pose]) -> tuple[sympy.Expr,
     return tuple(entry for frame in frames for entry in flat(frame))
 
 
-def tool_pose(chain: Chain, tape: Tape, poses: list[Pose]) -> Pose:
-    return _recorded(tape, compose(poses[-1], chain.tool))
+def tool_poses(chain: Chain, tape: Tape, poses: list[Pose]) -> list[Pose]:
+    """The pose of each of ``chain.tool_frames`` in the base frame."""
+    return [_recorded(tape, compose(poses[body], frame)) for _, body, frame in chain.tool_frames]
 
 
-def jacobian(chain: Chain, tape: Tape, poses: list[Pose], tool: Pose) -> tuple[tuple[sympy.Expr, ...], ...]:
-    """J (6 x n): column i is (z_i × (p_tool - p_i), z_i) for a revolute joint, (z_i, 0) for a
-    prismatic one, with z_i the joint axis in base-frame axes."""
-    columns = []
-    for i, joint in enumerate(chain.joints):
-        rotation, origin = poses[i]
-        axis = column(tape, rotation * joint.axis)
-        if joint.revolute:
-            columns.append([*column(tape, axis.cross(column(tape, tool[1] - origin))), *axis])
-        else:
-            columns.append([*axis, sympy.S.Zero, sympy.S.Zero, sympy.S.Zero])
-    return tuple(tuple(col[r] for col in columns) for r in range(6))
+def jacobians(chain: Chain, tape: Tape, poses: list[Pose], tools: list[Pose]) -> tuple[tuple[sympy.Expr, ...], ...]:
+    """J of each tool frame (6 rows each, one below another, n columns): column i is
+    (z_i × (p_tool - p_i), z_i) for a revolute joint that carries the frame, (z_i, 0) for a
+    prismatic one, zero for a joint that does not carry it, with z_i the joint axis in base-frame axes."""
+    axes = {}
+    rows = []
+    for (_, body, _), tool in zip(chain.tool_frames, tools):
+        carriers = set(chain.ancestors(body))
+        columns = []
+        for i, joint in enumerate(chain.joints):
+            if i not in carriers:
+                columns.append([sympy.S.Zero] * 6)
+                continue
+            rotation, origin = poses[i]
+            axis = axes[i] = axes[i] if i in axes else column(tape, rotation * joint.axis)
+            if joint.revolute:
+                columns.append([*column(tape, axis.cross(column(tape, tool[1] - origin))), *axis])
+            else:
+                columns.append([*axis, sympy.S.Zero, sympy.S.Zero, sympy.S.Zero])
+        rows += [tuple(col[r] for col in columns) for r in range(6)]
+    return tuple(rows)
 
 
 def jacobian_dot_qd(chain: Chain, tape: Tape, J) -> tuple[sympy.Expr, ...]:
-    """J̇ q̇ = Σ_k ∂(J q̇)/∂q_k q̇_k, exactly, on the tape."""
-    velocity = [tape.let(sum((J[r][i] * chain.qd[i] for i in range(chain.n)), sympy.S.Zero)) for r in range(6)]
+    """J̇ q̇ = Σ_k ∂(J q̇)/∂q_k q̇_k (6 entries a tool frame), exactly, on the tape."""
+    velocity = [tape.let(sum((row[i] * chain.qd[i] for i in range(chain.n)), sympy.S.Zero)) for row in J]
     return tuple(tape.derivative(velocity, dict(zip(chain.q, chain.qd))))
 
 

@@ -24,25 +24,26 @@ def derive(chain: Chain, tape: Tape) -> Derived:
     """D, C, g, τ, bias and energies of ``chain`` by the Lagrange-Euler equations."""
     n = chain.n
     kin = frames(chain, tape)
-    R, p = Matrix.eye(3), Matrix([0, 0, 0])
+    poses = {-1: (Matrix.eye(3), Matrix([0, 0, 0]))}
     axes, origins = [], []
     D = [[sympy.S.Zero] * n for _ in range(n)]
     potential = sympy.S.Zero
     for i, joint in enumerate(chain.joints):
+        R, p = poses[chain.parent[i]]
         p = column(tape, p + R * kin.origins[i])
         R = column(tape, R * kin.rotations[i])
+        poses[i] = (R, p)
         axes.append(column(tape, R * joint.axis))
         origins.append(p)
         centre = column(tape, p + R * joint.com)
-        linear = [
-            column(tape, axes[j].cross(centre - origins[j])) if chain.joints[j].revolute else axes[j]
-            for j in range(i + 1)
-        ]
-        angular = [axes[j] if chain.joints[j].revolute else Matrix([0, 0, 0]) for j in range(i + 1)]
+        carriers = sorted(chain.ancestors(i))  # the joints that move body i
+        linear = {j: column(tape, axes[j].cross(centre - origins[j])) if chain.joints[j].revolute else axes[j]
+                  for j in carriers}
+        angular = {j: axes[j] if chain.joints[j].revolute else Matrix([0, 0, 0]) for j in carriers}
         inertia = column(tape, R * column(tape, joint.inertia * R.T))
-        for j in range(i + 1):
+        for position, j in enumerate(carriers):
             spun = column(tape, inertia * angular[j])
-            for k in range(j, i + 1):
+            for k in carriers[position:]:
                 term = joint.mass * (linear[j].T * linear[k])[0] + (angular[k].T * spun)[0]
                 D[j][k] = tape.let(D[j][k] + tape.let(term))
         potential = tape.let(potential - joint.mass * (chain.gravity.T * centre)[0])

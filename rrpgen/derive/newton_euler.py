@@ -45,11 +45,12 @@ def derive(chain: Chain, tape: Tape) -> Derived:
 
 
 def rne(chain: Chain, tape: Tape, kin: Frames, body: list[Body], qd, qdd, base_acceleration: Matrix) -> list:
-    """Joint forces of recursive Newton-Euler; the base accelerates linearly at ``base_acceleration``."""
-    w, wd, a = ZERO3, ZERO3, Matrix(base_acceleration)
-    turn = Matrix.zeros(3, 3)
+    """Joint forces of recursive Newton-Euler over the tree; the base accelerates linearly at
+    ``base_acceleration``."""
+    states = {-1: (ZERO3, ZERO3, Matrix(base_acceleration), Matrix.zeros(3, 3))}  # ω, ω̇, a, [ω̇]× + [ω]×²
     wrenches = []
     for i, joint in enumerate(chain.joints):
+        w, wd, a, turn = states[chain.parent[i]]
         R, p, z = kin.rotations[i], kin.origins[i], joint.axis
         at_origin = column(tape, a + turn * p)
         w_in = column(tape, R.T * w)
@@ -63,19 +64,27 @@ def rne(chain: Chain, tape: Tape, kin: Frames, body: list[Body], qd, qdd, base_a
             a = column(tape, a + cross(tape, w_in, z * (2 * qd[i])) + z * qdd[i])
         b = body[i]
         turn = spin(tape, w, wd)
+        states[i] = (w, wd, a, turn)
         force = column(tape, b.mass * a + turn * b.moment)
         moment = column(tape, b.inertia * wd + cross(tape, w, column(tape, b.inertia * w)) + cross(tape, b.moment, a))
         wrenches.append((force, moment))
     tau = [sympy.S.Zero] * chain.n
-    f, n = ZERO3, ZERO3
+    totals: dict[int, tuple[Matrix, Matrix]] = {}
     for i in reversed(range(chain.n)):
-        force, moment = wrenches[i]
-        if i + 1 < chain.n:
-            f, n = transmit(tape, kin, i + 1, f, n)
-        f = column(tape, force + f)
-        n = column(tape, moment + n)
-        tau[i] = along(tape, chain.joints[i], f, n)
+        f, n = gathered(tape, kin, chain.children[i], totals)
+        totals[i] = (column(tape, wrenches[i][0] + f), column(tape, wrenches[i][1] + n))
+        tau[i] = along(tape, chain.joints[i], *totals[i])
     return tau
+
+
+def gathered(tape: Tape, kin: Frames, children, totals: dict[int, tuple[Matrix, Matrix]]) -> tuple[Matrix, Matrix]:
+    """The sum of the wrenches ``totals`` of ``children`` (those it has), carried into their parent's frame."""
+    f, n = ZERO3, ZERO3
+    for child in children:
+        if child in totals:
+            fc, nc = transmit(tape, kin, child, *totals[child])
+            f, n = f + fc, n + nc
+    return f, n
 
 
 def along(tape: Tape, joint, force: Matrix, moment: Matrix) -> sympy.Expr:
@@ -108,31 +117,34 @@ def coriolis_matrix(chain: Chain, tape: Tape, kin: Frames, half: list[Body]) -> 
     are computed once per link, shared by all columns.
     """
     n = chain.n
-    w, w_in = ZERO3, []
-    spins, moments, carries = [], [], []
+    w_in, velocity = [], {-1: ZERO3}
+    spins, moments, carries = [], [], {}
     for i, joint in enumerate(chain.joints):
         R = kin.rotations[i]
-        w_in.append(column(tape, R.T * w))
+        w_in.append(column(tape, R.T * velocity[chain.parent[i]]))
         w = column(tape, w_in[i] + joint.axis * chain.qd[i]) if joint.revolute else w_in[i]
+        velocity[i] = w
         b = half[i]
         spins.append(column(tape, skew(w) * b.inertia - skew(column(tape, b.inertia * w))))
         moments.append(_transfer(tape, w, b.moment))
-        carries.append(_transfer(tape, w, kin.origins[i + 1]) if i + 1 < n else None)
+        for child in chain.children[i]:
+            carries[child] = _transfer(tape, w, kin.origins[child])
     C = [[sympy.S.Zero] * n for _ in range(n)]
     for j in range(n):
-        rate, angular, linear = ZERO3, ZERO3, ZERO3
+        states = {}
         wrenches = {}
-        for i in range(j, n):
+        for i in chain.subtree(j):
             joint = chain.joints[i]
             z = joint.axis
             if i > j:
+                rate, angular, linear = states[chain.parent[i]]
                 R, p = kin.rotations[i], kin.origins[i]
-                at_origin = column(tape, linear + cross(tape, angular, p) + carries[i - 1] * rate)
+                at_origin = column(tape, linear + cross(tape, angular, p) + carries[i] * rate)
                 rate_in = column(tape, R.T * rate)
                 angular = column(tape, R.T * angular)
                 linear = column(tape, R.T * at_origin)
             else:
-                rate_in = ZERO3
+                rate_in, angular, linear = ZERO3, ZERO3, ZERO3
             source = cross(tape, w_in[i], z) if i == j else ZERO3
             source = column(tape, source + cross(tape, rate_in, z * chain.qd[i]))
             if joint.revolute:
@@ -141,17 +153,21 @@ def coriolis_matrix(chain: Chain, tape: Tape, kin: Frames, half: list[Body]) -> 
             else:
                 rate = rate_in
                 linear = column(tape, linear + 2 * source)
+            states[i] = (rate, angular, linear)
             b = half[i]
             force = column(tape, b.mass * linear + cross(tape, angular, b.moment) + moments[i] * rate)
             moment = column(tape, b.inertia * angular + spins[i] * rate + cross(tape, b.moment, linear))
             wrenches[i] = (force, moment)
-        f, m = ZERO3, ZERO3
+        totals: dict[int, tuple[Matrix, Matrix]] = {}
+        above = set(chain.ancestors(j))
         for k in reversed(range(n)):
-            if k + 1 < n:
-                f, m = transmit(tape, kin, k + 1, f, m)
+            if k not in wrenches and k not in above:
+                continue
+            f, m = gathered(tape, kin, chain.children[k], totals)
             if k in wrenches:
                 f = column(tape, wrenches[k][0] + f)
                 m = column(tape, wrenches[k][1] + m)
+            totals[k] = (f, m)
             C[k][j] = along(tape, chain.joints[k], f, m)
     return tuple(tuple(row) for row in C)
 
@@ -162,7 +178,7 @@ def _transfer(tape: Tape, w: Matrix, x: Matrix) -> Matrix:
 
 
 def transmit(tape: Tape, kin: Frames, i: int, f: Matrix, n: Matrix) -> tuple[Matrix, Matrix]:
-    """A wrench at origin i in frame i, expressed at origin i-1 in frame i-1."""
+    """A wrench at origin i in frame i, expressed at the origin of its parent body, in that frame."""
     R, p = kin.rotations[i], kin.origins[i]
     f = column(tape, R * f)
     n = column(tape, R * n + cross(tape, p, f))
@@ -170,24 +186,28 @@ def transmit(tape: Tape, kin: Frames, i: int, f: Matrix, n: Matrix) -> tuple[Mat
 
 
 def composite(chain: Chain, tape: Tape, kin: Frames, body: list[Body]):
-    """Composite masses, first moments and origin inertias of bodies i..n, in frame i."""
+    """Composite masses, first moments and origin inertias of each body and those below it, in its frame."""
     masses = [b.mass for b in body]
     moments = [b.moment for b in body]
     inertias = [b.inertia for b in body]
-    for i in reversed(range(1, chain.n)):
+    for i in reversed(range(chain.n)):
+        up = chain.parent[i]
+        if up < 0:
+            continue
         R, p = kin.rotations[i], kin.origins[i]
         moment = column(tape, R * moments[i])
         rotated = column(tape, R * column(tape, inertias[i] * R.T))
         dot = (moment.T * p)[0]
         shift = (2 * dot + masses[i] * (p.T * p)[0]) * Matrix.eye(3) - p * moment.T - moment * p.T - masses[i] * p * p.T
-        masses[i - 1] = tape.let(masses[i - 1] + masses[i])
-        moments[i - 1] = column(tape, moments[i - 1] + moment + masses[i] * p)
-        inertias[i - 1] = column(tape, inertias[i - 1] + rotated + shift)
+        masses[up] = tape.let(masses[up] + masses[i])
+        moments[up] = column(tape, moments[up] + moment + masses[i] * p)
+        inertias[up] = column(tape, inertias[up] + rotated + shift)
     return masses, moments, inertias
 
 
 def mass_matrix(chain: Chain, tape: Tape, kin: Frames, masses, moments, inertias):
-    """M by carrying the wrench of each composite body under a unit joint acceleration to the base."""
+    """M by carrying the wrench of each composite body under a unit joint acceleration to the base;
+    the entries of joints on different branches are structural zeros (never computed)."""
     n = chain.n
     M = [[sympy.S.Zero] * n for _ in range(n)]
     for i, joint in enumerate(chain.joints):
@@ -197,18 +217,18 @@ def mass_matrix(chain: Chain, tape: Tape, kin: Frames, masses, moments, inertias
         else:
             f, m = z * masses[i], column(tape, moments[i].cross(z))
         M[i][i] = along(tape, joint, f, m)
-        for k in reversed(range(i)):
-            f, m = transmit(tape, kin, k + 1, f, m)
+        for below, k in zip(chain.ancestors(i), chain.ancestors(i)[1:]):
+            f, m = transmit(tape, kin, below, f, m)
             M[i][k] = M[k][i] = along(tape, chain.joints[k], f, m)
     return tuple(tuple(row) for row in M)
 
 
 def gravity_vector(chain: Chain, tape: Tape, kin: Frames, masses, moments):
-    """g_i from the composite first moment of bodies i..n and gravity in frame i."""
-    a = -chain.gravity
+    """g_i from the composite first moment of body i and those below it, and gravity in frame i."""
+    accelerations = {-1: -chain.gravity}
     g = []
     for i, joint in enumerate(chain.joints):
-        a = column(tape, kin.rotations[i].T * a)
+        a = accelerations[i] = column(tape, kin.rotations[i].T * accelerations[chain.parent[i]])
         if joint.revolute:
             g.append(tape.let((joint.axis.T * moments[i].cross(a))[0]))
         else:
@@ -218,9 +238,10 @@ def gravity_vector(chain: Chain, tape: Tape, kin: Frames, masses, moments):
 
 def kinetic_energy(chain: Chain, tape: Tape, kin: Frames, body: list[Body]):
     """T = Σ ½ m v·v + v·(ω × h) + ½ ω·I_o ω with body-frame origin velocities."""
-    w, v = ZERO3, ZERO3
+    velocities = {-1: (ZERO3, ZERO3)}
     total = sympy.S.Zero
     for i, joint in enumerate(chain.joints):
+        w, v = velocities[chain.parent[i]]
         R, p = kin.rotations[i], kin.origins[i]
         v = column(tape, R.T * column(tape, v + cross(tape, w, p)))
         w = column(tape, R.T * w)
@@ -228,6 +249,7 @@ def kinetic_energy(chain: Chain, tape: Tape, kin: Frames, body: list[Body]):
             w = column(tape, w + joint.axis * chain.qd[i])
         else:
             v = column(tape, v + joint.axis * chain.qd[i])
+        velocities[i] = (w, v)
         b = body[i]
         own = b.mass * (v.T * v)[0] / 2 + (v.T * cross(tape, w, b.moment))[0] + (w.T * column(tape, b.inertia * w))[0] / 2
         total = tape.let(total + tape.let(own))
@@ -236,10 +258,12 @@ def kinetic_energy(chain: Chain, tape: Tape, kin: Frames, body: list[Body]):
 
 def potential_energy(chain: Chain, tape: Tape, kin: Frames, body: list[Body]):
     """P = -gᵀ Σ (m p_i + R_i h) with base-frame origins p_i and orientations R_i."""
-    R, p = Matrix.eye(3), ZERO3
+    poses = {-1: (Matrix.eye(3), ZERO3)}
     weighted = ZERO3
     for i in range(chain.n):
+        R, p = poses[chain.parent[i]]
         p = column(tape, p + R * kin.origins[i])
         R = column(tape, R * kin.rotations[i])
+        poses[i] = (R, p)
         weighted = column(tape, weighted + body[i].mass * p + R * body[i].moment)
     return tape.let(-(chain.gravity.T * weighted)[0])

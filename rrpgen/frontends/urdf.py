@@ -111,9 +111,12 @@ class UrdfChain:
 
 def parse_urdf(data: bytes | str, source: str = "<urdf>", *, base: str | None = None, tip: str | None = None,
                lock: dict[str, float] | None = None, name: str | None = None,
-               gravity: tuple[float, float, float] | None = None, strict: bool = False) -> UrdfChain:
-    """The serial chain from ``base`` to ``tip`` of the URDF text ``data``; ``SpecError`` if the
-    file or the choices cannot give one."""
+               gravity: tuple[float, float, float] | None = None, strict: bool = False,
+               tips: tuple[str, ...] = ()) -> UrdfChain:
+    """The model of the URDF text ``data``: the serial chain from ``base`` to ``tip``; without a
+    ``tip``, the only chain below ``base`` or, where several chains branch, the whole tree of
+    movable joints (or the branches that lead to ``tips``); ``SpecError`` if the file or the
+    choices cannot give one."""
     try:
         raw = data.encode("utf-8") if isinstance(data, str) else data
     except UnicodeEncodeError as error:
@@ -124,9 +127,9 @@ def parse_urdf(data: bytes | str, source: str = "<urdf>", *, base: str | None = 
     robot = reader.document(raw)
     gravity = tuple(float(g) for g in (gravity if gravity is not None else (0, 0, -9.81)))
     lock = {joint: float(value) for joint, value in (lock or {}).items()}
-    choices = repr((base, tip, sorted(lock.items()), name, gravity))
+    choices = repr((base, tip, sorted(lock.items()), name, gravity) + ((tuple(tips),) if tips else ()))
     digest = hashlib.sha256(raw + b"\0" + choices.encode()).hexdigest()
-    return reader.chain(robot, base, tip, lock, name, gravity, digest)
+    return reader.chain(robot, base, tip, lock, name, gravity, digest, tuple(tips))
 
 
 def robot_identifier(text: str) -> str:
@@ -290,20 +293,27 @@ class _Reader:
     # -- the chain ------------------------------------------------------------------------------
 
     def chain(self, robot: _Element, base: str | None, tip: str | None, lock: dict[str, float],
-              name: str | None, gravity: tuple[float, float, float], digest: str) -> UrdfChain:
-        """The chain from ``base`` to ``tip`` with the joints in ``lock`` held, and what was done."""
+              name: str | None, gravity: tuple[float, float, float], digest: str, tips: tuple[str, ...] = ()) -> UrdfChain:
+        """The chain from ``base`` to ``tip`` (or the tree: see ``parse_urdf``) with the joints in
+        ``lock`` held, and what was done."""
         root = self.tree(robot)
         base = base or root
         if base not in self.bodies:
             raise SpecError(f"{self.source}: base link {base!r} is not in the URDF")
-        tip = tip or self.default_tip(base, lock)
-        if tip not in self.bodies:
-            raise SpecError(f"{self.source}: tip link {tip!r} is not in the URDF")
+        for link in (tip, *tips):
+            if link is not None and link not in self.bodies:
+                raise SpecError(f"{self.source}: tip link {link!r} is not in the URDF")
         for joint_name in lock:
             if joint_name not in self.joints:
                 raise SpecError(f"{self.source}: cannot lock joint {joint_name!r}: no such joint")
             if self.joints[joint_name].kind == "fixed":
                 raise SpecError(f"{self.source}: cannot lock joint {joint_name!r}: it is fixed already")
+        robot_name = name or robot_identifier(robot.attributes.get("name", "robot"))
+        if not tip:
+            ends = self.chain_ends(base, lock, tips)
+            if len(ends) > 1:
+                return self.tree_model(robot_name, base, lock, Matrix([_exact(v) for v in gravity]), digest, tips or None)
+            tip = tips[0] if tips else self.default_tip(base, lock)
         path = self.path(base, tip)
         movable = [j for j in path if j.kind != "fixed" and j.name not in lock]
         if not movable:
@@ -317,11 +327,91 @@ class _Reader:
         fixed = [j.name for j in path if j.kind == "fixed"]
         if fixed:
             notes.append(f"fixed joint{'s' * (len(fixed) > 1)} merged on the chain ({len(fixed)}): " + _capped(fixed))
-        self.check_body([link for link, _ in self.rigid(base, path, values)], moves=False)
+        self.check_body([link for link, _ in self.rigid(base, {j.name for j in movable}, values)], moves=False)
         model_joints, tool = self.model_joints(path, movable, values)
-        robot_name = name or robot_identifier(robot.attributes.get("name", "robot"))
         chain = Chain(robot_name, tuple(model_joints), Matrix([_exact(v) for v in gravity]), "URDF", digest, tool=tool)
         return UrdfChain(chain, tuple(notes), tuple(self.warnings))
+
+    def chain_ends(self, base: str, lock: dict[str, float], tips: tuple[str, ...]) -> dict[tuple[str, ...], list[str]]:
+        """The chains of movable joints (not in ``lock``) below ``base`` that end at a leaf (or at
+        one of ``tips``), none a part of another, each with the links it ends at."""
+        leaves = list(tips) or sorted(link for link in self.descendants(base) if not self.children[link])
+        chains = {leaf: tuple(j.name for j in self.path(base, leaf) if j.kind != "fixed" and j.name not in lock)
+                  for leaf in leaves}
+        groups: dict[tuple[str, ...], list[str]] = {}
+        for leaf, chain in chains.items():
+            if chain and not any(other != chain and other[:len(chain)] == chain for other in chains.values()):
+                groups.setdefault(chain, []).append(leaf)
+        return groups
+
+    def tree_model(self, robot_name: str, base: str, lock: dict[str, float], gravity: Matrix, digest: str,
+                   tips: tuple[str, ...] | None) -> UrdfChain:
+        """The tree of every movable joint below ``base`` not in ``lock`` (or of those on the way to
+        ``tips``), in Pinocchio's joint order (depth first, the joints below each link by name), with
+        a frame at each leaf link (or at each of ``tips``)."""
+        ends = tips or tuple(sorted(link for link in self.descendants(base) if not self.children[link]))
+        wanted = {j.name for end in ends for j in self.path(base, end) if j.kind != "fixed" and j.name not in lock}
+        order: list[_Joint] = []
+        stack = [base]
+        while stack:
+            link = stack.pop()
+            for joint in sorted(self.children[link], key=lambda j: j.name, reverse=True):
+                stack.append(joint.child)
+            if link != base and self.parents[link].name in wanted:
+                order.append(self.parents[link])
+        moving = {j.name for j in order}
+        self.check_coordinates(order)
+        values = self.held_values(base, moving, lock)
+        index = {joint.child: k for k, joint in enumerate(order)}
+        self.check_body([link for link, _ in self.rigid(base, moving, values)], moves=False)
+        joints, parents = [], []
+        for joint in order:
+            owner, placement = self.placement(joint.parent, joint.origin, base, index, values)
+            parents.append(index.get(owner, -1))
+            links = self.rigid(joint.child, moving, values)
+            self.check_body([link for link, _ in links], moves=True)
+            body = _merge([self.transform_body(link, frame) for link, frame in links])
+            joints.append(Joint(joint.name, joint.kind, placement[0], placement[1], joint.axis, sympy.S.Zero,
+                                body.mass, body.com, body.inertia, joint.viscous, joint.coulomb))
+        frames = []
+        for end in ends:
+            owner, placement = self.placement(end, _IDENTITY, base, index, values)
+            if owner in index:
+                frames.append((end, index[owner], placement))
+        notes = [f"a tree of {len(order)} joints, {len(frames)} frames ({_capped([f[0] for f in frames])})"]
+        if values:
+            notes.append(f"locked joint{'s' * (len(values) > 1)} ({len(values)}): " + _capped(
+                [f"{j} = {v:g}" for j, v in values.items()]))
+        chain = Chain(robot_name, tuple(joints), gravity, "URDF", digest, parents=tuple(parents), frames=tuple(frames))
+        return UrdfChain(chain, tuple(notes), tuple(self.warnings))
+
+    def placement(self, link: str, frame: tuple[Matrix, Matrix], base: str, index: dict[str, int],
+                  values: dict[str, float]) -> tuple[str, tuple[Matrix, Matrix]]:
+        """The body ``link`` is rigid with (the child link of a model joint in ``index``, or ``base``)
+        and ``frame`` (given in ``link``'s frame) in that body's frame."""
+        while link != base and link not in index:
+            joint = self.parents[link]
+            frame = compose(compose(joint.origin, self.held(joint, values)), frame)
+            link = joint.parent
+        return link, frame
+
+    def held_values(self, base: str, moving: set[str], lock: dict[str, float]) -> dict[str, float]:
+        """Every movable joint below ``base`` that does not move in the model, with the value it is
+        held at (its ``lock`` value, 0, or a mimic's of its held leader)."""
+        values: dict[str, float] = {}
+        for link in sorted(self.descendants(base) - {base}):
+            joint = self.parents[link]
+            if joint.kind == "fixed" or joint.name in moving:
+                continue
+            if joint.name in lock or joint.mimic is None:
+                values[joint.name] = lock.get(joint.name, 0.0)
+                continue
+            leader, multiplier, offset = joint.mimic
+            if leader in moving:
+                raise SpecError(f"{self.source}, line {joint.line}: joint {joint.name!r} mimics the moving joint "
+                                f"{leader!r}; coupled joints are not supported: lock {joint.name!r} with --lock")
+            values[joint.name] = multiplier * lock.get(leader, 0.0) + offset
+        return dict(sorted(values.items()))
 
     def tree(self, robot: _Element) -> str:
         """Read every link and joint, check that they form a tree, and give its root link."""
@@ -410,26 +500,16 @@ class _Reader:
     def default_tip(self, base: str, lock: dict[str, float]) -> str:
         """The end link of the only chain of movable joints (not in ``lock``) below ``base``: the
         child of its last movable joint and the fixed links below it while they do not branch (a
-        flange, an end effector).  Every other chain must be part of it."""
-        leaves = sorted(link for link in self.descendants(base) if not self.children[link])
-        chains = {leaf: tuple(j.name for j in self.path(base, leaf) if j.kind != "fixed" and j.name not in lock)
-                  for leaf in leaves}
-        longest = max(chains.values(), key=len)
+        flange, an end effector)."""
+        chains = [tuple(j.name for j in self.path(base, leaf) if j.kind != "fixed" and j.name not in lock)
+                  for leaf in self.descendants(base) if not self.children[leaf]]
+        longest = max(chains, key=len)
         if not longest:
             raise SpecError(f"{self.source}: no movable joint below the base link {base!r}")
-        if all(c == longest[:len(c)] for c in chains.values()):
-            end = self.joints[longest[-1]].child
-            while len(self.children[end]) == 1 and self.children[end][0].kind == "fixed":
-                end = self.children[end][0].child
-            return end
-        groups: dict[tuple[str, ...], list[str]] = {}
-        for leaf, chain in chains.items():
-            if chain:
-                groups.setdefault(chain, []).append(leaf)
-        shown = [group[0] if len(group) == 1 else f"{self.joints[chain[-1]].child} ({len(group)} leaf links)"
-                 for chain, group in sorted(groups.items(), key=lambda item: item[1][0])]
-        raise SpecError(f"{self.source}: {len(groups)} chains of movable joints end below {base!r}, at "
-                        f"{_capped(shown)}; choose one with --tip LINK (tip= in Python, tip: in a YAML spec)")
+        end = self.joints[longest[-1]].child
+        while len(self.children[end]) == 1 and self.children[end][0].kind == "fixed":
+            end = self.children[end][0].child
+        return end
 
     def path(self, base: str, tip: str) -> list[_Joint]:
         """The joints from ``base`` down to ``tip``."""
@@ -471,7 +551,7 @@ class _Reader:
         for joint in path:
             placement = compose(placement, joint.origin)
             if joint in movable:
-                body_links = self.rigid(joint.child, path, values)
+                body_links = self.rigid(joint.child, {j.name for j in movable}, values)
                 self.check_body([link for link, _ in body_links], moves=True)
                 body = _merge([(self.transform_body(link, frame)) for link, frame in body_links])
                 result.append(Joint(joint.name, joint.kind, placement[0], placement[1], joint.axis, sympy.S.Zero,
@@ -481,15 +561,15 @@ class _Reader:
                 placement = compose(placement, self.held(joint, values))
         return result, placement
 
-    def rigid(self, link: str, path: list[_Joint], values: dict[str, float]) -> list[tuple[str, tuple[Matrix, Matrix]]]:
-        """The links moving rigidly with ``link`` (held joints included) and their frames in its frame."""
-        chain_joints = {j.name for j in path if j.kind != "fixed" and j.name not in values}
+    def rigid(self, link: str, moving: set[str], values: dict[str, float]) -> list[tuple[str, tuple[Matrix, Matrix]]]:
+        """The links moving rigidly with ``link`` (fixed and held joints, not the ``moving`` ones)
+        and their frames in its frame."""
         found, stack = [], [(link, _IDENTITY)]
         while stack:
             current, frame = stack.pop()
             found.append((current, frame))
             for joint in sorted(self.children[current], key=lambda j: j.name, reverse=True):
-                if joint.name not in chain_joints:
+                if joint.name not in moving:
                     stack.append((joint.child, compose(compose(frame, joint.origin), self.held(joint, values))))
         return found
 

@@ -18,12 +18,16 @@ RESULT_KINDS = ("matrix", "vector", "scalar", "pose", "poses", "jacobian", "twis
 """The kinds of result a kernel has; ``result_shape`` gives each one's array shape."""
 
 
-def result_shape(kind: str, n: int, parameters: int, base_parameters: int) -> tuple[int, ...]:
+def result_shape(kind: str, n: int, parameters: int, base_parameters: int, frames: int = 1) -> tuple[int, ...]:
     """The array shape of one result of ``kind`` for a robot of ``n`` joints with ``parameters``
-    inertial and ``base_parameters`` base parameters: (n, n), (n,), (), (4, 4), (n + 1, 4, 4),
-    (6, n), (6,), (n, p) or (n, r)."""
-    return {"matrix": (n, n), "vector": (n,), "scalar": (), "pose": (4, 4), "poses": (n + 1, 4, 4),
-            "jacobian": (6, n), "twist": (6,), "regressor": (n, parameters), "base_regressor": (n, base_parameters)}[kind]
+    inertial and ``base_parameters`` base parameters and ``frames`` tool frames: (n, n), (n,), (),
+    (4, 4), (n + 1, 4, 4), (6, n), (6,), (n, p) or (n, r); the pose, Jacobian and twist of a
+    robot with several frames have a leading axis of frames, (k, 4, 4), (k, 6, n), (k, 6)."""
+    per_frame = {"pose": (4, 4), "jacobian": (6, n), "twist": (6,)}
+    if kind in per_frame:
+        return per_frame[kind] if frames == 1 else (frames, *per_frame[kind])
+    return {"matrix": (n, n), "vector": (n,), "scalar": (), "poses": (n + 1, 4, 4),
+            "regressor": (n, parameters), "base_regressor": (n, base_parameters)}[kind]
 
 
 @dataclass(frozen=True)
@@ -66,13 +70,13 @@ KERNEL_SPECS = (
         "kinetic_energy", ("q", "qd"), "T", "scalar", "Kinetic energy T = qd^T M(q) qd / 2{rotors}.", lambda d: [d.kinetic]
     ),
     KernelSpec("potential_energy", ("q",), "P", "scalar", "Potential energy P(q) in the gravity field.", lambda d: [d.potential]),
-    KernelSpec("forward_kinematics", ("q",), "T", "pose", "Pose of the tool frame in the base frame, 4x4 row-major.",
+    KernelSpec("forward_kinematics", ("q",), "T", "pose", "Pose of the tool frame{frames} in the base frame, 4x4 row-major.",
                lambda d: list(d.tool_pose)),
     KernelSpec("link_poses", ("q",), "T", "poses",
                "Poses of the base frame and of every link frame in the base frame, (n + 1) 4x4, row-major.",
                lambda d: list(d.link_poses)),
     KernelSpec("jacobian", ("q",), "J", "jacobian",
-               "Geometric Jacobian of the tool frame, 6 x n row-major: rows linear velocity of the tool origin, "
+               "Geometric Jacobian of the tool frame{frames}, 6 x n row-major: rows linear velocity of the tool origin, "
                "then angular velocity, in base-frame axes (Pinocchio's LOCAL_WORLD_ALIGNED).", lambda d: _flat(d.jacobian)),
     KernelSpec("jacobian_dot_qd", ("q", "qd"), "a", "twist",
                "dJ/dt qd (6): classical acceleration of the tool origin, then angular acceleration, at qdd = 0, "

@@ -59,10 +59,11 @@ class Kernels:
     base_parameter_map: tuple[tuple[float, ...], ...] = ()
     runtime_names: tuple[str, ...] = ()
     runtime_values: tuple[float, ...] = ()
+    frame_names: tuple[str, ...] = ("tool",)
 
     def shape(self, kind: str) -> tuple[int, ...]:
         """The array shape of one result of a kernel of ``kind`` (see ``catalogue.result_shape``)."""
-        return result_shape(kind, self.n, len(self.parameter_names), len(self.base_parameter_names))
+        return result_shape(kind, self.n, len(self.parameter_names), len(self.base_parameter_names), len(self.frame_names))
 
 
 def optimize(dynamics: Dynamics, shared: bool = True, terms: bool = False) -> Kernels:
@@ -81,7 +82,8 @@ def optimize(dynamics: Dynamics, shared: bool = True, terms: bool = False) -> Ke
     return Kernels(chain.name, chain.n, tuple(j.name for j in chain.joints), dynamics.method, kernels, input_names,
                    dynamics.parameter_names, tuple(float(v.xreplace(defaults)) for v in dynamics.parameter_values),
                    base.names if base else (), base.map if base else (),
-                   tuple(symbol.name for symbol, _ in chain.parameters), tuple(float(v) for _, v in chain.parameters))
+                   tuple(symbol.name for symbol, _ in chain.parameters), tuple(float(v) for _, v in chain.parameters),
+                   tuple(name for name, _, _ in chain.tool_frames))
 
 
 def _kernel(dynamics: Dynamics, spec: KernelSpec, shared: bool) -> Kernel:
@@ -94,7 +96,8 @@ def _kernel(dynamics: Dynamics, spec: KernelSpec, shared: bool) -> Kernel:
     doc = spec.doc.format(armature=" (armature Ia on the diagonal)" if armature else "",
                           friction=" + Fv qd + Fc sign(qd)" if friction else "",
                           minus_friction=" - Fv qd - Fc sign(qd)" if friction else "",
-                          rotors=" (rotors included)" if armature else "")
+                          rotors=" (rotors included)" if armature else "",
+                          frames=" (of each frame of frame_names, one after another)" if dynamics.chain.frames else "")
     prefix = _temp_prefix(dynamics)
     renaming = {old: sympy.Symbol(f"{prefix}{k}", real=True) for k, (old, _) in enumerate(ordered)}
     temps = tuple((renaming[old], expr.xreplace(renaming)) for old, expr in ordered)

@@ -44,3 +44,45 @@ def relative_error(value, reference) -> float:
     """max |value - reference| over max(1, max |reference|)."""
     value, reference = np.asarray(value, float), np.asarray(reference, float)
     return float(np.max(np.abs(value - reference)) / max(1.0, float(np.max(np.abs(reference)))))
+
+
+def random_tree_urdf(seed: int, n: int) -> str:
+    """URDF of a random tree of ``n`` movable joints (revolute, continuous, prismatic) on a fixed
+    base: each joint hangs from a random earlier body or the base, through a fixed link now and
+    then (massless or not), with random axes, placements and full inertia tensors, and damping on
+    some joints; every leaf link is a frame."""
+    rng = np.random.default_rng(seed)
+    lines = ['<robot name="tree">', '<link name="base"/>']
+    ends = ["base"]
+
+    def origin() -> str:
+        xyz = " ".join(f"{v:.4f}" for v in rng.uniform(-0.4, 0.4, 3))
+        rpy = " ".join(f"{v:.4f}" for v in rng.uniform(-1.5, 1.5, 3))
+        return f'<origin xyz="{xyz}" rpy="{rpy}"/>'
+
+    def inertial() -> str:
+        mass = rng.uniform(0.3, 3.0)
+        dims = rng.uniform(0.05, 0.4, 3)
+        principal = mass / 12 * np.array([dims[1]**2 + dims[2]**2, dims[0]**2 + dims[2]**2, dims[0]**2 + dims[1]**2])
+        rotation, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        t = rotation @ np.diag(principal) @ rotation.T
+        return (f'<inertial>{origin()}<mass value="{mass:.5f}"/><inertia ixx="{t[0, 0]:.8f}" iyy="{t[1, 1]:.8f}" '
+                f'izz="{t[2, 2]:.8f}" ixy="{t[0, 1]:.8f}" ixz="{t[0, 2]:.8f}" iyz="{t[1, 2]:.8f}"/></inertial>')
+
+    for i in range(n):
+        parent = ends[int(rng.integers(len(ends)))] if i else "base"
+        if rng.random() < 0.3:
+            lines.append(f'<link name="f{i}">{inertial() if rng.random() < 0.5 else ""}</link>')
+            lines.append(f'<joint name="fixed{i}" type="fixed"><parent link="{parent}"/><child link="f{i}"/>{origin()}</joint>')
+            parent = f"f{i}"
+        kind = rng.choice(["revolute", "continuous", "prismatic"], p=[0.5, 0.2, 0.3])
+        axis = rng.normal(size=3) if rng.random() < 0.5 else np.eye(3)[int(rng.integers(3))]
+        axis = axis / np.linalg.norm(axis)
+        limit = '<limit lower="-3" upper="3" effort="1" velocity="1"/>' if kind != "continuous" else ""
+        damping = f'<dynamics damping="{rng.uniform(0, 0.5):.3f}"/>' if rng.random() < 0.3 else ""
+        lines.append(f'<link name="l{i}">{inertial()}</link>')
+        lines.append(f'<joint name="j{i}" type="{kind}"><parent link="{parent}"/><child link="l{i}"/>{origin()}'
+                     f'<axis xyz="{" ".join(f"{v:.6f}" for v in axis)}"/>{limit}{damping}</joint>')
+        ends.append(f"l{i}")
+    lines.append("</robot>")
+    return "\n".join(lines)

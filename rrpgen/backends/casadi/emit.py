@@ -124,7 +124,8 @@ def emit(kernels: Kernels, text_hash: str) -> dict[str, str]:
     values = context(kernels, text_hash, literal) | {
         "package": package_name(kernels),
         "functions": functions,
-        "exported": _wrapped([*(f.name for f in functions), "n", "joint_names", "parameter_names", "parameter_values",
+        "exported": _wrapped([*(f.name for f in functions), "n", "joint_names", *(("frame_names",) if len(kernels.frame_names) > 1 else ()),
+                              "parameter_names", "parameter_values",
                               "inertial_parameter_names", "inertial_parameters",
                               *(("base_parameter_names", "base_parameter_map") if kernels.base_parameter_names else ())]),
     }

@@ -1,0 +1,116 @@
+"""Kinematic trees (issue 19, fixed base): random trees of revolute, continuous and prismatic
+joints read from URDF, against Pinocchio's own parser and algorithms (its joint order, CRBA, RNEA,
+ABA, energies, frame placements, LOCAL_WORLD_ALIGNED frame Jacobians and classical accelerations);
+the properties that hold by construction (M symmetric positive definite with the structural zeros
+of its branches, Ṁ − 2C skew, C the Christoffel matrix); the no-fill-in factorisation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from support import relative_error
+
+import rrpgen
+from rrpgen.compiler import derive_kernels
+from rrpgen.frontends.urdf import parse_urdf
+from rrpgen.testing import random_tree_urdf
+from rrpgen.testing.pinocchio import PinocchioUrdf, christoffel
+
+SEEDS = (0, 1, 2)
+
+
+@pytest.fixture(scope="module", params=SEEDS, ids=[f"tree{s}" for s in SEEDS])
+def tree(request, tmp_path_factory):
+    text = random_tree_urdf(request.param, 6)
+    path = tmp_path_factory.mktemp("tree") / "tree.urdf"
+    path.write_text(text)
+    return rrpgen.build(path, derivatives=True), PinocchioUrdf(text), text
+
+
+def states(n: int, count: int = 5, seed: int = 3):
+    rng = np.random.default_rng(seed)
+    return zip(*(rng.uniform(-2.5, 2.5, (count, n)) for _ in range(3)))
+
+
+@pytest.mark.slow
+def test_joints_in_pinocchios_order(tree):
+    module, oracle, _ = tree
+    assert module.joint_names == oracle.joint_names and module.n == oracle.n
+
+
+@pytest.mark.slow
+def test_dynamics_agree_with_pinocchio(tree):
+    module, oracle, _ = tree
+    for q, qd, qdd in states(module.n):
+        tau = oracle.tau(q, qd, qdd)
+        assert relative_error(module.M(q), oracle.M(q)) < 1e-12
+        assert relative_error(module.g(q), oracle.g(q)) < 1e-12
+        assert relative_error(module.C(q, qd) @ qd, oracle.Cqd(q, qd)) < 1e-12
+        assert relative_error(module.inverse_dynamics(q, qd, qdd), tau) < 1e-12
+        assert relative_error(module.forward_dynamics(q, qd, tau), qdd) < 1e-10
+        assert relative_error(module.kinetic_energy(q, qd), oracle.kinetic(q, qd)) < 1e-12
+        assert relative_error(module.potential_energy(q) - module.potential_energy(np.zeros(module.n)),
+                              oracle.potential(q) - oracle.potential(np.zeros(module.n))) < 1e-12
+
+
+@pytest.mark.slow
+def test_c_is_the_christoffel_matrix_and_mdot_minus_2c_is_skew(tree):
+    module, oracle, _ = tree
+    for q, qd, _ in states(module.n, 3):
+        C = module.C(q, qd)
+        assert relative_error(C, christoffel(oracle.M, q, qd)) < 1e-6
+        step = 1e-6
+        Mdot = (module.M(q + step * qd) - module.M(q - step * qd)) / (2 * step)
+        S = Mdot - 2 * C
+        assert np.abs(S + S.T).max() < 1e-6 * max(1.0, np.abs(Mdot).max())
+        M = module.M(q)
+        assert np.array_equal(M, M.T) and np.linalg.eigvalsh(M).min() > 0
+
+
+@pytest.mark.slow
+def test_frames_are_the_leaf_links(tree):
+    module, oracle, _ = tree
+    model, data = oracle.model, oracle.model.createData()
+    assert module.forward_kinematics(np.zeros(module.n)).shape == (len(module.frame_names), 4, 4)
+    for q, qd, _ in states(module.n, 3):
+        x = oracle.configuration(q)
+        pin.forwardKinematics(model, data, x, qd, np.zeros(module.n))
+        pin.updateFramePlacements(model, data)
+        T, J, a = module.forward_kinematics(q), module.jacobian(q), module.jacobian_dot_qd(q, qd)
+        for k, name in enumerate(module.frame_names):
+            frame = model.getFrameId(name, pin.FrameType.BODY)
+            np.testing.assert_allclose(T[k], data.oMf[frame].homogeneous, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(J[k], pin.computeFrameJacobian(model, data, x, frame, pin.LOCAL_WORLD_ALIGNED),
+                                       rtol=0, atol=1e-12)
+            pin.forwardKinematics(model, data, x, qd, np.zeros(module.n))
+            np.testing.assert_allclose(a[k], pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED).vector,
+                                       rtol=0, atol=1e-11)
+
+
+@pytest.mark.slow
+def test_derivatives_agree_with_pinocchio(tree):
+    module, oracle, _ = tree
+    model, data = oracle.model, oracle.model.createData()
+    for q, qd, qdd in states(module.n, 2):  # a continuous joint's tangent is its angle: Pinocchio's columns are ∂/∂q
+        dq, dv, _ = pin.computeRNEADerivatives(model, data, oracle.configuration(q), qd, qdd)
+        tau_q, tau_qd = module.inverse_dynamics_derivatives(q, qd, qdd)
+        damping = np.diag(model.damping)
+        assert relative_error(tau_q, dq) < 1e-10 and relative_error(tau_qd, dv + damping) < 1e-10
+        assert relative_error(module.mass_matrix_inverse(q), np.linalg.inv(oracle.M(q))) < 1e-9
+
+
+def test_branches_are_structural_zeros_never_computed():
+    """M of joints on different branches is zero by structure: no operation in M's kernel, and the
+    LᵀDL factorisation of forward dynamics fills none of them in."""
+    text = random_tree_urdf(1, 6)
+    chain = parse_urdf(text, "tree.urdf").chain
+    kernels = {k.name: k for k in derive_kernels(rrpgen.Robot(chain)).kernels}
+    M = kernels["M"]
+    n = chain.n
+    related = {(i, j) for i in range(n) for j in range(n) if i in chain.ancestors(j) or j in chain.ancestors(i)}
+    for k, entry in enumerate(M.results):
+        if (k // n, k % n) not in related:
+            assert entry == 0
+    assert len(related) < n * n
+    assert kernels["forward_dynamics"].ops < kernels["M"].ops + kernels["inverse_dynamics"].ops + n * n * 4
