@@ -34,19 +34,27 @@ E_Z = Matrix([0, 0, 1])
 
 
 def chain_from_dh(spec: RobotSpec) -> Chain:
-    """The chain of body frames of the DH rows of ``spec`` (values symbolic, as the spec holds them)."""
+    """The chain (or tree) of body frames of the DH rows of ``spec`` (values symbolic, as the spec
+    holds them).  A row of a tree hangs from its ``parent`` row: under modified DH after
+    Rz(γ) Tz(b) of Khalil and Kleinfinger's notation, under standard DH after the parent's DH
+    frame and the row's ``placement``."""
     joints = []
-    previous: Link | None = None
-    for link in spec.links:
+    parents = [index - 1 if link.parent is None else link.parent for index, link in enumerate(spec.links)]
+    for link, up in zip(spec.links, parents):
+        previous: Link | None = spec.links[up] if up >= 0 else None
         link_frame = (Matrix.eye(3), Matrix.zeros(3, 1))
         if spec.convention == "modified":
-            rotation, translation = rot_x(link.alpha), Matrix([link.a, 0, 0])
+            rotation = rot_z(link.gamma) * rot_x(link.alpha)
+            translation = Matrix([0, 0, link.b]) + rot_z(link.gamma) * Matrix([link.a, 0, 0])
             com, inertia = Matrix(link.com), inertia_matrix(link.inertia)
         else:
             if previous is None:
                 rotation, translation = Matrix.eye(3), Matrix.zeros(3, 1)
             else:
                 rotation, translation = rot_x(previous.alpha), Matrix([previous.a, 0, 0])
+            if link.placement is not None:
+                xyz, rpy = link.placement
+                rotation, translation = rotation * rpy_rotation(*rpy), translation + rotation * Matrix(xyz)
             link_frame = (rot_x(link.alpha), Matrix([link.a, 0, 0]))
             to_body = link_frame[0]
             com = link_frame[1] + to_body * Matrix(link.com)
@@ -57,11 +65,15 @@ def chain_from_dh(spec: RobotSpec) -> Chain:
             rotation, offset = rotation * rot_z(link.theta), link.d
         joints.append(Joint(link.name, link.joint, rotation, translation, E_Z, offset, link.mass, com, inertia,
                             link.viscous, link.coulomb, link.armature, link_frame))
-        previous = link
     xyz, rpy = spec.tool
     tool = compose(joints[-1].link_frame, (rpy_rotation(*rpy), Matrix(xyz)))
-    return Chain(spec.name, tuple(joints), Matrix(spec.gravity), f"{spec.convention} DH", spec.text_hash,
-                 spec.parameters, tool)
+    if parents == list(range(-1, len(parents) - 1)):
+        return Chain(spec.name, tuple(joints), Matrix(spec.gravity), f"{spec.convention} DH", spec.text_hash,
+                     spec.parameters, tool)
+    leaves = [k for k in range(len(joints)) if k not in parents]
+    frames = tuple((spec.links[k].name, k, joints[k].link_frame) for k in leaves)
+    return Chain(spec.name, tuple(joints), Matrix(spec.gravity), f"{spec.convention} DH tree", spec.text_hash,
+                 spec.parameters, parents=tuple(parents), frames=frames)
 
 
 def dh_transform(link: Link, convention: str, variable: sympy.Expr) -> Matrix:

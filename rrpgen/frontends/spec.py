@@ -31,7 +31,8 @@ INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
 _TOP_KEYS = ("name", "convention", "gravity", "parameters", "runtime", "links", "strict", "tool")
 _TOOL_KEYS = ("xyz", "rpy")
 _URDF_KEYS = ("urdf", "name", "base", "tip", "lock", "gravity", "strict")
-_LINK_KEYS = ("name", "joint", "a", "alpha", "d", "theta", "mass", "com", "inertia", "friction", "armature", "motor")
+_LINK_KEYS = ("name", "parent", "joint", "gamma", "b", "placement", "a", "alpha", "d", "theta", "mass", "com", "inertia",
+              "friction", "armature", "motor")
 _FRICTION_KEYS = ("viscous", "coulomb")
 _MOTOR_KEYS = ("inertia", "gear_ratio")
 _MAX_LINKS = 30
@@ -59,6 +60,10 @@ class Link:
     viscous: sympy.Expr = sympy.S.Zero
     coulomb: sympy.Expr = sympy.S.Zero
     armature: sympy.Expr = sympy.S.Zero
+    parent: int | None = None  # the row this link hangs from (-1: the base; None: the row above)
+    gamma: sympy.Expr = sympy.S.Zero  # modified DH of a tree (Khalil-Kleinfinger): Rz(γ) Tz(b) before Rx(α) Tx(a)
+    b: sympy.Expr = sympy.S.Zero
+    placement: tuple[tuple[sympy.Expr, ...], tuple[sympy.Expr, ...]] | None = None  # standard DH of a tree: (xyz, rpy)
 
 
 @dataclass(frozen=True)
@@ -133,6 +138,10 @@ class RobotSpec:
                 viscous=sub(link.viscous),
                 coulomb=sub(link.coulomb),
                 armature=sub(link.armature),
+                parent=link.parent,
+                gamma=sub(link.gamma),
+                b=sub(link.b),
+                placement=None if link.placement is None else tuple(tuple(sub(v) for v in part) for part in link.placement),
             )
             for link in self.links
         )
@@ -320,6 +329,7 @@ class _Validator:
             raise SpecError(f"links: at most {_MAX_LINKS} links are supported, got {len(links)}")
         parsed = tuple(self.link(row, index) for index, row in enumerate(links))
         names = [link.name for link in parsed]
+        parsed = tuple(self.tree_parent(link, row, index, names, convention) for index, (link, row) in enumerate(zip(parsed, links)))
         for index, link_name in enumerate(names):
             if link_name in names[:index]:
                 raise SpecError(f"links[{index}].name: joint name {link_name!r} is used twice")
@@ -329,6 +339,8 @@ class _Validator:
             for derived in (link_name, f"{link_name}_dot", f"{link_name}_ddot"):
                 if derived in self.symbols:
                     raise SpecError(f"links[{index}].name: {derived!r} (this joint's variable or rate) is also a parameter name")
+        if "tool" in top and any(link.parent is not None for link in parsed):
+            raise SpecError("tool: a tree has a frame at each leaf link (its DH frame); tool is for a serial chain")
         tool = self.mapping(top.get("tool", {}), "tool", _TOOL_KEYS, ())
         tool = tuple(self.vector(tool.get(key, [0, 0, 0]), f"tool.{key}") for key in _TOOL_KEYS)
         spec = RobotSpec(name, convention, gravity, tuple(self.values.items()), parsed, self.text_hash,
@@ -394,6 +406,36 @@ class _Validator:
         viscous, coulomb = (self.coefficient(friction.get(key, 0), f"{path}.friction.{key}") for key in _FRICTION_KEYS)
         return Link(name, joint, mass=mass, com=com, inertia=inertia, viscous=viscous, coulomb=coulomb,
                     armature=self.armature(row, path), **geometry)
+
+    def tree_parent(self, link: Link, row: dict, index: int, names: list[str], convention: str) -> Link:
+        """``link`` with the row it hangs from (``parent``: a link named above, or ``base``; default
+        the row above) and its tree placement: ``gamma``, ``b`` under modified DH (Khalil and
+        Kleinfinger), ``placement: {xyz, rpy}`` under standard DH."""
+        path = f"links[{index}]"
+        parent = None
+        if "parent" in row:
+            value = row["parent"]
+            if value == "base":
+                parent = -1
+            elif isinstance(value, str) and value in names[:index]:
+                parent = names.index(value)
+            else:
+                close = difflib.get_close_matches(str(value), names[:index], n=1)
+                hint = f" (did you mean {close[0]!r}?)" if close else ""
+                raise SpecError(f"{path}.parent: expected base or the name of a link above this one, got {shown(value)}{hint}")
+        wrong = ("placement",) if convention == "modified" else ("gamma", "b")
+        for key in wrong:
+            if key in row:
+                other = "gamma and b" if convention == "modified" else "placement"
+                raise SpecError(f"{path}.{key}: not a {convention} DH key; a {convention} DH tree places a row with {other}")
+        gamma, b = (self.scalar(row.get(key, 0), f"{path}.{key}") for key in ("gamma", "b"))
+        placement = None
+        if "placement" in row:
+            values = self.mapping(row["placement"], f"{path}.placement", _TOOL_KEYS, ())
+            placement = tuple(self.vector(values.get(key, [0, 0, 0]), f"{path}.placement.{key}") for key in _TOOL_KEYS)
+        if parent == index - 1 and gamma == 0 and b == 0 and placement is None:
+            parent = None  # the row above, as a chain has it
+        return replace(link, parent=parent, gamma=gamma, b=b, placement=placement)
 
     def coefficient(self, value: Any, path: str) -> sympy.Expr:
         """A value that must be >= 0 (friction, armature, rotor inertia, gear ratio)."""

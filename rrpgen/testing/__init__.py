@@ -86,3 +86,27 @@ def random_tree_urdf(seed: int, n: int) -> str:
         ends.append(f"l{i}")
     lines.append("</robot>")
     return "\n".join(lines)
+
+
+def random_tree_arm(seed: int, n: int, convention: str) -> str:
+    """YAML of a random tree of ``n`` DH rows: each row hangs from the base or a random row on the
+    way to the row above it (``parent``; so the rows are in depth-first order, as Pinocchio numbers
+    joints), placed by ``gamma`` and ``b`` (modified DH) or a ``placement`` (standard DH), with the
+    DH values and inertial data of ``random_arm``."""
+    rng = np.random.default_rng(seed)
+    text = random_arm(seed, n, convention)
+    rows = text.split("  - name: ")
+    path = [-1, 0]  # the base and the rows down to the row above
+    for i in range(2, len(rows)):
+        parent = int(rng.choice(path))
+        path = path[:path.index(parent) + 1] + [i - 1]
+        lines = [f"    parent: {'base' if parent < 0 else f'j{parent + 1}'}"]
+        if convention == "modified":
+            lines += [f"    gamma: {rng.uniform(-2, 2):.4f}", f"    b: {rng.uniform(-0.3, 0.3):.4f}"]
+        else:
+            xyz = ", ".join(f"{v:.4f}" for v in rng.uniform(-0.3, 0.3, 3))
+            rpy = ", ".join(f"{v:.4f}" for v in rng.uniform(-1.5, 1.5, 3))
+            lines += [f"    placement: {{xyz: [{xyz}], rpy: [{rpy}]}}"]
+        head, _, rest = rows[i].partition("\n")
+        rows[i] = head + "\n" + "\n".join(lines) + "\n" + rest
+    return "  - name: ".join(rows).replace(f"name: arm{seed}", f"name: tree{seed}", 1)

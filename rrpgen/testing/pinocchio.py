@@ -110,30 +110,36 @@ class PinocchioUrdf(Pinocchio):
 
 
 class PinocchioArm(Pinocchio):
-    """A Pinocchio model of ``spec`` with numpy-style accessors for each dynamics quantity."""
+    """A Pinocchio model of ``spec`` (a chain or a tree of DH rows, built here with numpy from the
+    rows alone) with numpy-style accessors for each dynamics quantity."""
 
     def __init__(self, spec: RobotSpec):
         spec = spec.numeric()
         model = pin.Model()
-        parent = 0
-        previous = None
-        for link in spec.links:
+        ids = []
+        for index, link in enumerate(spec.links):
+            up = index - 1 if link.parent is None else link.parent
+            previous = spec.links[up] if up >= 0 else None
             a, alpha, d, theta = (_f(v) for v in (link.a, link.alpha, link.d, link.theta))
             motion = _se3(_rz(theta), [0, 0, d])  # the constant part of Rz(theta) Tz(d)
-            if spec.convention == "modified":
-                placement = _se3(_rx(alpha), [0, 0, 0]) * _se3(np.eye(3), [a, 0, 0]) * motion
+            if spec.convention == "modified":  # a tree row: Rz(gamma) Tz(b) first (Khalil and Kleinfinger)
+                tree = _se3(_rz(_f(link.gamma)), [0, 0, 0]) * _se3(np.eye(3), [0, 0, _f(link.b)])
+                placement = tree * _se3(_rx(alpha), [0, 0, 0]) * _se3(np.eye(3), [a, 0, 0]) * motion
                 body = pin.SE3.Identity()
             else:
                 before = pin.SE3.Identity() if previous is None else (
                     _se3(np.eye(3), [_f(previous.a), 0, 0]) * _se3(_rx(_f(previous.alpha)), [0, 0, 0]))
+                if link.placement is not None:
+                    xyz, rpy = ([_f(v) for v in part] for part in link.placement)
+                    before = before * _se3(pin.rpy.rpyToMatrix(*rpy), xyz)
                 placement = before * motion
                 body = _se3(np.eye(3), [a, 0, 0]) * _se3(_rx(alpha), [0, 0, 0])
             joint = pin.JointModelRZ() if link.joint == "revolute" else pin.JointModelPZ()
-            parent = model.addJoint(parent, joint, placement, link.name)
+            parent = model.addJoint(ids[up] if up >= 0 else 0, joint, placement, link.name)
+            ids.append(parent)
             xx, yy, zz, xy, xz, yz = (_f(v) for v in link.inertia)
             inertia = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
             model.appendBodyToJoint(parent, pin.Inertia(_f(link.mass), np.array([_f(c) for c in link.com]), inertia), body)
-            previous = link
         model.gravity.linear = np.array([_f(g) for g in spec.gravity])
         self.model, self.data, self.n = model, model.createData(), spec.n
 

@@ -1,21 +1,25 @@
-"""Kinematic trees (issue 19, fixed base): random trees of revolute, continuous and prismatic
-joints read from URDF, against Pinocchio's own parser and algorithms (its joint order, CRBA, RNEA,
+"""Kinematic trees (fixed base): random trees of revolute, continuous and prismatic joints read
+from URDF and written as DH rows with parents, against Pinocchio's own parser and algorithms (its joint order, CRBA, RNEA,
 ABA, energies, frame placements, LOCAL_WORLD_ALIGNED frame Jacobians and classical accelerations);
 the properties that hold by construction (M symmetric positive definite with the structural zeros
 of its branches, Ṁ − 2C skew, C the Christoffel matrix); the no-fill-in factorisation."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pinocchio as pin
 import pytest
-from support import relative_error
+from support import assert_refused, random_arm, relative_error
 
 import rrpgen
 from rrpgen.compiler import derive_kernels
+from rrpgen.frontends.dh import chain_from_dh
+from rrpgen.frontends.spec import parse_spec
 from rrpgen.frontends.urdf import parse_urdf
-from rrpgen.testing import random_tree_urdf
-from rrpgen.testing.pinocchio import PinocchioUrdf, christoffel
+from rrpgen.testing import random_tree_arm, random_tree_urdf
+from rrpgen.testing.pinocchio import PinocchioArm, PinocchioUrdf, christoffel
 
 SEEDS = (0, 1, 2)
 
@@ -114,3 +118,51 @@ def test_branches_are_structural_zeros_never_computed():
             assert entry == 0
     assert len(related) < n * n
     assert kernels["forward_dynamics"].ops < kernels["M"].ops + kernels["inverse_dynamics"].ops + n * n * 4
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed, convention", [(41, "modified"), (42, "standard")])
+def test_dh_trees_agree_with_pinocchio(seed, convention, tmp_path):
+    """DH rows with parent: (Khalil and Kleinfinger's gamma, b under modified DH; a placement under
+    standard DH) against a Pinocchio model built from the same rows with numpy."""
+    text = random_tree_arm(seed, 6, convention)
+    path = tmp_path / "tree.yaml"
+    path.write_text(text)
+    module, oracle = rrpgen.build(path), PinocchioArm(parse_spec(text))
+    assert len(module.frame_names) >= 2
+    for q, qd, qdd in states(module.n):
+        tau = oracle.tau(q, qd, qdd)
+        assert relative_error(module.M(q), oracle.M(q)) < 1e-12
+        assert relative_error(module.C(q, qd) @ qd, oracle.Cqd(q, qd)) < 1e-12
+        assert relative_error(module.inverse_dynamics(q, qd, qdd), tau) < 1e-12
+        assert relative_error(module.forward_dynamics(q, qd, tau), qdd) < 1e-10
+
+
+def test_a_serial_spec_is_the_chain_it_was():
+    """Rows without parent (or naming the row above) are a chain: same model, same kernels."""
+    text = random_arm(5, 4, "modified")
+    named = text.replace("  - name: j2\n", "  - name: j2\n    parent: j1\n")
+    assert replace(chain_from_dh(parse_spec(text)), source_hash="") == replace(chain_from_dh(parse_spec(named)), source_hash="")
+
+
+TREE_ERRORS = {
+    "unknown parent": ("    parent: j9\n", "links[1].parent: expected base or the name of a link above this one, got 'j9'"),
+    "a parent below": ("    parent: j3\n", "links[1].parent: expected base or the name of a link above this one"),
+    "placement under modified DH": ("    placement: {xyz: [0, 0, 1]}\n", "links[1].placement: not a modified DH key"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(TREE_ERRORS))
+def test_bad_tree_rows_are_one_line(case, tmp_path, capsys):
+    extra, expected = TREE_ERRORS[case]
+    path = tmp_path / "bad.yaml"
+    path.write_text(random_arm(6, 3, "modified").replace("  - name: j2\n", "  - name: j2\n" + extra))
+    assert_refused(capsys, path, expected)
+
+
+def test_standard_trees_refuse_gamma_and_a_tool(tmp_path, capsys):
+    path = tmp_path / "bad.yaml"
+    path.write_text(random_arm(6, 3, "standard").replace("  - name: j2\n", "  - name: j2\n    gamma: 0.3\n"))
+    assert_refused(capsys, path, "links[1].gamma: not a standard DH key; a standard DH tree places a row with placement")
+    path.write_text(random_tree_arm(6, 3, "standard").replace("links:\n", "tool: {xyz: [0, 0, 1]}\nlinks:\n"))
+    assert_refused(capsys, path, "tool: a tree has a frame at each leaf link")
