@@ -485,8 +485,9 @@ class _Reader:
                     raise SpecError(f"{self.source}, line {joint.line}: joint names {joint.name!r} and {rate!r} "
                                     "clash (the second is the rate of the first)")
             if joint.mimic:
-                raise SpecError(f"{self.source}, line {joint.line}: joint {joint.name!r} on the chain mimics "
-                                f"{joint.mimic[0]!r}; coupled joints are not supported: lock it or choose another tip")
+                raise SpecError(f"{self.source}, line {joint.line}: joint {joint.name!r} in the model mimics "
+                                f"{joint.mimic[0]!r}; coupled joints are not supported: hold it with --lock "
+                                "(lock= in Python) or choose a chain with --tip")
 
     def descendants(self, link: str) -> set[str]:
         found, stack = set(), [link]
