@@ -23,7 +23,7 @@ __all__ = ["build", "build_casadi", "load_robot", "load_spec", "parse_spec", "Ro
 
 
 def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", force: bool = False, *,
-          base: str | None = None, tip: str | None = None, lock: dict[str, float] | None = None,
+          base: str | None = None, tip: str | list[str] | None = None, lock: dict[str, float] | None = None,
           name: str | None = None, strict: bool = False, regressor: bool = False,
           derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
           xacro_args: Mapping[str, str | float] | None = None,
@@ -31,8 +31,9 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
     """Compile ``robot`` (a YAML spec, URDF or xacro file, a ``Robot`` or a ``RobotSpec``) and
     return the generated module.
 
-    For a URDF, ``base`` and ``tip`` choose the chain and ``lock`` holds other joints at values
-    (default 0); ``name`` names the module; ``strict`` refuses inertias that no rigid body has;
+    For a URDF, ``base`` and ``tip`` choose the chain (without a tip, a URDF whose chains branch
+    is built as its whole tree; a list of tips keeps the branches that lead to them) and ``lock``
+    holds other joints at values (default 0); ``name`` names the module; ``strict`` refuses inertias that no rigid body has;
     for a xacro file (``pip install 'rrpgen[xacro]'``), ``xacro_args`` gives ``$(arg name)`` values
     and ``package_paths`` the folders searched for ``$(find pkg)``, before ``$ROS_PACKAGE_PATH``;
     ``regressor`` adds ``regressor(q, qd, qdd)``, the Y of τ = Y π, and the base regressor;
@@ -76,7 +77,7 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
 
 
 def build_casadi(robot: Robot | RobotSpec | str | Path, out: str | Path = "generated", method: str = "newton_euler", *,
-                 base: str | None = None, tip: str | None = None, lock: dict[str, float] | None = None,
+                 base: str | None = None, tip: str | list[str] | None = None, lock: dict[str, float] | None = None,
                  name: str | None = None, strict: bool = False, regressor: bool = False,
                  derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
                  xacro_args: Mapping[str, str | float] | None = None,

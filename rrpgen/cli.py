@@ -159,7 +159,11 @@ def _names(text: str) -> tuple[str, ...]:
 def _frontend_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("URDF and xacro choices (a YAML spec may record them too)")
     group.add_argument("--base", metavar="LINK", help="first link of the chain (default: the root link)")
-    group.add_argument("--tip", metavar="LINK", help="last link of the chain (default: the end of the only chain)")
+    tips = group.add_mutually_exclusive_group()
+    tips.add_argument("--tip", metavar="LINK", help="last link of the chain (default: the end of the only chain, or, "
+                                                   "where several chains branch, the whole tree)")
+    tips.add_argument("--tips", type=_names, metavar="LINK,LINK", dest="tip",
+                      help="keep the branches of the tree that lead to these links, with a frame at each")
     group.add_argument("--lock", action="append", default=[], metavar="JOINT=VALUE",
                        help="hold a joint at VALUE (rad or m); joints off the chain are held at 0 unless given")
     group.add_argument("--name", metavar="NAME", help="module and C prefix (default: the robot's name)")

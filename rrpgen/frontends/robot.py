@@ -89,7 +89,7 @@ def as_robot(robot: Robot | RobotSpec | str | Path, **choices) -> Robot:
     return load_robot(robot, **choices)
 
 
-def load_robot(path: str | Path, *, base: str | None = None, tip: str | None = None,
+def load_robot(path: str | Path, *, base: str | None = None, tip: str | Sequence[str] | None = None,
                lock: dict[str, float] | None = None, name: str | None = None, strict: bool = False,
                xacro_args: Mapping[str, str | float] | None = None,
                package_paths: Sequence[str | Path] | str | Path = ()) -> Robot:

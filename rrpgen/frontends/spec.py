@@ -160,7 +160,7 @@ class UrdfReference:
     urdf: str
     name: str | None
     base: str | None
-    tip: str | None
+    tip: str | tuple[str, ...] | None
     lock: tuple[tuple[str, float], ...]
     gravity: tuple[float, float, float] | None
     strict: bool
@@ -359,7 +359,10 @@ class _Validator:
             raise SpecError(f"urdf: expected the path of a URDF file, relative to this spec, got {shown(path)}")
         if "://" in path or Path(path).is_absolute():
             raise SpecError(f"urdf: expected a relative path (no URL, no absolute path), got {path!r}")
-        links = {key: self.link_name(top[key], key) for key in ("base", "tip") if top.get(key) is not None}
+        links = {key: self.link_name(top[key], key) for key in ("base", "tip") if top.get(key) is not None
+                 and not (key == "tip" and isinstance(top[key], list))}
+        if isinstance(top.get("tip"), list):  # several tips: the branches of the tree that lead to them
+            links["tip"] = tuple(self.link_name(item, f"tip[{k}]") for k, item in enumerate(top["tip"]))
         lock = top.get("lock") or {}
         if not isinstance(lock, dict):
             raise SpecError(f"lock: expected a mapping of joint names to values, got {kind_of(lock)}")

@@ -29,6 +29,7 @@ import hashlib
 import math
 import re
 import xml.parsers.expat
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import sympy
@@ -36,6 +37,7 @@ from sympy import ImmutableMatrix as Matrix
 
 from ..errors import SpecError
 from ..model import Chain, Joint, axis_rotation, compose, inertia_matrix, rpy_rotation
+from .bodies import Body, angle, exact, merge, unit
 from .checks import check_inertia, check_mass, is_reserved, printable
 
 MAX_BYTES = 16 * 2**20
@@ -65,15 +67,6 @@ class _Element:
 
     def find(self, tag: str) -> _Element | None:
         return next((child for child in self.children if child.tag == tag), None)
-
-
-@dataclass(frozen=True)
-class _Body:
-    """Inertial data in some frame: mass, centre of mass and inertia about it."""
-
-    mass: sympy.Expr
-    com: Matrix
-    inertia: Matrix
 
 
 @dataclass(frozen=True)
@@ -109,14 +102,16 @@ class UrdfChain:
     warnings: tuple[str, ...]
 
 
-def parse_urdf(data: bytes | str, source: str = "<urdf>", *, base: str | None = None, tip: str | None = None,
-               lock: dict[str, float] | None = None, name: str | None = None,
-               gravity: tuple[float, float, float] | None = None, strict: bool = False,
-               tips: tuple[str, ...] = ()) -> UrdfChain:
+def parse_urdf(data: bytes | str, source: str = "<urdf>", *, base: str | None = None,
+               tip: str | Sequence[str] | None = None, lock: dict[str, float] | None = None, name: str | None = None,
+               gravity: tuple[float, float, float] | None = None, strict: bool = False) -> UrdfChain:
     """The model of the URDF text ``data``: the serial chain from ``base`` to ``tip``; without a
     ``tip``, the only chain below ``base`` or, where several chains branch, the whole tree of
-    movable joints (or the branches that lead to ``tips``); ``SpecError`` if the file or the
-    choices cannot give one."""
+    movable joints; with several tips (a sequence), the branches that lead to them, a frame at
+    each; ``SpecError`` if the file or the choices cannot give one."""
+    tips = () if tip is None or isinstance(tip, str) else tuple(tip)
+    tip = tips[0] if len(tips) == 1 else None if tips else tip
+    tips = tips if len(tips) > 1 else ()
     try:
         raw = data.encode("utf-8") if isinstance(data, str) else data
     except UnicodeEncodeError as error:
@@ -203,12 +198,12 @@ class _Reader:
     def origin(self, element: _Element, what: str) -> tuple[Matrix, Matrix]:
         origin = element.find("origin")
         xyz = self.numbers(origin, "xyz", 3, what, "0 0 0")
-        roll, pitch, yaw = (_angle(v) for v in self.numbers(origin, "rpy", 3, what, "0 0 0"))
-        return rpy_rotation(roll, pitch, yaw), Matrix([_exact(v) for v in xyz])
+        roll, pitch, yaw = (angle(v) for v in self.numbers(origin, "rpy", 3, what, "0 0 0"))
+        return rpy_rotation(roll, pitch, yaw), Matrix([exact(v) for v in xyz])
 
     # -- elements -------------------------------------------------------------------------------
 
-    def link(self, element: _Element) -> tuple[str, _Body | None, _Inertial | None]:
+    def link(self, element: _Element) -> tuple[str, Body | None, _Inertial | None]:
         name = self.attribute(element, "name", "<link>")
         inertial = element.find("inertial")
         if inertial is None:
@@ -227,8 +222,8 @@ class _Reader:
         record = _Inertial(mass, tuple(entries), f"{self.source}, line {mass_element.line}: {what} <mass> value=",
                            f"{self.source}, line {inertia_element.line}: {what} <inertia>")
         rotation, com = self.origin(inertial, what)
-        inertia = rotation * inertia_matrix(tuple(_exact(v) for v in entries)) * rotation.T
-        return name, _Body(_exact(mass), com, Matrix(inertia)), record
+        inertia = rotation * inertia_matrix(tuple(exact(v) for v in entries)) * rotation.T
+        return name, Body(exact(mass), com, Matrix(inertia)), record
 
     def check_body(self, links: list[str], moves: bool) -> None:
         """Check the inertial data of the links of one body: for a body that moves, a negative mass or
@@ -288,7 +283,7 @@ class _Reader:
                      self.numbers(mimic_element, "multiplier", 1, what, "1")[0],
                      self.numbers(mimic_element, "offset", 1, what, "0")[0])
         return _Joint(name, MOVABLE.get(kind, "fixed"), ends[0], ends[1], self.origin(element, what),
-                      _unit(axis, length), _exact(damping), _exact(friction), mimic, element.line)
+                      unit(axis, length), exact(damping), exact(friction), mimic, element.line)
 
     # -- the chain ------------------------------------------------------------------------------
 
@@ -312,7 +307,7 @@ class _Reader:
         if not tip:
             ends = self.chain_ends(base, lock, tips)
             if len(ends) > 1:
-                return self.tree_model(robot_name, base, lock, Matrix([_exact(v) for v in gravity]), digest, tips or None)
+                return self.tree_model(robot_name, base, lock, Matrix([exact(v) for v in gravity]), digest, tips or None)
             tip = tips[0] if tips else self.default_tip(base, lock)
         path = self.path(base, tip)
         movable = [j for j in path if j.kind != "fixed" and j.name not in lock]
@@ -329,7 +324,7 @@ class _Reader:
             notes.append(f"fixed joint{'s' * (len(fixed) > 1)} merged on the chain ({len(fixed)}): " + _capped(fixed))
         self.check_body([link for link, _ in self.rigid(base, {j.name for j in movable}, values)], moves=False)
         model_joints, tool = self.model_joints(path, movable, values)
-        chain = Chain(robot_name, tuple(model_joints), Matrix([_exact(v) for v in gravity]), "URDF", digest, tool=tool)
+        chain = Chain(robot_name, tuple(model_joints), Matrix([exact(v) for v in gravity]), "URDF", digest, tool=tool)
         return UrdfChain(chain, tuple(notes), tuple(self.warnings))
 
     def chain_ends(self, base: str, lock: dict[str, float], tips: tuple[str, ...]) -> dict[tuple[str, ...], list[str]]:
@@ -370,7 +365,7 @@ class _Reader:
             parents.append(index.get(owner, -1))
             links = self.rigid(joint.child, moving, values)
             self.check_body([link for link, _ in links], moves=True)
-            body = _merge([self.transform_body(link, frame) for link, frame in links])
+            body = merge([self.transform_body(link, frame) for link, frame in links])
             joints.append(Joint(joint.name, joint.kind, placement[0], placement[1], joint.axis, sympy.S.Zero,
                                 body.mass, body.com, body.inertia, joint.viscous, joint.coulomb))
         frames = []
@@ -415,7 +410,7 @@ class _Reader:
 
     def tree(self, robot: _Element) -> str:
         """Read every link and joint, check that they form a tree, and give its root link."""
-        self.bodies: dict[str, _Body | None] = {}
+        self.bodies: dict[str, Body | None] = {}
         self.inertials: dict[str, _Inertial] = {}
         self.joints: dict[str, _Joint] = {}
         lines: dict[str, int] = {}
@@ -554,7 +549,7 @@ class _Reader:
             if joint in movable:
                 body_links = self.rigid(joint.child, {j.name for j in movable}, values)
                 self.check_body([link for link, _ in body_links], moves=True)
-                body = _merge([(self.transform_body(link, frame)) for link, frame in body_links])
+                body = merge([(self.transform_body(link, frame)) for link, frame in body_links])
                 result.append(Joint(joint.name, joint.kind, placement[0], placement[1], joint.axis, sympy.S.Zero,
                                     body.mass, body.com, body.inertia, joint.viscous, joint.coulomb))
                 placement = _IDENTITY
@@ -578,17 +573,17 @@ class _Reader:
         """The motion of a fixed or held joint at its value."""
         if joint.kind == "fixed" or values.get(joint.name, 0.0) == 0:
             return _IDENTITY
-        value = _exact(values[joint.name])
+        value = exact(values[joint.name])
         if joint.kind == "revolute":
             return axis_rotation(joint.axis, value), Matrix.zeros(3, 1)
         return Matrix.eye(3), joint.axis * value
 
-    def transform_body(self, link: str, frame: tuple[Matrix, Matrix]) -> _Body | None:
+    def transform_body(self, link: str, frame: tuple[Matrix, Matrix]) -> Body | None:
         body = self.bodies[link]
         if body is None:
             return None
         rotation, translation = frame
-        return _Body(body.mass, Matrix(rotation * body.com + translation), Matrix(rotation * body.inertia * rotation.T))
+        return Body(body.mass, Matrix(rotation * body.com + translation), Matrix(rotation * body.inertia * rotation.T))
 
 
 def _capped(names: list[str]) -> str:
@@ -596,44 +591,3 @@ def _capped(names: list[str]) -> str:
     then how many more there are."""
     more = len(names) - SHOWN
     return ", ".join(printable(name) for name in names[:SHOWN]) + (f" and {more} more" if more > 0 else "")
-
-
-def _merge(bodies: list[_Body | None]) -> _Body:
-    """One body of several in the same frame: total mass, combined centre of mass, and the inertia
-    tensors moved to it by the parallel-axis theorem (exact arithmetic; one body passes unchanged)."""
-    present = [b for b in bodies if b is not None and (b.mass != 0 or b.inertia != Matrix.zeros(3, 3))]
-    if not present:
-        return _Body(sympy.S.Zero, Matrix.zeros(3, 1), Matrix.zeros(3, 3))
-    if len(present) == 1:
-        return present[0]
-    mass = sympy.Add(*(b.mass for b in present))
-    com = Matrix(sum((b.mass * b.com for b in present), Matrix.zeros(3, 1)) / mass) if mass != 0 else Matrix.zeros(3, 1)
-    inertia = Matrix.zeros(3, 3)
-    for b in present:
-        d = b.com - com
-        inertia += b.inertia + b.mass * ((d.T * d)[0] * Matrix.eye(3) - d * d.T)
-    return _Body(mass, com, Matrix(inertia))
-
-
-def _exact(value: float) -> sympy.Expr:
-    """An integer-valued double as an Integer, any other as the Float it is."""
-    value = float(value)
-    if value.is_integer() and abs(value) < 2**53:
-        return sympy.Integer(int(value))
-    return sympy.Float(value)
-
-
-def _angle(value: float) -> sympy.Expr:
-    """k π/2 when ``value`` is the double nearest to it, else ``value`` as written."""
-    k = round(value / (math.pi / 2))
-    if k and abs(k) <= 64 and value in (k * (math.pi / 2), float(k * sympy.pi / 2)):
-        return k * sympy.pi / 2
-    return _exact(value)
-
-
-def _unit(axis: list[float], length: float) -> Matrix:
-    """``axis`` scaled to unit length; exactly ±e_k when it lies along a coordinate axis."""
-    nonzero = [k for k in range(3) if axis[k] != 0]
-    if len(nonzero) == 1:
-        return Matrix([int(math.copysign(1, axis[k])) if k in nonzero else 0 for k in range(3)])
-    return Matrix([_exact(v) if length == 1 else sympy.Float(v / length) for v in axis])

@@ -166,3 +166,27 @@ def test_standard_trees_refuse_gamma_and_a_tool(tmp_path, capsys):
     assert_refused(capsys, path, "links[1].gamma: not a standard DH key; a standard DH tree places a row with placement")
     path.write_text(random_tree_arm(6, 3, "standard").replace("links:\n", "tool: {xyz: [0, 0, 1]}\nlinks:\n"))
     assert_refused(capsys, path, "tool: a tree has a frame at each leaf link")
+
+
+def test_tips_keep_the_branches_that_lead_to_them(tmp_path):
+    """--tips A,B (tip= a list in Python, tip: a list in a YAML spec): the joints on the way to A and
+    B move, the others are held and merged; one tip is a chain."""
+    from rrpgen.cli import main
+
+    text = random_tree_urdf(2, 6)
+    full = parse_urdf(text, "tree.urdf").chain
+    ends = [name for name, _, _ in full.frames]
+    two = parse_urdf(text, "tree.urdf", tip=ends[:2]).chain
+    assert [name for name, _, _ in two.frames] == ends[:2] and two.n < full.n
+    kept = {j.name for end in ends[:2] for j in full.joints
+            if full.joint_names.index(j.name) in full.ancestors(next(b for n, b, _ in full.frames if n == end))}
+    assert set(two.joint_names) == kept
+    one = parse_urdf(text, "tree.urdf", tip=ends[:1]).chain
+    assert one.serial and not one.frames
+    path = tmp_path / "tree.urdf"
+    path.write_text(text)
+    spec = tmp_path / "tree.yaml"
+    spec.write_text(f"urdf: tree.urdf\ntip: [{ends[0]}, {ends[1]}]\n")
+    from rrpgen.frontends.robot import load_robot
+    assert load_robot(spec).chain.joint_names == two.joint_names
+    assert main(["show", str(path), "--tips", f"{ends[0]},{ends[1]}"]) == 0
