@@ -77,12 +77,16 @@ def chain_from_dh(spec: RobotSpec) -> Chain:
 
 
 def dh_transform(link: Link, convention: str, variable: sympy.Expr) -> Matrix:
-    """The 4x4 DH transform of one row (i-1 → i), with the joint variable ``variable``."""
+    """The 4x4 DH transform of one row (its parent's DH frame → its own), with the joint variable
+    ``variable``; a tree row's Rz(γ) Tz(b) (modified) or placement (standard) first."""
     theta = link.theta + (variable if link.joint == "revolute" else 0)
     d = link.d + (0 if link.joint == "revolute" else variable)
     parts = [homogeneous(rot_z(theta)), _translate(0, 0, d), _translate(link.a, 0, 0), homogeneous(rot_x(link.alpha))]
     if convention == "modified":
-        parts = [parts[3], parts[2], parts[0], parts[1]]
+        parts = [homogeneous(rot_z(link.gamma)), _translate(0, 0, link.b), parts[3], parts[2], parts[0], parts[1]]
+    elif link.placement is not None:
+        xyz, rpy = link.placement
+        parts = [homogeneous(rpy_rotation(*rpy), Matrix(xyz)), *parts]
     result = Matrix.eye(4)
     for part in parts:
         result = result * part

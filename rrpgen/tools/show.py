@@ -90,15 +90,19 @@ def _joint_rows(model: Model) -> tuple[str, list[str], list[tuple]]:
         rows = [(j.name, j.kind, j.translation, j.rotation, j.axis) for j in model.chain.joints]
         return "Joint placements and axes", ["p_i", "R_i", "axis_i"], rows
     rows = []
+    tree = not model.chain.serial
     for link, q in zip(spec.links, model.q):
         theta = link.theta + q if link.joint == "revolute" else link.theta
         d = link.d + q if link.joint == "prismatic" else link.d
-        values = {"a": link.a, "alpha": link.alpha, "d": d, "theta": theta}
+        values = {"a": link.a, "alpha": link.alpha, "d": d, "theta": theta, "gamma": link.gamma, "b": link.b}
         order = ("alpha", "a", "d", "theta") if spec.convention == "modified" else ("theta", "d", "a", "alpha")
-        rows.append((link.name, link.joint, *(sympy.sympify(values[k]) for k in order)))
+        order = (("gamma", "b") if spec.convention == "modified" else ()) * tree + order
+        parent = "base" if model.chain.parent[len(rows)] < 0 else spec.links[model.chain.parent[len(rows)]].name
+        rows.append((link.name, link.joint, *((parent,) * tree), *(sympy.sympify(values[k]) for k in order)))
+    parent = ["parent"] * tree
     if spec.convention == "modified":
-        return "DH table", ["α_{i-1}", "a_{i-1}", "d_i", "θ_i"], rows
-    return "DH table", ["θ_i", "d_i", "a_i", "α_i"], rows
+        return "DH table", [*parent, *(["γ_i", "b_i"] * tree), "α_{i-1}", "a_{i-1}", "d_i", "θ_i"], rows
+    return "DH table", [*parent, "θ_i", "d_i", "a_i", "α_i"], rows
 
 
 def _plain(value):
@@ -127,8 +131,19 @@ def _joint_terms(model: Model) -> list[tuple[Expr, Expr, Expr]]:
     return rows if any(v != 0 for row in rows for v in row) else []
 
 
+_TREE_ROWS = {
+    "modified": ("Rz(γ_i) Tz(b_i) ", r"R_z(\gamma_i)\,T_z(b_i)\,"),
+    "standard": ("T(placement_i) ", r"T(\mathrm{placement}_i)\,"),
+}
+"""What a tree row's transform has before its DH values, in text and LaTeX."""
+
+
 def _frame_rule(model: Model, latex: bool) -> str:
-    return _CONVENTIONS[model.spec.convention if model.spec else None][latex]
+    """How frame i is reached from the frame before it (its parent's, in a tree)."""
+    convention = model.spec.convention if model.spec else None
+    if convention and not model.chain.serial:
+        return _TREE_ROWS[convention][latex] + _CONVENTIONS[convention][latex]
+    return _CONVENTIONS[convention][latex]
 
 
 class _Writer:
@@ -161,7 +176,7 @@ class _Text(_Writer):
 
     def document(self) -> str:
         model, chain = self.model, self.model.chain
-        out = [self.summary(), f"  frame i from frame i-1: {_frame_rule(model, False)}",
+        out = [self.summary(), f"  frame i from {'frame i-1' if model.chain.serial else 'its parent frame'}: {_frame_rule(model, False)}",
                f"  gravity: {self.expr(list(chain.gravity))}"]
         out += [f"  {note}" for note in model.robot.notes]
         if chain.parameters:

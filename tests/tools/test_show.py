@@ -120,3 +120,12 @@ def test_cli_bad_spec_is_one_line(tmp_path, capsys):
     assert cli.main(["show", str(tmp_path / "missing.yaml")]) == 1
     err = capsys.readouterr().err
     assert err.startswith("rrpgen: error:") and err.count("\n") == 1
+
+
+def test_a_tree_prints_its_parents_and_tree_placements(capsys):
+    from rrpgen.cli import main
+
+    assert main(["show", str(ROOT / "examples" / "twin_rrp.yaml")]) == 0
+    text = capsys.readouterr().out
+    assert "frame i from its parent frame: Rz(γ_i) Tz(b_i) Rx(α_{i-1}) Tx(a_{i-1}) Rz(θ_i) Tz(d_i)" in text
+    assert re.search(r"right1 +revolute +torso +-pi/2 +0 +0 +w +h1 +right1", text), text
