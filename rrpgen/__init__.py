@@ -1,5 +1,5 @@
-"""rrpgen: a compiler from robot descriptions (DH rows or URDF, with inertial parameters) to fast
-dynamics.
+"""rrpgen: a compiler from robot descriptions (DH rows, URDF or MJCF, with inertial parameters) to
+fast dynamics.
 
 ``rrpgen.build("robot.yaml")`` (or ``"robot.urdf"``) derives M(q), C(q, q̇), g(q), inverse and
 forward dynamics symbolically, emits C, compiles it with cffi and returns the imported module
@@ -25,11 +25,11 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
           base: str | None = None, tip: str | None = None, lock: dict[str, float] | None = None,
           name: str | None = None, strict: bool = False, regressor: bool = False,
           derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = ()) -> ModuleType:
-    """Compile ``robot`` (a YAML spec or URDF file, a ``Robot`` or a ``RobotSpec``) and return the
-    generated module.
+    """Compile ``robot`` (a YAML spec, URDF or MJCF file, a ``Robot`` or a ``RobotSpec``) and return
+    the generated module.
 
-    For a URDF, ``base`` and ``tip`` choose the chain and ``lock`` holds other joints at values
-    (default 0); ``name`` names the module; ``strict`` refuses inertias that no rigid body has;
+    For a URDF or MJCF, ``base`` and ``tip`` choose the chain and ``lock`` holds other joints at
+    values (default 0; MJCF: qpos0); ``name`` names the module; ``strict`` refuses inertias that no rigid body has;
     ``regressor`` adds ``regressor(q, qd, qdd)``, the Y of τ = Y π, and the base regressor;
     ``derivatives`` adds the derivatives of inverse and forward dynamics and ``mass_matrix_inverse``;
     ``terms`` adds ``terms(q, qd)``, M, C and g in one call;

@@ -17,7 +17,7 @@ from .packages import install_package, load_package
 
 DESCRIPTION = """\
 rrpgen compiles a robot description (a YAML file of Denavit-Hartenberg rows and inertial
-parameters, or a URDF) into a Python package of compiled C that evaluates M(q), C(q, qd), g(q),
+parameters, a URDF or an MJCF file) into a Python package of compiled C that evaluates M(q), C(q, qd), g(q),
 inverse and forward dynamics and the energies, for one state or a batch (or, with --target casadi,
 into a package of casadi.Function objects for optimal control)."""
 
@@ -67,7 +67,7 @@ def _parser() -> argparse.ArgumentParser:
                     "(or, with --target casadi, write the casadi package OUT/<name>_casadi/).",
         epilog=BUILD_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    build.add_argument("spec", metavar="SPEC", help="robot description: a YAML spec or a URDF file")
+    build.add_argument("spec", metavar="SPEC", help="robot description: a YAML spec, a URDF or an MJCF file")
     _frontend_options(build)
     build.add_argument("-o", "--out", default="generated", metavar="OUT",
                        help="folder that receives the package OUT/<name>/ (default: generated)")
@@ -96,7 +96,7 @@ def _parser() -> argparse.ArgumentParser:
         epilog="example:\n  rrpgen show examples/rrp.yaml --format latex > rrp.tex",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    show.add_argument("spec", metavar="SPEC", help="robot description: a YAML spec or a URDF file")
+    show.add_argument("spec", metavar="SPEC", help="robot description: a YAML spec, a URDF or an MJCF file")
     _frontend_options(show)
     show.add_argument("--format", choices=("text", "latex", "markdown"), default="text",
                       help="text (default), latex (a complete document) or markdown (with $...$ math)")
@@ -130,7 +130,7 @@ def _parser() -> argparse.ArgumentParser:
         "that M is symmetric positive definite, dM/dt - 2C skew-symmetric, C qd the Newton-Euler bias "
         "and g = dP/dq. Exit status 1 if any property fails.",
     )
-    check.add_argument("spec", metavar="SPEC", help="robot description: a YAML spec or a URDF file")
+    check.add_argument("spec", metavar="SPEC", help="robot description: a YAML spec, a URDF or an MJCF file")
     _frontend_options(check)
     check.add_argument("--states", type=int, default=50, metavar="N", help="random states to test (default 50)")
     check.set_defaults(run=_check)
@@ -146,11 +146,12 @@ def _names(text: str) -> tuple[str, ...]:
 
 
 def _frontend_options(parser: argparse.ArgumentParser) -> None:
-    group = parser.add_argument_group("URDF choices (a YAML spec may record them too)")
+    group = parser.add_argument_group("URDF and MJCF choices (a YAML spec may record them too)")
     group.add_argument("--base", metavar="LINK", help="first link of the chain (default: the root link)")
     group.add_argument("--tip", metavar="LINK", help="last link of the chain (default: the end of the only chain)")
     group.add_argument("--lock", action="append", default=[], metavar="JOINT=VALUE",
-                       help="hold a joint at VALUE (rad or m); joints off the chain are held at 0 unless given")
+                       help="hold a joint at VALUE (rad or m); joints off the chain are held at 0 "
+                            "(MJCF: at qpos0) unless given")
     group.add_argument("--name", metavar="NAME", help="module and C prefix (default: the robot's name)")
     group.add_argument("--strict", action="store_true",
                        help="refuse inertia tensors that break the triangle inequality (default: warn)")

@@ -2,5 +2,6 @@
 
 ``spec`` reads and validates YAML (with ``expressions``, its own grammar of values, and ``checks``,
 the value checks every reader shares); ``dh`` turns DH rows into a ``Chain``, ``urdf`` a URDF
-file; ``robot`` reads any description file once into a ``Robot``, what every later stage takes.
+file, ``mjcf`` an MJCF file (through MuJoCo's compiler, by ``urdf``'s chain rules); ``robot`` reads
+any description file once into a ``Robot``, what every later stage takes.
 """

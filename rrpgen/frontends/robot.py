@@ -1,5 +1,6 @@
 """Front ends → the model: a robot description file (a YAML DH spec, a YAML spec that points at a
-URDF, or a URDF file) read into a ``Robot``, the ``Chain`` model with what the reading found."""
+URDF or MJCF file, a URDF or an MJCF file) read into a ``Robot``, the ``Chain`` model with what the
+reading found."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from ..errors import SpecError
 from ..model import Chain
 from .checks import check_name
 from .dh import chain_from_dh
+from .mjcf import parse_mjcf, root_tag
 from .spec import RobotSpec, UrdfReference, parse_spec
 from .urdf import parse_urdf
 
@@ -57,8 +59,9 @@ class Robot:
         if not extra:
             return self.spec.runtime if self.spec else ()
         if self.spec is None:
-            raise SpecError(f"--runtime: {self.name} is read from a URDF, which has no named parameters; "
-                            "write a YAML spec with parameters to make values runtime")
+            source = self.chain.source
+            raise SpecError(f"--runtime: {self.name} is read from {'an' if source == 'MJCF' else 'a'} {source}, which "
+                            "has no named parameters; write a YAML spec with parameters to make values runtime")
         if list(extra) == ["all"]:
             return self.spec.check_runtime(["all"], "--runtime")
         return self.spec.check_runtime([*self.spec.runtime, *(e for e in extra if e not in self.spec.runtime)],
@@ -87,20 +90,21 @@ def as_robot(robot: Robot | RobotSpec | str | Path, **choices) -> Robot:
 
 def load_robot(path: str | Path, *, base: str | None = None, tip: str | None = None,
                lock: dict[str, float] | None = None, name: str | None = None, strict: bool = False) -> Robot:
-    """Read the description at ``path``: a URDF (``.urdf``/``.xml``, or text that starts with ``<``)
-    or a YAML spec.  ``base``, ``tip`` and ``lock`` choose the chain of a URDF and override a YAML
-    spec's choices; ``name`` names the module; ``strict`` refuses physically impossible inertias."""
+    """Read the description at ``path``: XML (``.urdf``/``.xml``, or text that starts with ``<``),
+    MJCF if its root element is ``<mujoco>``, else URDF; or a YAML spec.  ``base``, ``tip`` and
+    ``lock`` choose the chain of an XML robot and override a YAML spec's choices; ``name`` names the
+    module; ``strict`` refuses physically impossible inertias."""
     path = Path(path)
     if name is not None:
         check_name(name, "--name")
     data = _read(path)
     if path.suffix.lower() in (".urdf", ".xml") or data.lstrip()[:1] == b"<":
-        return _from_urdf(data, str(path), base, tip, lock or {}, name, None, strict)
+        return _from_xml(data, path, base, tip, lock or {}, name, None, strict)
     spec = parse_spec(data, source=str(path))
     if isinstance(spec, RobotSpec):
         chosen = [option for option, value in (("base", base), ("tip", tip), ("lock", lock)) if value]
         if chosen:
-            raise SpecError(f"{path}: {', '.join(chosen)} apply to URDF robots; this spec has DH rows")
+            raise SpecError(f"{path}: {', '.join(chosen)} apply to URDF and MJCF robots; this spec has DH rows")
         return from_spec(spec, name, strict)
     return _from_reference(spec, path, base, tip, lock, name, strict)
 
@@ -111,12 +115,17 @@ def _from_reference(reference: UrdfReference, path: Path, base, tip, lock, name,
         raise SpecError(f"{path}: urdf: expected a .urdf or .xml file, got {reference.urdf!r}")
     data = _read(target)
     locked = dict(reference.lock) | dict(lock or {})
-    return _from_urdf(data, str(target), base or reference.base, tip or reference.tip, locked,
-                      name or reference.name, reference.gravity, strict or reference.strict)
+    return _from_xml(data, target, base or reference.base, tip or reference.tip, locked,
+                     name or reference.name, reference.gravity, strict or reference.strict)
 
 
-def _from_urdf(data: bytes, source: str, base, tip, lock, name, gravity, strict) -> Robot:
-    read = parse_urdf(data, source, base=base, tip=tip, lock=lock, name=name, gravity=gravity, strict=strict)
+def _from_xml(data: bytes, path: Path, base, tip, lock, name, gravity, strict) -> Robot:
+    """The robot of the URDF or MJCF (root ``<mujoco>``) text ``data`` read from ``path``."""
+    choices = {"base": base, "tip": tip, "lock": lock, "name": name, "gravity": gravity, "strict": strict}
+    if root_tag(data) == "mujoco":
+        read = parse_mjcf(data, str(path), path=path, **choices)
+    else:
+        read = parse_urdf(data, str(path), **choices)
     return Robot(read.chain, None, read.notes, read.warnings)
 
 

@@ -137,6 +137,9 @@ def robot_identifier(text: str) -> str:
 
 
 class _Reader:
+    FORMAT = "URDF"
+    """The format's name in messages and in ``Chain.source``."""
+
     def __init__(self, source: str, strict: bool):
         self.source, self.strict = source, strict
         self.warnings: list[str] = []
@@ -144,6 +147,10 @@ class _Reader:
     def error(self, element: _Element | None, message: str) -> SpecError:
         where = f", line {element.line}" if element is not None else ""
         return SpecError(f"{self.source}{where}: {message}")
+
+    def where(self, line: int) -> str:
+        """The file and ``line``, to start a message."""
+        return f"{self.source}, line {line}"
 
     # -- XML ------------------------------------------------------------------------------------
 
@@ -295,10 +302,10 @@ class _Reader:
         root = self.tree(robot)
         base = base or root
         if base not in self.bodies:
-            raise SpecError(f"{self.source}: base link {base!r} is not in the URDF")
+            raise SpecError(f"{self.source}: base link {base!r} is not in the {self.FORMAT}")
         tip = tip or self.default_tip(base, lock)
         if tip not in self.bodies:
-            raise SpecError(f"{self.source}: tip link {tip!r} is not in the URDF")
+            raise SpecError(f"{self.source}: tip link {tip!r} is not in the {self.FORMAT}")
         for joint_name in lock:
             if joint_name not in self.joints:
                 raise SpecError(f"{self.source}: cannot lock joint {joint_name!r}: no such joint")
@@ -320,7 +327,8 @@ class _Reader:
         self.check_body([link for link, _ in self.rigid(base, path, values)], moves=False)
         model_joints, tool = self.model_joints(path, movable, values)
         robot_name = name or robot_identifier(robot.attributes.get("name", "robot"))
-        chain = Chain(robot_name, tuple(model_joints), Matrix([_exact(v) for v in gravity]), "URDF", digest, tool=tool)
+        chain = Chain(robot_name, tuple(model_joints), Matrix([_exact(v) for v in gravity]), self.FORMAT, digest,
+                      tool=tool)
         return UrdfChain(chain, tuple(notes), tuple(self.warnings))
 
     def tree(self, robot: _Element) -> str:
@@ -388,11 +396,11 @@ class _Reader:
         names = {joint.name for joint in movable}
         for joint in movable:
             if not _JOINT_NAME.match(joint.name):
-                raise SpecError(f"{self.source}, line {joint.line}: joint name {joint.name!r} on the chain: expected "
+                raise SpecError(f"{self.where(joint.line)}: joint name {joint.name!r} on the chain: expected "
                                 "a letter or digit, then letters, digits and _ . : / - (it names a coordinate)")
             for rate in (joint.name + "_dot", joint.name + "_ddot"):
                 if rate in names:
-                    raise SpecError(f"{self.source}, line {joint.line}: joint names {joint.name!r} and {rate!r} "
+                    raise SpecError(f"{self.where(joint.line)}: joint names {joint.name!r} and {rate!r} "
                                     "clash (the second is the rate of the first)")
             if joint.mimic:
                 raise SpecError(f"{self.source}, line {joint.line}: joint {joint.name!r} on the chain mimics "
