@@ -1,4 +1,4 @@
-"""rrpgen: a compiler from robot descriptions (DH rows, URDF or xacro, with inertial parameters) to
+"""rrpgen: a compiler from robot descriptions (DH rows, URDF, xacro or MJCF, with inertial parameters) to
 fast dynamics.
 
 ``rrpgen.build("robot.yaml")`` (or ``"robot.urdf"``, ``"robot.urdf.xacro"``) derives M(q), C(q, q̇), g(q), inverse and
@@ -28,12 +28,12 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
           derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
           xacro_args: Mapping[str, str | float] | None = None,
           package_paths: Sequence[str | Path] | str | Path = ()) -> ModuleType:
-    """Compile ``robot`` (a YAML spec, URDF or xacro file, a ``Robot`` or a ``RobotSpec``) and
+    """Compile ``robot`` (a YAML spec, URDF, xacro or MJCF file, a ``Robot`` or a ``RobotSpec``) and
     return the generated module.
 
-    For a URDF, ``base`` and ``tip`` choose the chain (without a tip, a URDF whose chains branch
+    For a URDF or MJCF, ``base`` and ``tip`` choose the chain (without a tip, a URDF whose chains branch
     is built as its whole tree; a list of tips keeps the branches that lead to them) and ``lock``
-    holds other joints at values (default 0); ``name`` names the module; ``strict`` refuses inertias that no rigid body has;
+    holds other joints at values (default 0; MJCF: qpos0); ``name`` names the module; ``strict`` refuses inertias that no rigid body has;
     for a xacro file (``pip install 'rrpgen[xacro]'``), ``xacro_args`` gives ``$(arg name)`` values
     and ``package_paths`` the folders searched for ``$(find pkg)``, before ``$ROS_PACKAGE_PATH``;
     ``regressor`` adds ``regressor(q, qd, qdd)``, the Y of τ = Y π, and the base regressor;

@@ -18,11 +18,11 @@ from .packages import install_package, load_package
 
 DESCRIPTION = """\
 rrpgen compiles a robot description (a YAML file of Denavit-Hartenberg rows and inertial
-parameters, a URDF or a xacro file) into a Python package of compiled C that evaluates M(q),
+parameters, a URDF, a xacro or an MJCF file) into a Python package of compiled C that evaluates M(q),
 C(q, qd), g(q), inverse and forward dynamics and the energies, for one state or a batch (or, with
 --target casadi, into a package of casadi.Function objects for optimal control)."""
 
-SPEC_HELP = "robot description: a YAML spec, a URDF or a xacro file (.xacro)"
+SPEC_HELP = "robot description: a YAML spec, a URDF, a xacro file (.xacro) or an MJCF file"
 
 TARGETS = ("c", "casadi")
 """The back ends of ``rrpgen build --target``."""
@@ -157,7 +157,7 @@ def _names(text: str) -> tuple[str, ...]:
 
 
 def _frontend_options(parser: argparse.ArgumentParser) -> None:
-    group = parser.add_argument_group("URDF and xacro choices (a YAML spec may record them too)")
+    group = parser.add_argument_group("URDF, xacro and MJCF choices (a YAML spec may record them too)")
     group.add_argument("--base", metavar="LINK", help="first link of the chain (default: the root link)")
     tips = group.add_mutually_exclusive_group()
     tips.add_argument("--tip", metavar="LINK", help="last link of the chain (default: the end of the only chain, or, "
@@ -165,7 +165,8 @@ def _frontend_options(parser: argparse.ArgumentParser) -> None:
     tips.add_argument("--tips", type=_names, metavar="LINK,LINK", dest="tip",
                       help="keep the branches of the tree that lead to these links, with a frame at each")
     group.add_argument("--lock", action="append", default=[], metavar="JOINT=VALUE",
-                       help="hold a joint at VALUE (rad or m); joints off the chain are held at 0 unless given")
+                       help="hold a joint at VALUE (rad or m); joints off the chain are held at 0 "
+                            "(MJCF: at qpos0) unless given")
     group.add_argument("--name", metavar="NAME", help="module and C prefix (default: the robot's name)")
     group.add_argument("--strict", action="store_true",
                        help="refuse inertia tensors that break the triangle inequality (default: warn)")

@@ -135,3 +135,9 @@ def shown(value: Any) -> str:
     text = repr(value)
     return text if len(text) <= 40 else text[:37] + "..."
 
+
+def robot_identifier(text: str) -> str:
+    """A robot name made into an identifier: other characters become _, a leading digit gets r_."""
+    name = re.sub(r"\W", "_", text, flags=re.ASCII).strip("_") or "robot"
+    name = f"r_{name}" if name[0].isdigit() else name
+    return f"{name}_robot" if is_reserved(name) else name

@@ -1,6 +1,6 @@
 """Front ends → the model: a robot description file (a YAML DH spec, a YAML spec that points at a
-URDF or xacro file, a URDF file or a xacro file) read into a ``Robot``, the ``Chain`` model with
-what the reading found."""
+URDF, xacro or MJCF file, a URDF, xacro or MJCF file) read into a ``Robot``, the ``Chain`` model
+with what the reading found."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ from ..errors import SpecError
 from ..model import Chain
 from .checks import check_name, xacro_arguments
 from .dh import chain_from_dh
+from .mjcf import parse_mjcf, root_tag
 from .spec import RobotSpec, UrdfReference, parse_spec
 from .urdf import parse_urdf
 from .xacro import expand, is_xacro
@@ -93,11 +94,13 @@ def load_robot(path: str | Path, *, base: str | None = None, tip: str | Sequence
                lock: dict[str, float] | None = None, name: str | None = None, strict: bool = False,
                xacro_args: Mapping[str, str | float] | None = None,
                package_paths: Sequence[str | Path] | str | Path = ()) -> Robot:
-    """Read the description at ``path``: a xacro file (``.xacro``), a URDF (``.urdf``/``.xml``, or
-    text that starts with ``<``) or a YAML spec.  ``base``, ``tip`` and ``lock`` choose the chain of
-    a URDF and override a YAML spec's choices; ``name`` names the module; ``strict`` refuses
-    physically impossible inertias; ``xacro_args`` (``$(arg name)`` values, over a spec's) and
-    ``package_paths`` (folders, or one folder, searched for ``$(find pkg)``) expand a xacro file."""
+    """Read the description at ``path``: a xacro file (``.xacro``), XML (``.urdf``/``.xml``, or text
+    that starts with ``<``: MJCF if its root element is ``<mujoco>``, else URDF) or a YAML spec.
+    ``base``, ``tip`` (a link, or several: the branches of a tree that lead to them) and ``lock``
+    choose the chain of an XML robot and override a YAML spec's choices; ``name`` names the module;
+    ``strict`` refuses physically impossible inertias; ``xacro_args`` (``$(arg name)`` values, over a
+    spec's) and ``package_paths`` (folders, or one folder, searched for ``$(find pkg)``) expand a
+    xacro file."""
     path = Path(path)
     if name is not None:
         check_name(name, "--name")
@@ -106,13 +109,13 @@ def load_robot(path: str | Path, *, base: str | None = None, tip: str | Sequence
     if is_xacro(path):
         return _from_xacro(path, data, dict(xacro[0]), xacro[1], base, tip, lock or {}, name, None, strict)
     if path.suffix.lower() in (".urdf", ".xml") or data.lstrip()[:1] == b"<":
-        _no_xacro(path, xacro, "this is a URDF")
-        return _from_urdf(data, str(path), base, tip, lock or {}, name, None, strict)
+        _no_xacro(path, xacro, "this is XML")
+        return _from_xml(data, path, base, tip, lock or {}, name, None, strict)
     spec = parse_spec(data, source=str(path))
     if isinstance(spec, RobotSpec):
         chosen = [option for option, value in (("base", base), ("tip", tip), ("lock", lock)) if value]
         if chosen:
-            raise SpecError(f"{path}: {', '.join(chosen)} apply to URDF robots; this spec has DH rows")
+            raise SpecError(f"{path}: {', '.join(chosen)} apply to URDF and MJCF robots; this spec has DH rows")
         _no_xacro(path, xacro, "this spec has DH rows")
         return from_spec(spec, name, strict)
     return _from_reference(spec, path, base, tip, lock, name, strict, xacro)
@@ -128,8 +131,8 @@ def _from_reference(reference: UrdfReference, path: Path, base, tip, lock, name,
                strict or reference.strict)
     if is_xacro(target):
         return _from_xacro(target, data, dict(reference.xacro_args) | dict(xacro[0]), xacro[1], *choices)
-    _no_xacro(path, xacro, f"urdf: names a URDF, {reference.urdf!r}")
-    return _from_urdf(data, str(target), *choices)
+    _no_xacro(path, xacro, f"urdf: names an XML file, {reference.urdf!r}")
+    return _from_xml(data, target, *choices)
 
 
 def _from_xacro(path: Path, data: bytes, arguments: dict[str, str], package_paths, *choices) -> Robot:
@@ -149,6 +152,14 @@ def _no_xacro(path: Path, xacro: tuple, what: str) -> None:
 
 def _from_urdf(data: bytes, source: str, base, tip, lock, name, gravity, strict) -> Robot:
     read = parse_urdf(data, source, base=base, tip=tip, lock=lock, name=name, gravity=gravity, strict=strict)
+    return Robot(read.chain, None, read.notes, read.warnings)
+
+
+def _from_xml(data: bytes, path: Path, base, tip, lock, name, gravity, strict) -> Robot:
+    """The robot of the URDF or MJCF (root ``<mujoco>``) text ``data`` read from ``path``."""
+    if root_tag(data) != "mujoco":
+        return _from_urdf(data, str(path), base, tip, lock, name, gravity, strict)
+    read = parse_mjcf(data, str(path), path=path, base=base, tip=tip, lock=lock, name=name, gravity=gravity, strict=strict)
     return Robot(read.chain, None, read.notes, read.warnings)
 
 

@@ -38,7 +38,7 @@ from sympy import ImmutableMatrix as Matrix
 from ..errors import SpecError
 from ..model import Chain, Joint, axis_rotation, compose, inertia_matrix, rpy_rotation
 from .bodies import Body, angle, exact, merge, unit
-from .checks import check_inertia, check_mass, is_reserved, printable
+from .checks import check_inertia, check_mass, printable, robot_identifier
 
 MAX_BYTES = 16 * 2**20
 MAX_MAGNITUDE = 1e100
@@ -127,14 +127,10 @@ def parse_urdf(data: bytes | str, source: str = "<urdf>", *, base: str | None = 
     return reader.chain(robot, base, tip, lock, name, gravity, digest, tuple(tips))
 
 
-def robot_identifier(text: str) -> str:
-    """A robot name made into an identifier: other characters become _, a leading digit gets r_."""
-    name = re.sub(r"\W", "_", text, flags=re.ASCII).strip("_") or "robot"
-    name = f"r_{name}" if name[0].isdigit() else name
-    return f"{name}_robot" if is_reserved(name) else name
-
-
 class _Reader:
+    FORMAT = "URDF"
+    """The format's name in messages and in ``Chain.source``."""
+
     def __init__(self, source: str, strict: bool):
         self.source, self.strict = source, strict
         self.warnings: list[str] = []
@@ -142,6 +138,10 @@ class _Reader:
     def error(self, element: _Element | None, message: str) -> SpecError:
         where = f", line {element.line}" if element is not None else ""
         return SpecError(f"{self.source}{where}: {message}")
+
+    def where(self, line: int) -> str:
+        """The file and ``line``, to start a message."""
+        return f"{self.source}, line {line}"
 
     # -- XML ------------------------------------------------------------------------------------
 
@@ -294,10 +294,10 @@ class _Reader:
         root = self.tree(robot)
         base = base or root
         if base not in self.bodies:
-            raise SpecError(f"{self.source}: base link {base!r} is not in the URDF")
+            raise SpecError(f"{self.source}: base link {base!r} is not in the {self.FORMAT}")
         for link in (tip, *tips):
             if link is not None and link not in self.bodies:
-                raise SpecError(f"{self.source}: tip link {link!r} is not in the URDF")
+                raise SpecError(f"{self.source}: tip link {link!r} is not in the {self.FORMAT}")
         for joint_name in lock:
             if joint_name not in self.joints:
                 raise SpecError(f"{self.source}: cannot lock joint {joint_name!r}: no such joint")
@@ -324,7 +324,8 @@ class _Reader:
             notes.append(f"fixed joint{'s' * (len(fixed) > 1)} merged on the chain ({len(fixed)}): " + _capped(fixed))
         self.check_body([link for link, _ in self.rigid(base, {j.name for j in movable}, values)], moves=False)
         model_joints, tool = self.model_joints(path, movable, values)
-        chain = Chain(robot_name, tuple(model_joints), Matrix([exact(v) for v in gravity]), "URDF", digest, tool=tool)
+        chain = Chain(robot_name, tuple(model_joints), Matrix([exact(v) for v in gravity]), self.FORMAT, digest,
+                      tool=tool)
         return UrdfChain(chain, tuple(notes), tuple(self.warnings))
 
     def chain_ends(self, base: str, lock: dict[str, float], tips: tuple[str, ...]) -> dict[tuple[str, ...], list[str]]:
@@ -377,7 +378,7 @@ class _Reader:
         if values:
             notes.append(f"locked joint{'s' * (len(values) > 1)} ({len(values)}): " + _capped(
                 [f"{j} = {v:g}" for j, v in values.items()]))
-        chain = Chain(robot_name, tuple(joints), gravity, "URDF", digest, parents=tuple(parents), frames=tuple(frames))
+        chain = Chain(robot_name, tuple(joints), gravity, self.FORMAT, digest, parents=tuple(parents), frames=tuple(frames))
         return UrdfChain(chain, tuple(notes), tuple(self.warnings))
 
     def placement(self, link: str, frame: tuple[Matrix, Matrix], base: str, index: dict[str, int],
@@ -403,7 +404,7 @@ class _Reader:
                 continue
             leader, multiplier, offset = joint.mimic
             if leader in moving:
-                raise SpecError(f"{self.source}, line {joint.line}: joint {joint.name!r} mimics the moving joint "
+                raise SpecError(f"{self.where(joint.line)}: joint {joint.name!r} mimics the moving joint "
                                 f"{leader!r}; coupled joints are not supported: lock {joint.name!r} with --lock")
             values[joint.name] = multiplier * lock.get(leader, 0.0) + offset
         return dict(sorted(values.items()))
@@ -441,7 +442,7 @@ class _Reader:
             raise self.error(robot, "<robot> has no <link>")
         for joint in self.joints.values():
             if joint.mimic and joint.mimic[0] not in self.joints:
-                raise SpecError(f"{self.source}, line {joint.line}: joint {joint.name!r} mimics {joint.mimic[0]!r}, "
+                raise SpecError(f"{self.where(joint.line)}: joint {joint.name!r} mimics {joint.mimic[0]!r}, "
                                 "which is not a joint of this URDF")
         roots = [link for link in self.bodies if link not in parent_joint]
         if not roots:
@@ -473,14 +474,14 @@ class _Reader:
         names = {joint.name for joint in movable}
         for joint in movable:
             if not _JOINT_NAME.match(joint.name):
-                raise SpecError(f"{self.source}, line {joint.line}: joint name {joint.name!r} on the chain: expected "
+                raise SpecError(f"{self.where(joint.line)}: joint name {joint.name!r} on the chain: expected "
                                 "a letter or digit, then letters, digits and _ . : / - (it names a coordinate)")
             for rate in (joint.name + "_dot", joint.name + "_ddot"):
                 if rate in names:
-                    raise SpecError(f"{self.source}, line {joint.line}: joint names {joint.name!r} and {rate!r} "
+                    raise SpecError(f"{self.where(joint.line)}: joint names {joint.name!r} and {rate!r} "
                                     "clash (the second is the rate of the first)")
             if joint.mimic:
-                raise SpecError(f"{self.source}, line {joint.line}: joint {joint.name!r} in the model mimics "
+                raise SpecError(f"{self.where(joint.line)}: joint {joint.name!r} in the model mimics "
                                 f"{joint.mimic[0]!r}; coupled joints are not supported: hold it with --lock "
                                 "(lock= in Python) or choose a chain with --tip")
 
@@ -533,7 +534,7 @@ class _Reader:
                 continue
             leader, multiplier, offset = joint.mimic
             if leader in chain_names:
-                raise SpecError(f"{self.source}, line {joint.line}: joint {joint_name!r} mimics the chain joint "
+                raise SpecError(f"{self.where(joint.line)}: joint {joint_name!r} mimics the chain joint "
                                 f"{leader!r}; coupled joints are not supported: lock {joint_name!r} with --lock")
             values[joint_name] = multiplier * lock.get(leader, 0.0) + offset
         return values
