@@ -141,3 +141,14 @@ def robot_identifier(text: str) -> str:
     name = re.sub(r"\W", "_", text, flags=re.ASCII).strip("_") or "robot"
     name = f"r_{name}" if name[0].isdigit() else name
     return f"{name}_robot" if is_reserved(name) else name
+
+
+SHOWN = 6
+"""Names listed in one note or error line before "and N more"."""
+
+
+def capped(names: list[str]) -> str:
+    """The first ``SHOWN`` names for a one-line message (as they are when printable, else as reprs),
+    then how many more there are."""
+    more = len(names) - SHOWN
+    return ", ".join(printable(name) for name in names[:SHOWN]) + (f" and {more} more" if more > 0 else "")

@@ -41,10 +41,19 @@ from sympy import ImmutableMatrix as Matrix
 
 from ..errors import SpecError
 from ..model import Chain, compose, inertia_matrix
-from .checks import printable
 from .bodies import Body, exact, unit
-from .urdf import (AXIS_ROUND_OFF, INERTIA_FLOOR, MAX_BYTES, MAX_MAGNITUDE, UrdfChain, _capped, _Element, _Inertial,
-                   _Joint, _Reader)
+from .checks import capped, printable
+from .urdf import (
+    AXIS_ROUND_OFF,
+    INERTIA_FLOOR,
+    MAX_BYTES,
+    MAX_MAGNITUDE,
+    UrdfChain,
+    _Element,
+    _Inertial,
+    _Joint,
+    _Reader,
+)
 
 ROTATION_ROUND_OFF = 1e-14
 """A rotation-matrix entry this close to 0, 1 or -1 is read as exactly that (6e-17 for cos 90°)."""
@@ -86,6 +95,10 @@ def parse_mjcf(data: bytes | str, source: str = "<mjcf>", *, path: str | Path | 
                                         *reader.compiled()])).hexdigest()
     base = base or reader.root
     if base in reader.bodies:  # else the chain names the unknown base
+        ends = reader.chain_ends(base, lock, ()) if not tip else {}
+        if len(ends) > 1:
+            raise reader.several_chains(base, ends, "choose one with --tip BODY (tip= in Python); MJCF trees are "
+                                                    "not read yet")
         tip = tip or reader.default_tip(base, lock)
         gravity = gravity if gravity is not None else reader.base_gravity(base, lock)
     gravity = tuple(float(g) for g in (gravity if gravity is not None else model.opt.gravity))
@@ -250,7 +263,7 @@ class _MjcfReader(_Reader):
             named = [name for name, dof in dofs.items()
                      if (values[dof] if label == "frictionloss" else values[self.joint_ids[name]]) != 0]
             if named:
-                warnings.append(f"{self.source}: {label} of joint{'s' * (len(named) > 1)} {_capped(named)} left out "
+                warnings.append(f"{self.source}: {label} of joint{'s' * (len(named) > 1)} {capped(named)} left out "
                                 f"({why})")
         if np.any(m.body_gravcomp != 0):
             warnings.append(f"{self.source}: gravcomp left out: g(q) is the full gravity load")

@@ -109,7 +109,7 @@ def load_robot(path: str | Path, *, base: str | None = None, tip: str | Sequence
     if is_xacro(path):
         return _from_xacro(path, data, dict(xacro[0]), xacro[1], base, tip, lock or {}, name, None, strict)
     if path.suffix.lower() in (".urdf", ".xml") or data.lstrip()[:1] == b"<":
-        _no_xacro(path, xacro, "this is XML")
+        _no_xacro(path, xacro, "this is a URDF or MJCF file")
         return _from_xml(data, path, base, tip, lock or {}, name, None, strict)
     spec = parse_spec(data, source=str(path))
     if isinstance(spec, RobotSpec):

@@ -22,7 +22,15 @@ import sympy
 import yaml
 
 from ..errors import SpecError
-from .checks import check_inertia, check_mass, check_name, kind_of, printable, shown, xacro_arguments
+from .checks import (
+    check_inertia,
+    check_mass,
+    check_name,
+    kind_of,
+    printable,
+    shown,
+    xacro_arguments,
+)
 from .expressions import ExpressionError, parse_expression
 
 JOINT_TYPES = ("revolute", "prismatic")

@@ -38,7 +38,7 @@ from sympy import ImmutableMatrix as Matrix
 from ..errors import SpecError
 from ..model import Chain, Joint, axis_rotation, compose, inertia_matrix, rpy_rotation
 from .bodies import Body, angle, exact, merge, unit
-from .checks import check_inertia, check_mass, printable, robot_identifier
+from .checks import capped, check_inertia, check_mass, printable, robot_identifier
 
 MAX_BYTES = 16 * 2**20
 MAX_MAGNITUDE = 1e100
@@ -54,8 +54,6 @@ and read as 0 (published files carry entries of 1e-18 to 1e-35)."""
 AXIS_ROUND_OFF = 1e-9
 """An axis component within this fraction of the axis's length is round-off and read as 0, so
 that an axis ``0 -1 6.12e-17`` is exactly -e_y."""
-SHOWN = 6
-"""Names listed in one note or error line before "and N more"."""
 
 
 @dataclass
@@ -315,13 +313,10 @@ class _Reader:
             raise SpecError(f"{self.source}: no movable joint between base {base!r} and tip {tip!r}")
         self.check_coordinates(movable)
         values = self.locked_values(path, movable, lock)
-        notes = []
-        if values:
-            notes.append(f"locked joint{'s' * (len(values) > 1)} ({len(values)}): " + _capped(
-                [f"{j} = {v:g}" + (" (mimic)" if self.joints[j].mimic and j not in lock else "") for j, v in values.items()]))
+        notes = self.locked_note(values, lock)
         fixed = [j.name for j in path if j.kind == "fixed"]
         if fixed:
-            notes.append(f"fixed joint{'s' * (len(fixed) > 1)} merged on the chain ({len(fixed)}): " + _capped(fixed))
+            notes.append(f"fixed joint{'s' * (len(fixed) > 1)} merged on the chain ({len(fixed)}): " + capped(fixed))
         self.check_body([link for link, _ in self.rigid(base, {j.name for j in movable}, values)], moves=False)
         model_joints, tool = self.model_joints(path, movable, values)
         chain = Chain(robot_name, tuple(model_joints), Matrix([exact(v) for v in gravity]), self.FORMAT, digest,
@@ -339,6 +334,18 @@ class _Reader:
             if chain and not any(other != chain and other[:len(chain)] == chain for other in chains.values()):
                 groups.setdefault(chain, []).append(leaf)
         return groups
+
+    def locked_note(self, values: dict[str, float], lock: dict[str, float]) -> list[str]:
+        """The build note on the held joints ``values`` (none if there are none)."""
+        held = [f"{j} = {v:g}" + (" (mimic)" if self.joints[j].mimic and j not in lock else "") for j, v in values.items()]
+        return [f"locked joint{'s' * (len(held) > 1)} ({len(held)}): {capped(held)}"] if held else []
+
+    def several_chains(self, base: str, groups: dict[tuple[str, ...], list[str]], hint: str) -> SpecError:
+        """The error for the chains ``groups`` (``chain_ends``) below ``base`` where one is needed."""
+        shown = [group[0] if len(group) == 1 else f"{self.joints[chain[-1]].child} ({len(group)} leaf links)"
+                 for chain, group in sorted(groups.items(), key=lambda item: item[1][0])]
+        return SpecError(f"{self.source}: {len(groups)} chains of movable joints end below {base!r}, at "
+                         f"{capped(shown)}; {hint}")
 
     def tree_model(self, robot_name: str, base: str, lock: dict[str, float], gravity: Matrix, digest: str,
                    tips: tuple[str, ...] | None) -> UrdfChain:
@@ -374,10 +381,8 @@ class _Reader:
             owner, placement = self.placement(end, _IDENTITY, base, index, values)
             if owner in index:
                 frames.append((end, index[owner], placement))
-        notes = [f"a tree of {len(order)} joints, {len(frames)} frames ({_capped([f[0] for f in frames])})"]
-        if values:
-            notes.append(f"locked joint{'s' * (len(values) > 1)} ({len(values)}): " + _capped(
-                [f"{j} = {v:g}" for j, v in values.items()]))
+        notes = [f"a tree of {len(order)} joints, {len(frames)} frames ({capped([f[0] for f in frames])})",
+                 *self.locked_note(values, lock)]
         chain = Chain(robot_name, tuple(joints), gravity, self.FORMAT, digest, parents=tuple(parents), frames=tuple(frames))
         return UrdfChain(chain, tuple(notes), tuple(self.warnings))
 
@@ -448,7 +453,7 @@ class _Reader:
         if not roots:
             raise self.cycle(next(iter(self.bodies)), parent_joint)
         if len(roots) != 1:
-            raise self.error(robot, f"expected one root link, found {len(roots)}: {_capped(roots)}")
+            raise self.error(robot, f"expected one root link, found {len(roots)}: {capped(roots)}")
         self.children: dict[str, list[_Joint]] = {link: [] for link in self.bodies}
         self.parents = parent_joint
         for joint in self.joints.values():
@@ -466,8 +471,8 @@ class _Reader:
             link = parent_joint[link].parent
         loop = seen[seen.index(link):]
         joints = sorted((parent_joint[member] for member in loop), key=lambda j: (j.line, j.name))
-        return SpecError(f"{self.source}, line {joints[0].line}: the joints {_capped([j.name for j in joints])} form a "
-                         f"cycle through the links {_capped(sorted(loop))}; a URDF is a tree")
+        return SpecError(f"{self.source}, line {joints[0].line}: the joints {capped([j.name for j in joints])} form a "
+                         f"cycle through the links {capped(sorted(loop))}; a URDF is a tree")
 
     def check_coordinates(self, movable: list[_Joint]) -> None:
         """The chain joints name the coordinates: plain names, no rate of one another, no mimic."""
@@ -585,10 +590,3 @@ class _Reader:
             return None
         rotation, translation = frame
         return Body(body.mass, Matrix(rotation * body.com + translation), Matrix(rotation * body.inertia * rotation.T))
-
-
-def _capped(names: list[str]) -> str:
-    """The first ``SHOWN`` names for a one-line message (as they are when printable, else as reprs),
-    then how many more there are."""
-    more = len(names) - SHOWN
-    return ", ".join(printable(name) for name in names[:SHOWN]) + (f" and {more} more" if more > 0 else "")

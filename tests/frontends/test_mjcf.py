@@ -338,7 +338,7 @@ REFUSED = [
     (lambda t: t.replace("<geom/>", '<geom type="nonsense"/>'), "invalid keyword: 'nonsense'; Element 'geom', line 33"),
     (lambda t: t.replace("0.002 0.003 0.004", "0.002 0.003 0.009"), "inertia must satisfy A + B >= C"),
     (lambda t: t.replace('<mujoco model="test arm">', '<mujoco model="test arm"'), "XML parse error"),
-    (lambda t: t, "3 chains of movable joints end below 'world', at finger_left, finger_right, tool; choose one with --tip"),
+    (lambda t: t, "2 chains of movable joints end below 'world', at finger_left, finger_right; choose one with --tip"),
 ]
 
 
