@@ -4,7 +4,8 @@ fast dynamics.
 ``rrpgen.build("robot.yaml")`` (or ``"robot.urdf"``, ``"robot.urdf.xacro"``) derives M(q), C(q, q̇), g(q), inverse and
 forward dynamics symbolically, emits C, compiles it with cffi and returns the imported module
 (cached by content).  ``rrpgen.build_casadi("robot.yaml")`` writes and imports the same kernels as
-``casadi.Function`` objects instead (the CasADi back end).
+``casadi.Function`` objects instead (the CasADi back end), ``rrpgen.build_jax`` and
+``rrpgen.build_torch`` as functions over ``jax.numpy`` and torch tensors.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from .errors import BuildError, RrpgenError, SpecError, UsageError
 from .frontends.robot import Robot, load_robot
 from .frontends.spec import RobotSpec, load_spec, parse_spec
 
-__all__ = ["build", "build_casadi", "load_robot", "load_spec", "parse_spec", "Robot", "RobotSpec", "RrpgenError",
+__all__ = ["build", "build_casadi", "build_jax", "build_torch", "load_robot", "load_spec", "parse_spec", "Robot", "RobotSpec", "RrpgenError",
            "SpecError", "UsageError", "BuildError", "__version__"]
 
 
@@ -92,18 +93,63 @@ def build_casadi(robot: Robot | RobotSpec | str | Path, out: str | Path = "gener
     one robot in one process do not clash.  Warnings are issued as ``RuntimeWarning``.  No C
     compiler and no cache are involved; every call generates afresh.
     """
+    return _build_python("casadi", robot, out, method, base=base, tip=tip, lock=lock, name=name, strict=strict,
+                         regressor=regressor, derivatives=derivatives, terms=terms, runtime=runtime,
+                         xacro_args=xacro_args, package_paths=package_paths)
+
+
+def build_jax(robot: Robot | RobotSpec | str | Path, out: str | Path = "generated", method: str = "newton_euler", *,
+              base: str | None = None, tip: str | list[str] | None = None, lock: dict[str, float] | None = None,
+              name: str | None = None, strict: bool = False, regressor: bool = False,
+              derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
+              xacro_args: Mapping[str, str | float] | None = None,
+              package_paths: Sequence[str | Path] | str | Path = ()) -> ModuleType:
+    """Generate the JAX package of ``robot`` into ``out/<name>_jax/`` and return it imported.
+
+    The options are those of ``build``.  The package needs only jax: every kernel is a Python
+    function of the same name over ``jax.numpy`` running the C kernel's straight-line program, for
+    one state (q, qd, qdd, tau of shape (n,), and params for runtime parameters), that works under
+    ``jax.jit``, ``jax.vmap``, ``jax.grad`` and ``jax.jacfwd``; it returns arrays of the C module's
+    shapes.  Imported as ``build_casadi`` imports its package; no C compiler and no cache.
+    """
+    return _build_python("jax", robot, out, method, base=base, tip=tip, lock=lock, name=name, strict=strict,
+                         regressor=regressor, derivatives=derivatives, terms=terms, runtime=runtime,
+                         xacro_args=xacro_args, package_paths=package_paths)
+
+
+def build_torch(robot: Robot | RobotSpec | str | Path, out: str | Path = "generated", method: str = "newton_euler", *,
+                base: str | None = None, tip: str | list[str] | None = None, lock: dict[str, float] | None = None,
+                name: str | None = None, strict: bool = False, regressor: bool = False,
+                derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
+                xacro_args: Mapping[str, str | float] | None = None,
+                package_paths: Sequence[str | Path] | str | Path = ()) -> ModuleType:
+    """Generate the PyTorch package of ``robot`` into ``out/<name>_torch/`` and return it imported.
+
+    The options are those of ``build``.  The package needs only torch: every kernel is a Python
+    function of the same name over tensors whose last axis holds a state and whose leading axes
+    are a batch, elementwise, so autograd and ``torch.compile`` apply, on CPU or CUDA, in the
+    inputs' dtype; it returns the batch shape followed by the C module's shapes.  Imported as
+    ``build_casadi`` imports its package; no C compiler and no cache.
+    """
+    return _build_python("torch", robot, out, method, base=base, tip=tip, lock=lock, name=name, strict=strict,
+                         regressor=regressor, derivatives=derivatives, terms=terms, runtime=runtime,
+                         xacro_args=xacro_args, package_paths=package_paths)
+
+
+def _build_python(target: str, robot: Robot | RobotSpec | str | Path, out: str | Path, method: str, *,
+                  regressor: bool, derivatives: bool, terms: bool, runtime: tuple[str, ...] | list[str] | str,
+                  **choices) -> ModuleType:
+    """Generate the pure-Python package of back end ``target`` and import it under a name unique
+    to its contents; warnings are issued as ``RuntimeWarning``."""
     import warnings
 
-    from .compiler import Options
-    from .compiler import build_casadi as compile_build_casadi
+    from .compiler import Options, build_python
     from .packages import import_package
 
-    choices = {"base": base, "tip": tip, "lock": lock, "name": name, "strict": strict, "xacro_args": xacro_args,
-               "package_paths": package_paths}
     options = Options(method=method, regressor=regressor, derivatives=derivatives, terms=terms,
                       runtime=(runtime,) if isinstance(runtime, str) else tuple(runtime))
-    result = compile_build_casadi(robot, Path(out), options, **choices)
+    result = build_python(target, robot, Path(out), options, **choices)
     module = import_package(result.package, f"{result.package.name}_{result.key[:12]}")
     for line in result.warnings():
-        warnings.warn(line, RuntimeWarning, stacklevel=2)
+        warnings.warn(line, RuntimeWarning, stacklevel=3)
     return module

@@ -10,7 +10,7 @@ from pathlib import Path
 from ._version import __version__
 from .compiler import Options, Result
 from .compiler import build as compile_build
-from .compiler import build_casadi as compile_build_casadi
+from .compiler import build_python
 from .derive.dynamics import METHODS
 from .errors import RrpgenError, UsageError
 from .frontends.checks import XACRO_ARGUMENT
@@ -20,11 +20,12 @@ DESCRIPTION = """\
 rrpgen compiles a robot description (a YAML file of Denavit-Hartenberg rows and inertial
 parameters, a URDF or a xacro file) into a Python package of compiled C that evaluates M(q),
 C(q, qd), g(q), inverse and forward dynamics and the energies, for one state or a batch (or, with
---target casadi, into a package of casadi.Function objects for optimal control)."""
+--target casadi, jax or torch, into a pure-Python package of casadi.Function objects for optimal
+control, or of functions over jax.numpy or torch tensors for learning and accelerators)."""
 
 SPEC_HELP = "robot description: a YAML spec, a URDF or a xacro file (.xacro)"
 
-TARGETS = ("c", "casadi")
+TARGETS = ("c", "casadi", "jax", "torch")
 """The back ends of ``rrpgen build --target``."""
 
 BUILD_EPILOG = """\
@@ -34,6 +35,7 @@ examples:
   rrpgen build examples/panda.urdf --tip panda_hand -o build   # fingers locked at 0
   rrpgen build arm.urdf.xacro --xacro-arg length:=0.4 --package-path ~/ws/src   # needs rrpgen[xacro]
   rrpgen build examples/rrp.yaml --target casadi   # writes generated/rrp_casadi/ (needs only casadi)
+  rrpgen build examples/panda.yaml --target jax     # writes generated/panda_jax/ (needs only jax)
 
 C builds are cached by content in $RRPGEN_CACHE_DIR (default ~/.cache/rrpgen)."""
 
@@ -68,7 +70,8 @@ def _parser() -> argparse.ArgumentParser:
     build = commands.add_parser(
         "build", parents=[common], help="compile a spec into an importable package",
         description="Derive the dynamics of SPEC, generate C and compile it into OUT/<name>/ "
-                    "(or, with --target casadi, write the casadi package OUT/<name>_casadi/).",
+                    "(or, with --target casadi, jax or torch, write the pure-Python package "
+                    "OUT/<name>_<target>/).",
         epilog=BUILD_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     build.add_argument("spec", metavar="SPEC", help=SPEC_HELP)
@@ -76,8 +79,9 @@ def _parser() -> argparse.ArgumentParser:
     build.add_argument("-o", "--out", default="generated", metavar="OUT",
                        help="folder that receives the package OUT/<name>/ (default: generated)")
     build.add_argument("--target", choices=TARGETS, default="c",
-                       help="back end: c (default; compiled C with a numpy API) or casadi (casadi.Function "
-                            "objects in OUT/<name>_casadi/, no C compiler needed)")
+                       help="back end: c (default; compiled C with a numpy API), casadi (casadi.Function "
+                            "objects in OUT/<name>_casadi/), jax or torch (functions over jax.numpy or "
+                            "torch tensors in OUT/<name>_jax/, OUT/<name>_torch/); these three need no C compiler")
     build.add_argument("--method", choices=METHODS, default="newton_euler",
                        help="derivation: newton_euler (default, fast) or lagrange (the seed paper's)")
     build.add_argument("--force", action="store_true", help="rebuild even if the cache holds this build (C target)")
@@ -209,8 +213,9 @@ def _build(args: argparse.Namespace) -> int:
     progress = _progress if sys.stderr.isatty() else None
     options = Options(method=args.method, regressor=args.regressor, derivatives=args.derivatives, terms=args.terms,
                       runtime=args.runtime)
-    if args.target == "casadi":  # generated straight into OUT: no compiler, no cache
-        result = compile_build_casadi(_load(args), Path(args.out), options, progress=progress)
+    python = args.target != "c"
+    if python:  # generated straight into OUT: no compiler, no cache
+        result = build_python(args.target, _load(args), Path(args.out), options, progress=progress)
         warnings = result.warnings()
     else:
         result = compile_build(_load(args), options, progress=progress, force=args.force)
@@ -219,7 +224,7 @@ def _build(args: argparse.Namespace) -> int:
         print("\r\033[K", end="", file=sys.stderr, flush=True)
     for line in warnings:
         print(f"rrpgen: warning: {line}", file=sys.stderr)
-    target = result.package if args.target == "casadi" else install_package(result.package, Path(args.out))
+    target = result.package if python else install_package(result.package, Path(args.out))
     print(_summary(result, target))
     return 0
 

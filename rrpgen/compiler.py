@@ -1,7 +1,8 @@
 """The pipeline, stage by stage: robot file → model → dynamics → kernels → sources → package.
 
-Two back ends read the same kernels: C (``backends.c``: emit, then the compile into the cache:
-``build``) and CasADi (``backends.casadi``, a pure-Python package: ``build_casadi``)."""
+The back ends read the same kernels: C (``backends.c``: emit, then the compile into the cache:
+``build``) and the pure-Python packages of CasADi, JAX and PyTorch (``backends.casadi``,
+``backends.jax``, ``backends.torch``: ``build_casadi``, ``build_jax``, ``build_torch``)."""
 
 from __future__ import annotations
 
@@ -20,6 +21,8 @@ from ._version import __version__
 from .backends.c import build as c_build
 from .backends.c.emit import Sources, emit
 from .backends.casadi import emit as casadi_emit
+from .backends.jax import emit as jax_emit
+from .backends.torch import emit as torch_emit
 from .backends.common import template_root
 from .derive.dynamics import METHODS, derive
 from .errors import SpecError, UsageError
@@ -170,25 +173,49 @@ def build(robot: Robot | RobotSpec | str | Path, options: Options = Options(), p
     return Result(robot, package, key, False, timings, kernels, cache_notes)
 
 
+PYTHON_BACK_ENDS = {"casadi": casadi_emit, "jax": jax_emit, "torch": torch_emit}
+"""The back ends that write a pure-Python package, by target name: each module has ``emit`` and ``package_name``."""
+
+
 def build_casadi(robot: Robot | RobotSpec | str | Path, out: Path, options: Options = Options(),
                  progress: Progress | None = None, **choices) -> Result:
     """Generate the CasADi package of ``robot`` (read as by ``build``) and install it as
     ``out/<name>_casadi/`` (staged, then moved into place); no C compiler and no cache.  The
     result's ``key`` hashes the generated files."""
+    return build_python("casadi", robot, out, options, progress, **choices)
+
+
+def build_jax(robot: Robot | RobotSpec | str | Path, out: Path, options: Options = Options(),
+              progress: Progress | None = None, **choices) -> Result:
+    """Generate the JAX package of ``robot`` into ``out/<name>_jax/``, as ``build_casadi`` does."""
+    return build_python("jax", robot, out, options, progress, **choices)
+
+
+def build_torch(robot: Robot | RobotSpec | str | Path, out: Path, options: Options = Options(),
+                progress: Progress | None = None, **choices) -> Result:
+    """Generate the PyTorch package of ``robot`` into ``out/<name>_torch/``, as ``build_casadi`` does."""
+    return build_python("torch", robot, out, options, progress, **choices)
+
+
+def build_python(target: str, robot: Robot | RobotSpec | str | Path, out: Path, options: Options = Options(),
+                 progress: Progress | None = None, **choices) -> Result:
+    """Generate the pure-Python package of back end ``target`` (a key of ``PYTHON_BACK_ENDS``) for
+    ``robot`` and install it as ``out/<name>_<target>/`` (staged, then moved into place)."""
+    back_end = PYTHON_BACK_ENDS[target]
     timings: list[tuple[str, float]] = []
     robot = _read(robot, choices, timings)
     kernels = derive_kernels(robot, options, progress, timings)
-    files = _stage(progress, timings, "emit", casadi_emit.emit, kernels, robot.key)
+    files = _stage(progress, timings, "emit", back_end.emit, kernels, robot.key)
     digest = hashlib.sha256()
     for filename, text in sorted(files.items()):
         digest.update(filename.encode() + b"\0" + text.encode("utf-8") + b"\0")
-    with tempfile.TemporaryDirectory(prefix="rrpgen-casadi-") as staging:
-        package = Path(staging) / casadi_emit.package_name(kernels)
+    with tempfile.TemporaryDirectory(prefix=f"rrpgen-{target}-") as staging:
+        package = Path(staging) / back_end.package_name(kernels)
         package.mkdir()
         for filename, text in files.items():
             (package / filename).write_text(text, encoding="utf-8")
-        target = install_package(package, Path(out))
-    return Result(robot, target, digest.hexdigest(), False, timings, kernels)
+        target_folder = install_package(package, Path(out))
+    return Result(robot, target_folder, digest.hexdigest(), False, timings, kernels)
 
 
 def _read(robot: Robot | RobotSpec | str | Path, choices: dict, timings: list[tuple[str, float]]) -> Robot:

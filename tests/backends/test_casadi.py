@@ -241,7 +241,7 @@ def test_cli_refuses_an_unknown_target(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit:
         main(["build", str(RRP), "--target", "fortran", "-o", str(tmp_path / "out")])
     assert exit.value.code == 2
-    assert "argument --target: invalid choice: 'fortran' (choose from 'c', 'casadi')" in capsys.readouterr().err
+    assert "argument --target: invalid choice: 'fortran' (choose from 'c', 'casadi', 'jax', 'torch')" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
 
 

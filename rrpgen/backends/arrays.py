@@ -1,0 +1,168 @@
+"""What the array back ends (JAX and PyTorch) share: the printer of kernel expressions as Python
+over an array namespace (``jnp.sin``, ``torch.sin``), and the layout of each generated function.
+
+Every input array is unpacked once at the top of a function into one local name per entry
+(``q_0, q_1, q_2``), so that a kernel's temps, one ``x12 = ...`` line each, are scalar (JAX) or
+elementwise over a batch (PyTorch) operations, the C kernel's operations in the same order.  A
+function or power of numbers alone is printed as its value, so that no call ever receives a bare
+Python float.  Output is deterministic.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import textwrap
+from dataclasses import dataclass
+
+import sympy
+from sympy.printing.pycode import PythonCodePrinter
+
+from ..kernels.optimize import Kernel, Kernels
+from .common import ArithmeticPrinting
+
+CALLS = {"sin": "sin", "cos": "cos", "sign": "sign", "Abs": "abs", "tan": "tan", "exp": "exp", "log": "log"}
+"""The array namespace's function for each sympy function a kernel may hold (sin, cos and sign occur today)."""
+
+
+def local_name(text: str) -> str:
+    """The local name of an input entry spelled ``q[2]`` in the kernels: ``q_2``."""
+    array, index = text.rstrip("]").split("[")
+    return f"{array}_{index}"
+
+
+class ArrayPrinter(ArithmeticPrinting, PythonCodePrinter):
+    """Python over the array namespace ``module`` (``jnp``, ``torch``): inputs by their local names
+    (``q_0``), exact float literals (``repr``), integer powers as products, NaN and infinity as
+    ``math.nan`` and ``math.inf``.  Products and powers are written as the C back end writes them."""
+
+    def __init__(self, names: dict[sympy.Symbol, str], module: str):
+        super().__init__({"strict": False})
+        self.names = {symbol: local_name(text) for symbol, text in names.items()}
+        self.module = module
+        self.sqrt, self.power = f"{module}.sqrt", f"{module}.pow" if module == "torch" else f"{module}.power"
+
+    def _print(self, expr, **kwargs) -> str:
+        if isinstance(expr, (sympy.Function, sympy.Pow)) and not expr.free_symbols:
+            return self.literal(float(expr))
+        if isinstance(expr, sympy.Function):
+            return self._print_call(expr)
+        return super()._print(expr, **kwargs)
+
+    def _print_call(self, expr: sympy.Function) -> str:
+        name = CALLS.get(type(expr).__name__)
+        if name is None:
+            raise TypeError(f"the {self.module} back end cannot print {type(expr).__name__}")
+        return f"{self.module}.{name}({', '.join(self._print(arg) for arg in expr.args)})"
+
+    @staticmethod
+    def literal(value: float) -> str:
+        return literal(value)
+
+    def _print_NaN(self, expr) -> str:
+        return "math.nan"
+
+    def _print_Infinity(self, expr) -> str:
+        return "math.inf"
+
+    def _print_NegativeInfinity(self, expr) -> str:
+        return "-math.inf"
+
+    def _print_NumberSymbol(self, expr) -> str:
+        return literal(float(expr))
+
+    _print_Exp1 = _print_NumberSymbol
+
+
+def literal(value: float) -> str:
+    """A Python float literal that reads back as exactly ``value`` (``math.nan``, ``math.inf`` if not finite)."""
+    if math.isnan(value):
+        return "math.nan"
+    if math.isinf(value):
+        return "math.inf" if value > 0 else "-math.inf"
+    return repr(value)
+
+
+@dataclass(frozen=True)
+class Output:
+    """One result of a function: its name, its array shape and its entries in row-major order."""
+
+    name: str
+    shape: tuple[int, ...]
+    entries: tuple[str, ...]
+
+    @property
+    def rows(self) -> list[tuple[str, ...]]:
+        """The entries in rows of the last axis's length (one row for a vector or a scalar)."""
+        width = self.shape[-1] if self.shape else 1
+        return [self.entries[k:k + width] for k in range(0, len(self.entries), width)]
+
+
+@dataclass(frozen=True)
+class Function:
+    """What a template needs of one kernel: names, the unpacking of each input, shapes and the printed body."""
+
+    name: str
+    inputs: tuple[str, ...]
+    unpack: tuple[tuple[str, tuple[str, ...]], ...]
+    outputs: tuple[Output, ...]
+    doc: str
+    temps: tuple[tuple[str, str], ...]
+    ops: int
+
+    @property
+    def signature(self) -> str:
+        outputs = ", ".join(f"{o.name} {o.shape}" for o in self.outputs)
+        return f"{self.name}({', '.join(self.inputs)}) -> {outputs}"
+
+
+def functions(kernels: Kernels, module: str) -> list[Function]:
+    """The layout of every kernel, its expressions printed over the namespace ``module``."""
+    return [_function(kernels, kernel, module) for kernel in kernels.kernels]
+
+
+def _function(kernels: Kernels, kernel: Kernel, module: str) -> Function:
+    printer = ArrayPrinter(kernels.input_names, module)
+    kinds = kernel.shape if isinstance(kernel.shape, tuple) else (kernel.shape,)
+    names = kernel.part_names if isinstance(kernel.shape, tuple) else (kernel.output,)
+    if len(names) != len(kinds):
+        raise ValueError(f"kernel {kernel.name}: {len(kinds)} results but {len(names)} part names")
+    results = [printer.doprint(expr) for expr in kernel.results]
+    outputs, start = [], 0
+    for name, kind in zip(names, kinds):
+        shape = kernels.shape(kind)
+        size = math.prod(shape)
+        outputs.append(Output(name, shape, tuple(results[start:start + size])))
+        start += size
+    if start != len(results):
+        raise ValueError(f"kernel {kernel.name}: {len(results)} results for outputs of {start} entries")
+    inputs = (*kernel.inputs, *("params",) * bool(kernels.runtime_names))
+    sizes = {"params": len(kernels.runtime_names)}
+    unpack = tuple((label, tuple(f"{label}_{k}" for k in range(sizes.get(label, kernels.n)))) for label in inputs)
+    return Function(
+        name=kernel.name,
+        inputs=inputs,
+        unpack=unpack,
+        outputs=tuple(outputs),
+        doc=kernel.doc,
+        temps=tuple((symbol.name, printer.doprint(expr)) for symbol, expr in kernel.temps),
+        ops=kernel.ops,
+    )
+
+
+def strings(items) -> str:
+    """A Python tuple of strings, written with double quotes: ``("q", "qd")``, ``("q",)``, ``()``."""
+    texts = [json.dumps(str(item)) for item in items]
+    return f"({texts[0]},)" if len(texts) == 1 else f"({', '.join(texts)})"
+
+
+def wrapped(names: list[str]) -> str:
+    """The items of ``__all__``, quoted and wrapped at 100 columns under ``__all__ = [``."""
+    return "\n           ".join(textwrap.wrap(", ".join(json.dumps(name) for name in names), 88))
+
+
+def exported(kernels: Kernels, names: list[str]) -> str:
+    """``__all__`` of a package: the functions ``names``, then the robot's constants."""
+    return wrapped([*names, "n", "joint_names", *(("frame_names",) if len(kernels.frame_names) > 1 else ()),
+                    "parameter_names", "parameter_values", "inertial_parameter_names", "inertial_parameters",
+                    *(("base_parameter_names", "base_parameter_map") if kernels.base_parameter_names else ())])

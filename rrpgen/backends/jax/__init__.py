@@ -1,0 +1,1 @@
+"""The JAX back end: ``emit`` writes a pure-Python package of functions over ``jax.numpy``."""

@@ -1,0 +1,227 @@
+"""The JAX back end: its functions equal the compiled module's kernels (a DH arm with every option,
+random arms of both conventions, a tree), under jax.vmap and jax.jit; jax's derivatives equal the
+derivative kernels; float32 stays close; runtime parameters; the CLI target and the golden file.
+The device is jax's default (``JAX_PLATFORMS`` chooses)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from support import ROOT, random_arm, relative_error
+
+jax = pytest.importorskip("jax")
+jnp = pytest.importorskip("jax.numpy")
+
+import rrpgen  # noqa: E402
+from rrpgen.backends.jax import emit as emit_jax  # noqa: E402
+from rrpgen.cli import main  # noqa: E402
+from rrpgen.compiler import Options, build_jax, derive_kernels  # noqa: E402
+from rrpgen.frontends.robot import load_robot  # noqa: E402
+from rrpgen.packages import import_package  # noqa: E402
+
+RRP = ROOT / "examples" / "rrp.yaml"
+TWIN = ROOT / "examples" / "twin_rrp.yaml"
+EVERYTHING = {"derivatives": True, "terms": True, "regressor": True}
+FLOAT32 = 1e-4
+"""How far float32 results (M, tau, kinematics; forward dynamics by its residual) may be from float64,
+relative to max(1, |result|): measured up to about 2e-6 on these robots (and on the Panda)."""
+
+
+@pytest.fixture(autouse=True)
+def x64():
+    with jax.enable_x64(True):
+        yield
+
+
+def pair(spec, out, **options):
+    """The compiled module, the JAX module and the kernels of ``spec``, built with the same options."""
+    result = build_jax(spec, out, Options(**options))
+    return rrpgen.build(spec, **options), import_package(result.package, f"{result.package.name}_{result.key[:12]}"), result.kernels
+
+
+@pytest.fixture(scope="module")
+def rrp(tmp_path_factory):
+    return pair(RRP, tmp_path_factory.mktemp("rrp"), **EVERYTHING)
+
+
+def arm(convention: str, folder):
+    """The pair of a random 5-joint arm in ``convention``, with the derivatives and terms."""
+    spec = folder / "arm.yaml"
+    spec.write_text(random_arm({"standard": 5, "modified": 7}[convention], 5, convention))
+    return pair(spec, folder, derivatives=True, terms=True)
+
+
+@pytest.fixture(scope="module")
+def arm_standard(tmp_path_factory):
+    return arm("standard", tmp_path_factory.mktemp("arm-standard"))
+
+
+@pytest.fixture(scope="module")
+def arm_modified(tmp_path_factory):
+    return arm("modified", tmp_path_factory.mktemp("arm-modified"))
+
+
+ROBOTS = pytest.mark.parametrize("robot", ["rrp", pytest.param("arm_standard", marks=pytest.mark.slow),
+                                           pytest.param("arm_modified", marks=pytest.mark.slow)])
+"""The robots of a test: examples/rrp.yaml with every option, and random arms of both conventions (slow)."""
+
+
+def states(inputs: int, n: int, count: int, seed: int = 0) -> list[np.ndarray]:
+    """``count`` random values of each of ``inputs`` inputs, one (count, n) array per input."""
+    rng = np.random.default_rng(seed)
+    return [rng.uniform(-1.5, 1.5, (count, n)) for _ in range(inputs)]
+
+
+def batched(function, arguments, params=None):
+    """``function`` over a batch of states by jax.vmap (params shared), as a tuple of numpy arrays."""
+    if params is None:
+        result = jax.vmap(function)(*arguments)
+    else:
+        result = jax.vmap(function, in_axes=(*(0,) * len(arguments), None))(*arguments, jnp.asarray(params))
+    return tuple(np.asarray(r) for r in (result if isinstance(result, tuple) else (result,)))
+
+
+def compare(compiled, module, kernels, count: int = 4, params=None) -> None:
+    """Every JAX function, vmapped over ``count`` states, equals the compiled kernel to 1e-12."""
+    for kernel in kernels.kernels:
+        arguments = states(len(kernel.inputs), kernels.n, count)
+        expected = getattr(compiled, kernel.name)(*arguments, **({} if params is None else {"params": params}))
+        expected = expected if isinstance(expected, tuple) else (expected,)
+        got = batched(getattr(module, kernel.name), arguments, params)
+        assert len(got) == len(expected), kernel.name
+        for value, reference in zip(got, expected):
+            assert value.shape == reference.shape and value.dtype == np.float64, kernel.name
+            for k in range(count):
+                error = relative_error(value[k], reference[k])
+                assert error <= 1e-12, f"{kernel.name}: relative error {error:.2e}"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("convention", ["standard", "modified"])
+def test_random_arm_functions_equal_the_compiled_module(request, convention):
+    compare(*request.getfixturevalue(f"arm_{convention}"))
+
+
+def test_rrp_functions_equal_the_compiled_module(rrp):
+    compiled, module, kernels = rrp
+    assert [k.name for k in kernels.kernels] == [name for name in module.__all__ if callable(getattr(module, name))]
+    assert module.inertial_parameter_names == compiled.inertial_parameter_names
+    np.testing.assert_array_equal(np.array(module.base_parameter_map), compiled.base_parameter_map)
+    compare(compiled, module, kernels)
+
+
+@pytest.mark.slow
+def test_a_tree_with_several_frames_equals_the_compiled_module(tmp_path):
+    compiled, module, kernels = pair(TWIN, tmp_path)
+    assert module.frame_names == compiled.frame_names and len(module.frame_names) > 1
+    assert module.forward_kinematics(np.zeros(module.n)).shape == (len(module.frame_names), 4, 4)
+    compare(compiled, module, kernels, count=2)
+
+
+def test_single_calls_and_jit_equal_the_batch(rrp):
+    """One state at a time, eager or under jax.jit, gives the rows of the vmapped batch."""
+    _, module, kernels = rrp
+    for kernel in kernels.kernels:
+        arguments = states(len(kernel.inputs), kernels.n, 2, seed=3)
+        function = getattr(module, kernel.name)
+        rows = batched(function, arguments)
+        calls = (function, jax.jit(function)) if kernel.name in ("inverse_dynamics", "forward_dynamics", "terms") else (function,)
+        for k in range(2):
+            for call in calls:
+                single = call(*(a[k] for a in arguments))
+                single = single if isinstance(single, tuple) else (single,)
+                for value, row in zip(single, rows):
+                    assert relative_error(np.asarray(value), row[k]) <= 1e-13, kernel.name
+
+
+@ROBOTS
+def test_jax_derivatives_equal_the_derivative_kernels(request, robot):
+    _, module, kernels = request.getfixturevalue(robot)
+    for q, qd, qdd in zip(*states(3, kernels.n, 3, seed=5)):
+        d_q, d_qd, d_qdd = jax.jacfwd(module.inverse_dynamics, argnums=(0, 1, 2))(q, qd, qdd)
+        dtau_dq, dtau_dqd = module.inverse_dynamics_derivatives(q, qd, qdd)
+        assert relative_error(d_q, dtau_dq) < 1e-10 and relative_error(d_qd, dtau_dqd) < 1e-10
+        assert relative_error(d_qdd, module.M(q)) < 1e-12
+        tau = module.inverse_dynamics(q, qd, qdd)
+        f_q, f_qd, f_tau = jax.jacrev(module.forward_dynamics, argnums=(0, 1, 2))(q, qd, tau)
+        for value, reference in zip((f_q, f_qd, f_tau), module.forward_dynamics_derivatives(q, qd, tau)):
+            assert relative_error(value, reference) < 1e-10
+        gradient = jax.grad(module.kinetic_energy, argnums=1)(q, qd)
+        assert relative_error(gradient, module.M(q) @ qd) < 1e-12
+
+
+@ROBOTS
+def test_float32_stays_close_to_float64(request, robot):
+    """Float32 inputs give float32 results within FLOAT32 (forward dynamics: its residual M qdd - rhs)."""
+    _, module, kernels = request.getfixturevalue(robot)
+    q, qd, qdd = states(3, kernels.n, 3, seed=7)
+    single = [jnp.asarray(a, jnp.float32) for a in (q, qd, qdd)]
+    for name, arguments in (("M", (0,)), ("inverse_dynamics", (0, 1, 2)), ("forward_kinematics", (0,)), ("jacobian", (0,))):
+        function = jax.vmap(getattr(module, name))
+        low, high = function(*(single[k] for k in arguments)), function(*((q, qd, qdd)[k] for k in arguments))
+        assert low.dtype == jnp.float32 and high.dtype == jnp.float64
+        for k in range(3):
+            assert relative_error(low[k], high[k]) < FLOAT32, name
+    tau = jax.vmap(module.inverse_dynamics)(q, qd, qdd)
+    low = np.asarray(jax.vmap(module.forward_dynamics)(single[0], single[1], jnp.asarray(tau, jnp.float32)), float)
+    for k in range(3):
+        m = np.asarray(module.M(q[k]))
+        assert float(np.max(np.abs(m @ (low[k] - qdd[k])))) / max(1.0, float(np.max(np.abs(tau[k])))) < FLOAT32
+    with jax.enable_x64(False):
+        assert module.M(np.zeros(kernels.n)).dtype == jnp.float32
+
+
+@pytest.mark.slow
+def test_runtime_parameters(tmp_path):
+    compiled, module, kernels = pair(RRP, tmp_path, runtime=("m3",))
+    assert module.parameter_names == ("m3",) and module.parameter_values == (1.5,)
+    compare(compiled, module, kernels, count=2, params=np.array([2.5]))
+    q = np.array([0.1, 0.2, 0.3])
+    assert relative_error(module.M(q), compiled.M(q)) < 1e-12  # params defaults to the spec's values
+    dM = jax.jacfwd(module.M, argnums=1)(q, jnp.array([2.5]))  # M is affine in a mass
+    assert relative_error(dM[..., 0], (compiled.M(q, params=[2.5]) - compiled.M(q)) / 1.0) < 1e-12
+
+
+def test_bad_shapes_are_refused(rrp):
+    with pytest.raises(ValueError, match=r"q must have shape \(3,\), got \(2, 3\); use jax.vmap"):
+        rrp[1].M(np.zeros((2, 3)))
+
+
+def test_on_the_default_device(rrp):
+    device = jax.devices()[0]
+    if device.platform == "cpu":
+        pytest.skip("no accelerator: jax's default device is the CPU")
+    value = jax.jit(jax.vmap(rrp[1].inverse_dynamics))(*(jnp.ones((8, 3)),) * 3)
+    assert value.devices() == {device}
+    assert relative_error(np.asarray(value), rrp[0].inverse_dynamics(*(np.ones((8, 3)),) * 3)) < 1e-12
+
+
+def test_cli_writes_a_package_that_needs_only_jax(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["build", str(RRP), "--target", "jax", "--terms", "-o", str(out)]) == 0
+    assert f"package: {out / 'rrp_jax'}/  (import rrp_jax with {out} on sys.path)" in capsys.readouterr().out
+    code = (f"import sys; sys.path.insert(0, {str(out)!r}); import rrp_jax as r; "
+            "print(r.n, [a.shape for a in r.terms([0.1, 0.2, 0.3], [0, 0, 0])], float(r.M([0.1, 0.2, 0.3])[2, 2])); "
+            "print(sorted(m for m in ('rrpgen', 'sympy', 'cffi', 'jinja2', 'torch') if m in sys.modules))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=tmp_path,
+                            env=dict(os.environ, PYTHONPATH=""))
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.splitlines() == ["3 [(3, 3), (3, 3), (3,)] 1.5", "[]"]
+
+
+def test_emit_is_deterministic_and_the_golden_file(request):
+    """generated/rrp_jax/ is what the current code generates for examples/rrp.yaml, every time."""
+    robot = load_robot(RRP)
+    files = emit_jax.emit(derive_kernels(robot), robot.key)
+    assert emit_jax.emit(derive_kernels(robot), robot.key) == files
+    golden = ROOT / "generated" / "rrp_jax"
+    if request.config.getoption("--update-golden"):
+        golden.mkdir(exist_ok=True)
+        for name, text in files.items():
+            (golden / name).write_text(text)
+    for name, text in files.items():
+        assert (golden / name).read_text() == text, f"{name} differs; rerun with pytest --update-golden"
