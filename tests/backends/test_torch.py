@@ -28,7 +28,7 @@ EVERYTHING = {"derivatives": True, "terms": True, "regressor": True}
 DEVICE = os.environ.get("RRPGEN_TEST_DEVICE", "cpu")
 FLOAT32 = 1e-4
 """How far float32 results (M, tau, kinematics; forward dynamics by its residual) may be from float64,
-relative to max(1, |result|): measured up to about 2e-6 on these robots (and on the Panda)."""
+relative to max(1, |result|): on the Panda at most 7e-7 (forward dynamics as q̈ itself 5e-5; docs/functions.md)."""
 
 
 def pair(spec, out, **options):
