@@ -118,7 +118,7 @@ def _check_regressor_inputs(chain: Chain) -> None:
     """Refuse runtime parameters in the geometry or gravity of a build with the regressor: its base
     parameters are combinations whose coefficients depend on them."""
     runtime = {symbol for symbol, _ in chain.parameters}
-    fixed = [chain.gravity, *(part for joint in chain.joints
+    fixed = [chain.gravity, *chain.base, *(part for joint in chain.joints
                               for part in (joint.rotation, joint.translation, joint.axis, joint.offset, *joint.link_frame))]
     found = set().union(*(sympy.sympify(part).free_symbols for part in fixed)) & runtime
     if found:

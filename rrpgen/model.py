@@ -29,10 +29,12 @@ class Joint:
     ``rotation``/``translation``: the placement of the joint frame in the previous body frame;
     ``axis``: unit 3-vector in the joint frame; ``offset``: constant added to the joint variable;
     ``com`` and ``inertia`` (3x3, about the centre of mass) are in this body frame.  ``viscous``
-    and ``coulomb`` are the joint friction coefficients (force Fv q̇ + Fc sign(q̇)), ``armature``
-    the reflected rotor inertia added to M's diagonal.  ``link_frame`` is the link's own frame
-    (where the description gives its inertial data: DH frame i, the URDF link frame) as (R, p)
-    in the body frame; the identity unless the front end's frames differ from the body frames.
+    Fv, ``coulomb`` Fc and ``coulomb_offset`` Fco are the joint friction coefficients (``friction``:
+    Fv q̇ + Fc sign(q̇) + Fco sign(q̇)², a Coulomb force of Fc + Fco when q̇ > 0 and Fco - Fc when
+    q̇ < 0), ``armature`` the reflected rotor inertia added to M's diagonal.  ``link_frame`` is the
+    link's own frame (where the description gives its inertial data: DH frame i, the URDF link
+    frame) as (R, p) in the body frame; the identity unless the front end's frames differ from the
+    body frames.
     """
 
     name: str
@@ -48,17 +50,28 @@ class Joint:
     coulomb: sympy.Expr = sympy.S.Zero
     armature: sympy.Expr = sympy.S.Zero
     link_frame: tuple[Matrix, Matrix] = (Matrix.eye(3), Matrix.zeros(3, 1))
+    coulomb_offset: sympy.Expr = sympy.S.Zero
 
     @property
     def revolute(self) -> bool:
         return self.kind == "revolute"
+
+    def friction(self, rate: sympy.Expr) -> sympy.Expr:
+        """The friction force at joint rate ``rate``: Fv q̇ + Fc sign(q̇), and for an asymmetric
+        Coulomb force + Fco sign(q̇)², written (Fc + Fco sign(q̇)) sign(q̇)."""
+        sign = sympy.sign(rate)
+        if sympy.sympify(self.coulomb_offset).is_zero:
+            return self.viscous * rate + self.coulomb * sign
+        return self.viscous * rate + (self.coulomb + self.coulomb_offset * sign) * sign
 
 
 @dataclass(frozen=True)
 class Chain:
     """A serial chain of joints from the base (body frame 0) to the tip.
 
-    ``gravity`` is the base-frame gravitational acceleration; ``parameters`` maps the symbols the
+    ``base`` is the placement of the base frame in the world as (R, p), the identity unless the
+    robot is mounted otherwise; ``gravity`` is the world-frame gravitational acceleration (the
+    dynamics read it in the base frame, ``base_gravity``); ``parameters`` maps the symbols the
     values may use to their exact values; ``source`` says which front end and format it came from
     (``"modified DH"``, ``"URDF"``); ``source_hash`` is the SHA-256 of what was read; ``tool`` is
     the tool frame as (R, p) in the last body frame.
@@ -71,6 +84,7 @@ class Chain:
     source_hash: str
     parameters: tuple[tuple[sympy.Symbol, sympy.Expr], ...] = ()
     tool: tuple[Matrix, Matrix] = (Matrix.eye(3), Matrix.zeros(3, 1))
+    base: tuple[Matrix, Matrix] = (Matrix.eye(3), Matrix.zeros(3, 1))
 
     @property
     def n(self) -> int:
@@ -79,6 +93,18 @@ class Chain:
     @property
     def joint_names(self) -> tuple[str, ...]:
         return tuple(joint.name for joint in self.joints)
+
+    @property
+    def placed(self) -> bool:
+        """Whether the base frame is placed in the world other than at the identity."""
+        rotation, translation = self.base
+        return rotation != Matrix.eye(3) or translation != Matrix.zeros(3, 1)
+
+    @property
+    def base_gravity(self) -> Matrix:
+        """The gravitational acceleration in the base frame, Rᵀ g: what the dynamics read."""
+        rotation = self.base[0]
+        return self.gravity if rotation == Matrix.eye(3) else Matrix(rotation.T * self.gravity)
 
     @cached_property
     def _symbols(self) -> tuple[tuple[sympy.Symbol, ...], ...]:
@@ -107,12 +133,13 @@ class Chain:
 
         joints = tuple(
             replace(joint, **{field: sub(getattr(joint, field)) for field in (
-                "rotation", "translation", "axis", "offset", "mass", "com", "inertia", "viscous", "coulomb", "armature")},
+                "rotation", "translation", "axis", "offset", "mass", "com", "inertia", "viscous", "coulomb", "armature",
+                "coulomb_offset")},
                     link_frame=tuple(sub(part) for part in joint.link_frame))
             for joint in self.joints
         )
         return replace(self, joints=joints, gravity=sub(self.gravity), parameters=(),
-                       tool=tuple(sub(part) for part in self.tool))
+                       tool=tuple(sub(part) for part in self.tool), base=tuple(sub(part) for part in self.base))
 
     def motion(self, i: int) -> tuple[Matrix, Matrix]:
         """(R, p): body frame i in body frame i-1, as functions of q_i (0-based i)."""

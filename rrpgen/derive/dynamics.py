@@ -9,8 +9,10 @@ Two derivations give the same quantities on a shared ``Tape``:
   g = ∂P/∂q and C from the Christoffel symbols of D (module ``lagrange``).
 
 ``derive`` adds what both share: the joints' armature on M's diagonal, their friction
-Fv q̇ + Fc sign(q̇) in τ and the bias, and forward dynamics by an LDLᵀ solve of M q̈ = τ - b, on the
-tape.
+(``Joint.friction``: Fv q̇ + Fc sign(q̇), + Fo sign(q̇)² where the Coulomb force is asymmetric) in τ
+and the bias, forward dynamics by an LDLᵀ solve of M q̈ = τ - b, on the tape, and the kinematics.
+Both derivations work in the base frame, with gravity in it; the potential energy gains the base's
+height in the world and the kinematics are reported in the world frame (``Chain.base``).
 """
 
 from __future__ import annotations
@@ -48,10 +50,14 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     joints, qd, qdd = chain.joints, chain.qd, chain.qdd
     M = tuple(tuple(tape.let(entry + joints[i].armature) if i == j else entry for j, entry in enumerate(row))
               for i, row in enumerate(derived.M))
-    friction = tuple(tape.let(joint.viscous * rate + joint.coulomb * sympy.sign(rate)) for joint, rate in zip(joints, qd))
+    friction = tuple(tape.let(joint.friction(rate)) for joint, rate in zip(joints, qd))
     tau = tuple(tape.let(t + joint.armature * a + f) for t, joint, a, f in zip(derived.tau, joints, qdd, friction))
     bias = tuple(tape.let(b + f) for b, f in zip(derived.bias, friction))
     kinetic = tape.let(derived.kinetic + sum((joint.armature * rate**2 for joint, rate in zip(joints, qd)), sympy.S.Zero) / 2)
+    potential = derived.potential
+    if any(v != 0 for v in chain.base[1]):  # the base's own height in the field, for every mass
+        total = sum((joint.mass for joint in joints), sympy.S.Zero)
+        potential = tape.let(potential - (chain.gravity.T * chain.base[1])[0] * total)
     tau_in = tuple(sympy.Symbol(f"_tau{i}", real=True) for i in range(chain.n))
     solution = solve_spd(tape, M, [tape.let(t - b) for t, b in zip(tau_in, bias)])
     names, values = regressor.inertial_parameters(chain)
@@ -67,5 +73,5 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     tool = kinematics.tool_pose(chain, tape, poses)
     J = kinematics.jacobian(chain, tape, poses, tool)
     return Dynamics(chain, method, tape, tau_in, M, derived.C, derived.g, friction, tau, bias, tuple(solution),
-                    kinetic, derived.potential, Y, base, derived_derivatives, names, values, kinematics.flat(tool),
+                    kinetic, potential, Y, base, derived_derivatives, names, values, kinematics.flat(tool),
                     kinematics.link_poses(chain, tape, poses), J, kinematics.jacobian_dot_qd(chain, tape, J))

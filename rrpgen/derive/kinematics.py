@@ -1,9 +1,10 @@
 """Kinematics on the tape: link poses, the tool pose, its geometric Jacobian and J̇ q̇.
 
-Poses are base-frame 4x4 transforms of the link frames (``Joint.link_frame``: DH frame i, the URDF
-link frame) and of the tool frame (``Chain.tool``).  The Jacobian maps q̇ to the tool origin's
-linear velocity and the tool's angular velocity, rows linear then angular, in base-frame axes
-(Pinocchio's ``LOCAL_WORLD_ALIGNED``).  J̇ q̇ is the exact time derivative of J(q) q̇ at constant
+Poses are world-frame 4x4 transforms of the base frame (``Chain.base``, the identity unless the
+robot is placed otherwise), the link frames (``Joint.link_frame``: DH frame i, the URDF link frame)
+and the tool frame (``Chain.tool``).  The Jacobian maps q̇ to the tool origin's linear velocity and
+the tool's angular velocity, rows linear then angular, in world-frame axes (Pinocchio's
+``LOCAL_WORLD_ALIGNED``).  J̇ q̇ is the exact time derivative of J(q) q̇ at constant
 q̇, taken on the tape: the classical acceleration of the tool origin and the angular acceleration
 when q̈ = 0.
 """
@@ -21,8 +22,8 @@ Pose = tuple[Matrix, Matrix]
 
 
 def body_poses(chain: Chain, tape: Tape, kin: Frames) -> list[Pose]:
-    """(R, p) of every body frame in the base frame."""
-    pose: Pose = (Matrix.eye(3), Matrix.zeros(3, 1))
+    """(R, p) of every body frame in the world frame."""
+    pose: Pose = chain.base
     poses = []
     for i in range(chain.n):
         rotation, origin = pose
@@ -40,8 +41,7 @@ def flat(pose: Pose) -> tuple[sympy.Expr, ...]:
 
 def link_poses(chain: Chain, tape: Tape, poses: list[Pose]) -> tuple[sympy.Expr, ...]:
     """The base frame and every link frame, (n + 1) 4x4 transforms, row-major."""
-    frames = [(Matrix.eye(3), Matrix.zeros(3, 1))] + [_recorded(tape, compose(pose, joint.link_frame))
-                                                     for pose, joint in zip(poses, chain.joints)]
+    frames = [chain.base] + [_recorded(tape, compose(pose, joint.link_frame)) for pose, joint in zip(poses, chain.joints)]
     return tuple(entry for frame in frames for entry in flat(frame))
 
 
@@ -51,7 +51,7 @@ def tool_pose(chain: Chain, tape: Tape, poses: list[Pose]) -> Pose:
 
 def jacobian(chain: Chain, tape: Tape, poses: list[Pose], tool: Pose) -> tuple[tuple[sympy.Expr, ...], ...]:
     """J (6 x n): column i is (z_i × (p_tool - p_i), z_i) for a revolute joint, (z_i, 0) for a
-    prismatic one, with z_i the joint axis in base-frame axes."""
+    prismatic one, with z_i the joint axis in world-frame axes."""
     columns = []
     for i, joint in enumerate(chain.joints):
         rotation, origin = poses[i]

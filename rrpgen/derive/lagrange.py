@@ -45,7 +45,7 @@ def derive(chain: Chain, tape: Tape) -> Derived:
             for k in range(j, i + 1):
                 term = joint.mass * (linear[j].T * linear[k])[0] + (angular[k].T * spun)[0]
                 D[j][k] = tape.let(D[j][k] + tape.let(term))
-        potential = tape.let(potential - joint.mass * (chain.gravity.T * centre)[0])
+        potential = tape.let(potential - joint.mass * (chain.base_gravity.T * centre)[0])
     for j in range(n):
         for k in range(j):
             D[j][k] = D[k][j]

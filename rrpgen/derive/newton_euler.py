@@ -4,7 +4,8 @@ Each body i carries its mass m, first moment h = m c and rotational inertia abou
 origin I_o, all in body frame i.  Velocities and accelerations run base to tip, forces and moments
 tip to base; every intermediate vector is recorded on the tape, never expanded.
 
-- τ(q, q̇, q̈) and the bias b = τ(q, q̇, 0): Newton-Euler with the base accelerating at -gravity.
+- τ(q, q̇, q̈) and the bias b = τ(q, q̇, 0): Newton-Euler with the base accelerating at -gravity
+  (gravity in the base frame, ``Chain.base_gravity``, as every quantity here).
 - g(q): composite first moments, g_i = z·(h^C_i × a_i) (revolute) or z·(m^C_i a_i) (prismatic).
 - M(q): composite-rigid-body recursion, the wrench of composite body i under q̈_i = 1 carried down.
 - C(q, q̇): the velocity product terms h(q̇) = τ(q, q̇, 0)|_{gravity = 0} are a quadratic form
@@ -28,7 +29,7 @@ def derive(chain: Chain, tape: Tape) -> Derived:
     kin = frames(chain, tape)
     full = bodies(chain, tape)
     zeros = [sympy.S.Zero] * chain.n
-    gravity = -chain.gravity
+    gravity = -chain.base_gravity
     tau = rne(chain, tape, kin, full, chain.qd, chain.qdd, gravity)
     bias = rne(chain, tape, kin, full, chain.qd, zeros, gravity)
     C = coriolis_matrix(chain, tape, kin, bodies(chain, tape, sympy.S.Half))
@@ -205,7 +206,7 @@ def mass_matrix(chain: Chain, tape: Tape, kin: Frames, masses, moments, inertias
 
 def gravity_vector(chain: Chain, tape: Tape, kin: Frames, masses, moments):
     """g_i from the composite first moment of bodies i..n and gravity in frame i."""
-    a = -chain.gravity
+    a = -chain.base_gravity
     g = []
     for i, joint in enumerate(chain.joints):
         a = column(tape, kin.rotations[i].T * a)
@@ -242,4 +243,4 @@ def potential_energy(chain: Chain, tape: Tape, kin: Frames, body: list[Body]):
         p = column(tape, p + R * kin.origins[i])
         R = column(tape, R * kin.rotations[i])
         weighted = column(tape, weighted + body[i].mass * p + R * body[i].moment)
-    return tape.let(-(chain.gravity.T * weighted)[0])
+    return tape.let(-(chain.base_gravity.T * weighted)[0])

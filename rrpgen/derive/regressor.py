@@ -3,7 +3,9 @@
 π has ten entries per link, in Pinocchio's order and frame (``Inertia.toDynamicParameters``):
 m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz, with c and I in the link's own
 frame (``Joint.link_frame``) and I about that frame's origin; then, joint by joint, the viscous
-friction F_v, Coulomb friction F_c and armature I_a entries that the model has (non-zero).
+friction F_v, Coulomb friction F_c, armature I_a and Coulomb offset F_co entries that the model has
+(non-zero): an asymmetric Coulomb force (Fc+ when q̇ > 0, Fc- when q̇ < 0) is F_c sign(q̇) +
+F_co sign(q̇)², with F_c = (Fc+ - Fc-)/2 and F_co = (Fc+ + Fc-)/2.
 
 Newton-Euler is run once with symbolic bodies built linearly from π; τ is linear in π, so column
 k of Y is the derivative of τ along π_k, taken by forward mode through the tape (only the wrench
@@ -21,7 +23,7 @@ from .newton_euler import rne
 from .tape import Tape
 
 LINK_PARAMETERS = ("m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
-JOINT_PARAMETERS = ("Fv", "Fc", "Ia")
+JOINT_PARAMETERS = ("Fv", "Fc", "Ia", "Fco")
 
 
 def inertial_parameters(chain: Chain) -> tuple[tuple[str, ...], tuple[sympy.Expr, ...]]:
@@ -36,7 +38,7 @@ def inertial_parameters(chain: Chain) -> tuple[tuple[str, ...], tuple[sympy.Expr
         values += [m, m * com[0], m * com[1], m * com[2], I[0, 0], I[0, 1], I[1, 1], I[0, 2], I[1, 2], I[2, 2]]
         names += [f"{key}_{joint.name}" for key in LINK_PARAMETERS]
     for joint in chain.joints:
-        for key, value in zip(JOINT_PARAMETERS, (joint.viscous, joint.coulomb, joint.armature)):
+        for key, value in zip(JOINT_PARAMETERS, _joint_terms(joint)):
             if value != 0:
                 names.append(f"{key}_{joint.name}")
                 values.append(value)
@@ -47,14 +49,19 @@ def regressor(chain: Chain, tape: Tape, kin: Frames) -> tuple[tuple[sympy.Expr, 
     """Y, n rows of p entries, with τ = Y π for the π of ``inertial_parameters``."""
     symbols = [[sympy.Symbol(f"_pi{i}_{k}", real=True) for k in range(10)] for i in range(chain.n)]
     tau = rne(chain, tape, kin, [_body(joint, tape, pi) for joint, pi in zip(chain.joints, symbols)],
-              chain.qd, chain.qdd, -chain.gravity)
+              chain.qd, chain.qdd, -chain.base_gravity)
     columns = [tape.derivative(tau, {symbol: 1}) for pi in symbols for symbol in pi]
     for i, joint in enumerate(chain.joints):
-        for value, entry in zip((joint.viscous, joint.coulomb, joint.armature),
-                                (chain.qd[i], sympy.sign(chain.qd[i]), chain.qdd[i])):
+        sign = sympy.sign(chain.qd[i])
+        for value, entry in zip(_joint_terms(joint), (chain.qd[i], sign, chain.qdd[i], sign**2)):
             if value != 0:
                 columns.append([entry if k == i else sympy.S.Zero for k in range(chain.n)])
     return tuple(tuple(col[i] for col in columns) for i in range(chain.n))
+
+
+def _joint_terms(joint) -> tuple[sympy.Expr, ...]:
+    """The joint's values of ``JOINT_PARAMETERS``, in that order."""
+    return joint.viscous, joint.coulomb, joint.armature, joint.coulomb_offset
 
 
 def _body(joint, tape: Tape, pi: list[sympy.Symbol]) -> Body:

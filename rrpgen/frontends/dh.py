@@ -9,7 +9,8 @@ revolute joint, θ for a prismatic one) joins the placement, so every joint move
 - standard: placement Tx(a_{i-1}) Rx(α_{i-1}) (identity for the first joint); DH frame i is
   body frame i moved by Tx(a_i) Rx(α_i), so the link's inertial data are carried over here.
 
-The tool frame is the spec's ``tool`` (xyz, then roll-pitch-yaw as in URDF) in DH frame n.
+The tool frame is the spec's ``tool`` (xyz, then roll-pitch-yaw as in URDF) in DH frame n; the
+base frame (body frame 0) is placed in the world by the spec's ``base``, the identity without one.
 Everything stays exact sympy over the spec's parameters (``Chain.numeric`` substitutes them).
 """
 
@@ -56,12 +57,19 @@ def chain_from_dh(spec: RobotSpec) -> Chain:
         else:
             rotation, offset = rotation * rot_z(link.theta), link.d
         joints.append(Joint(link.name, link.joint, rotation, translation, E_Z, offset, link.mass, com, inertia,
-                            link.viscous, link.coulomb, link.armature, link_frame))
+                            link.viscous, link.coulomb, link.armature, link_frame, link.coulomb_offset))
         previous = link
     xyz, rpy = spec.tool
     tool = compose(joints[-1].link_frame, (rpy_rotation(*rpy), Matrix(xyz)))
     return Chain(spec.name, tuple(joints), Matrix(spec.gravity), f"{spec.convention} DH", spec.text_hash,
-                 spec.parameters, tool)
+                 spec.parameters, tool, _placement(*spec.base))
+
+
+def _placement(xyz: tuple[sympy.Expr, ...], rpy: tuple[sympy.Expr, ...]) -> tuple[Matrix, Matrix]:
+    """(R, p) of an xyz and roll-pitch-yaw; an exact identity where every one of them is zero."""
+    rotation = Matrix.eye(3) if all(sympy.sympify(v).is_zero for v in rpy) else rpy_rotation(*rpy)
+    translation = Matrix.zeros(3, 1) if all(sympy.sympify(v).is_zero for v in xyz) else Matrix(xyz)
+    return rotation, translation
 
 
 def dh_transform(link: Link, convention: str, variable: sympy.Expr) -> Matrix:

@@ -28,8 +28,8 @@ from .expressions import ExpressionError, parse_expression
 JOINT_TYPES = ("revolute", "prismatic")
 CONVENTIONS = ("standard", "modified")
 INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
-_TOP_KEYS = ("name", "convention", "gravity", "parameters", "runtime", "links", "strict", "tool")
-_TOOL_KEYS = ("xyz", "rpy")
+_TOP_KEYS = ("name", "convention", "gravity", "parameters", "runtime", "links", "strict", "tool", "base")
+_PLACEMENT_KEYS = ("xyz", "rpy")
 _URDF_KEYS = ("urdf", "name", "base", "tip", "lock", "gravity", "strict")
 _LINK_KEYS = ("name", "joint", "a", "alpha", "d", "theta", "mass", "com", "inertia", "friction", "armature", "motor")
 _FRICTION_KEYS = ("viscous", "coulomb")
@@ -43,8 +43,10 @@ class Link:
 
     Values are sympy expressions over the spec's parameter symbols.  ``com`` is the centre of mass
     in link frame i; ``inertia`` is (xx, yy, zz, xy, xz, yz) about the centre of mass, frame-i axes.
-    ``viscous`` and ``coulomb`` are the joint's friction coefficients, ``armature`` its reflected
-    rotor inertia (given, or G² Jm of a ``motor``).
+    ``viscous`` Fv, ``coulomb`` Fc and ``coulomb_offset`` Fco are the joint's friction coefficients
+    (force Fv q̇ + Fc sign(q̇) + Fco sign(q̇)²: ``coulomb: [Fc+, Fc-]`` gives Fc = (Fc+ - Fc-)/2 and
+    Fco = (Fc+ + Fc-)/2, the scalar ``coulomb: Fc`` and a symmetric pair Fco = 0), ``armature`` its
+    reflected rotor inertia (given, or G² Jm of a ``motor``).
     """
 
     name: str
@@ -59,6 +61,7 @@ class Link:
     viscous: sympy.Expr = sympy.S.Zero
     coulomb: sympy.Expr = sympy.S.Zero
     armature: sympy.Expr = sympy.S.Zero
+    coulomb_offset: sympy.Expr = sympy.S.Zero
 
 
 @dataclass(frozen=True)
@@ -68,7 +71,8 @@ class RobotSpec:
     ``parameters`` maps each parameter symbol to its exact value; ``uses`` names, per parameter
     defined from others, the ones its definition reads; ``runtime`` names the parameters that the
     generated code takes as inputs; ``text_hash`` is the SHA-256 of the spec's text, named in
-    generated preambles and used in cache keys.
+    generated preambles and used in cache keys.  ``tool`` (in DH frame n) and ``base`` (the base
+    frame in the world) are placements as (xyz, roll-pitch-yaw); ``gravity`` is in the world frame.
     """
 
     name: str
@@ -81,6 +85,7 @@ class RobotSpec:
     tool: tuple[tuple[sympy.Expr, ...], tuple[sympy.Expr, ...]] = ((0, 0, 0), (0, 0, 0))
     runtime: tuple[str, ...] = ()
     uses: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    base: tuple[tuple[sympy.Expr, ...], tuple[sympy.Expr, ...]] = ((0, 0, 0), (0, 0, 0))
 
     @property
     def n(self) -> int:
@@ -133,12 +138,14 @@ class RobotSpec:
                 viscous=sub(link.viscous),
                 coulomb=sub(link.coulomb),
                 armature=sub(link.armature),
+                coulomb_offset=sub(link.coulomb_offset),
             )
             for link in self.links
         )
         return RobotSpec(
             self.name, self.convention, tuple(sub(g) for g in self.gravity), kept, links, self.text_hash, self.warnings,
             tuple(tuple(sub(v) for v in part) for part in self.tool), keep,
+            base=tuple(tuple(sub(v) for v in part) for part in self.base),
         )
 
 
@@ -329,10 +336,9 @@ class _Validator:
             for derived in (link_name, f"{link_name}_dot", f"{link_name}_ddot"):
                 if derived in self.symbols:
                     raise SpecError(f"links[{index}].name: {derived!r} (this joint's variable or rate) is also a parameter name")
-        tool = self.mapping(top.get("tool", {}), "tool", _TOOL_KEYS, ())
-        tool = tuple(self.vector(tool.get(key, [0, 0, 0]), f"tool.{key}") for key in _TOOL_KEYS)
+        tool, base = (self.placement(top.get(key, {}), key) for key in ("tool", "base"))
         spec = RobotSpec(name, convention, gravity, tuple(self.values.items()), parsed, self.text_hash,
-                         tuple(self.warnings), tool, (), tuple(self.uses.items()))
+                         tuple(self.warnings), tool, (), tuple(self.uses.items()), base)
         runtime = top.get("runtime", [])
         if runtime != "all" and not (isinstance(runtime, list) and all(isinstance(item, str) for item in runtime)):
             raise SpecError(f"runtime: expected a list of parameter names or all, got {shown(runtime)}")
@@ -358,6 +364,11 @@ class _Validator:
         name = self.identifier(top["name"], "name") if top.get("name") is not None else None
         return UrdfReference(path, name, links.get("base"), links.get("tip"), locked, gravity,
                              self.flag(top.get("strict", False), "strict"), self.text_hash)
+
+    def placement(self, value: Any, path: str) -> tuple[tuple[sympy.Expr, ...], tuple[sympy.Expr, ...]]:
+        """A frame given as ``{xyz: [x, y, z], rpy: [roll, pitch, yaw]}`` (each defaults to zeros)."""
+        table = self.mapping(value, path, _PLACEMENT_KEYS, ())
+        return tuple(self.vector(table.get(key, [0, 0, 0]), f"{path}.{key}") for key in _PLACEMENT_KEYS)
 
     def link_name(self, value: Any, path: str) -> str:
         if not isinstance(value, str) or not value:
@@ -391,16 +402,32 @@ class _Validator:
         com = self.vector(row.get("com", [0, 0, 0]), f"{path}.com")
         inertia = self.inertia(row["inertia"], f"{path}.inertia")
         friction = self.mapping(row.get("friction", {}), f"{path}.friction", _FRICTION_KEYS, ())
-        viscous, coulomb = (self.coefficient(friction.get(key, 0), f"{path}.friction.{key}") for key in _FRICTION_KEYS)
+        viscous = self.coefficient(friction.get("viscous", 0), f"{path}.friction.viscous")
+        coulomb, offset = self.coulomb(friction.get("coulomb", 0), f"{path}.friction.coulomb")
         return Link(name, joint, mass=mass, com=com, inertia=inertia, viscous=viscous, coulomb=coulomb,
-                    armature=self.armature(row, path), **geometry)
+                    armature=self.armature(row, path), coulomb_offset=offset, **geometry)
 
-    def coefficient(self, value: Any, path: str) -> sympy.Expr:
-        """A value that must be >= 0 (friction, armature, rotor inertia, gear ratio)."""
+    def coefficient(self, value: Any, path: str, sign: int = 1) -> sympy.Expr:
+        """A value that must be >= 0 (friction, armature, rotor inertia), or <= 0 for ``sign`` -1."""
         expr = self.scalar(value, path)
-        if self.evaluate(expr, path) < 0:
-            raise SpecError(f"{path}: expected a value >= 0, got {self.evaluate(expr, path):g}")
+        number = self.evaluate(expr, path)
+        if sign * number < 0:
+            raise SpecError(f"{path}: expected a value {'>=' if sign > 0 else '<='} 0, got {number:g}")
         return expr
+
+    def coulomb(self, value: Any, path: str) -> tuple[sympy.Expr, sympy.Expr]:
+        """(Fc, Fco) of Coulomb friction given as Fc >= 0 or as [Fc+, Fc-], the forces for q̇ > 0
+        (>= 0) and for q̇ < 0 (<= 0): Fc = (Fc+ - Fc-)/2, Fco = (Fc+ + Fc-)/2, and Fco = 0 exactly
+        when Fc- = -Fc+."""
+        if not isinstance(value, list):
+            return self.coefficient(value, path), sympy.S.Zero
+        if len(value) != 2:
+            raise SpecError(f"{path}: expected Fc or a list [Fc+, Fc-] of the forces for qd > 0 and qd < 0, "
+                            f"got a list of {len(value)}")
+        plus, minus = (self.coefficient(item, f"{path}[{k}]", sign) for k, (item, sign) in enumerate(zip(value, (1, -1))))
+        if sympy.expand(plus + minus).is_zero:
+            return plus, sympy.S.Zero
+        return (plus - minus) / 2, (plus + minus) / 2
 
     def armature(self, row: dict, path: str) -> sympy.Expr:
         """The reflected rotor inertia: ``armature``, or G² Jm of ``motor: {inertia: Jm, gear_ratio: G}``."""
@@ -408,7 +435,8 @@ class _Validator:
             raise SpecError(f"{path}.motor: give either armature or motor, not both (armature = gear_ratio**2 * inertia)")
         if "motor" in row:
             motor = self.mapping(row["motor"], f"{path}.motor", _MOTOR_KEYS, _MOTOR_KEYS)
-            rotor, ratio = (self.coefficient(motor[key], f"{path}.motor.{key}") for key in _MOTOR_KEYS)
+            rotor = self.coefficient(motor["inertia"], f"{path}.motor.inertia")
+            ratio = self.scalar(motor["gear_ratio"], f"{path}.motor.gear_ratio")  # its sign is the drive's direction
             return ratio**2 * rotor
         return self.coefficient(row.get("armature", 0), f"{path}.armature")
 

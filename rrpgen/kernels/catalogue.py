@@ -66,17 +66,17 @@ KERNEL_SPECS = (
         "kinetic_energy", ("q", "qd"), "T", "scalar", "Kinetic energy T = qd^T M(q) qd / 2{rotors}.", lambda d: [d.kinetic]
     ),
     KernelSpec("potential_energy", ("q",), "P", "scalar", "Potential energy P(q) in the gravity field.", lambda d: [d.potential]),
-    KernelSpec("forward_kinematics", ("q",), "T", "pose", "Pose of the tool frame in the base frame, 4x4 row-major.",
+    KernelSpec("forward_kinematics", ("q",), "T", "pose", "Pose of the tool frame in the {frame} frame, 4x4 row-major.",
                lambda d: list(d.tool_pose)),
     KernelSpec("link_poses", ("q",), "T", "poses",
-               "Poses of the base frame and of every link frame in the base frame, (n + 1) 4x4, row-major.",
+               "Poses of the base frame and of every link frame in the {frame} frame, (n + 1) 4x4, row-major.",
                lambda d: list(d.link_poses)),
     KernelSpec("jacobian", ("q",), "J", "jacobian",
                "Geometric Jacobian of the tool frame, 6 x n row-major: rows linear velocity of the tool origin, "
-               "then angular velocity, in base-frame axes (Pinocchio's LOCAL_WORLD_ALIGNED).", lambda d: _flat(d.jacobian)),
+               "then angular velocity, in {frame}-frame axes (Pinocchio's LOCAL_WORLD_ALIGNED).", lambda d: _flat(d.jacobian)),
     KernelSpec("jacobian_dot_qd", ("q", "qd"), "a", "twist",
                "dJ/dt qd (6): classical acceleration of the tool origin, then angular acceleration, at qdd = 0, "
-               "in base-frame axes.", lambda d: list(d.jacobian_dot_qd)),
+               "in {frame}-frame axes.", lambda d: list(d.jacobian_dot_qd)),
     KernelSpec("terms", ("q", "qd"), "MCg", ("matrix", "matrix", "vector"),
                "M(q){armature}, C(q, qd) and g(q) in one call that shares their trigonometry and kinematics: "
                "M then C (each n x n row-major), then g.", lambda d: _flat(d.M) + _flat(d.C) + list(d.g), "terms",

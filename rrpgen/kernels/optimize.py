@@ -91,10 +91,12 @@ def _kernel(dynamics: Dynamics, spec: KernelSpec, shared: bool) -> Kernel:
     ordered, outputs = program(tape, outputs, shared)
     joints = dynamics.chain.joints
     armature, friction = any(j.armature != 0 for j in joints), any(j.viscous != 0 or j.coulomb != 0 for j in joints)
+    offset = " {} Fco sign(qd)^2" if any(j.coulomb_offset != 0 for j in joints) else ""
     doc = spec.doc.format(armature=" (armature Ia on the diagonal)" if armature else "",
-                          friction=" + Fv qd + Fc sign(qd)" if friction else "",
-                          minus_friction=" - Fv qd - Fc sign(qd)" if friction else "",
-                          rotors=" (rotors included)" if armature else "")
+                          friction=" + Fv qd + Fc sign(qd)" + offset.format("+") if friction else "",
+                          minus_friction=" - Fv qd - Fc sign(qd)" + offset.format("-") if friction else "",
+                          rotors=" (rotors included)" if armature else "",
+                          frame="world" if dynamics.chain.placed else "base")
     prefix = _temp_prefix(dynamics)
     renaming = {old: sympy.Symbol(f"{prefix}{k}", real=True) for k, (old, _) in enumerate(ordered)}
     temps = tuple((renaming[old], expr.xreplace(renaming)) for old, expr in ordered)

@@ -1,7 +1,8 @@
 """What the tests and the benchmarks share: random arms of our own (``random_arm``), the relative
-error they compare with, and in ``rrpgen.testing.pinocchio`` the independent oracle (Pinocchio,
-built from the same DH rows or read from the same URDF by its own parser; needs ``pin``).
-Importable without pytest."""
+error they compare with, in ``rrpgen.testing.pinocchio`` the independent oracle (Pinocchio,
+built from the same DH rows or read from the same URDF by its own parser; needs ``pin``), and in
+``rrpgen.testing.toolbox`` the Robotics Toolbox's DH models written as specs.  Importable without
+pytest."""
 
 from __future__ import annotations
 

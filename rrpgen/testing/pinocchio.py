@@ -110,13 +110,17 @@ class PinocchioUrdf(Pinocchio):
 
 
 class PinocchioArm(Pinocchio):
-    """A Pinocchio model of ``spec`` with numpy-style accessors for each dynamics quantity."""
+    """A Pinocchio model of ``spec`` with numpy-style accessors for each dynamics quantity; its
+    world frame is Pinocchio's, with the spec's ``base`` placement (``self.base``) in the first
+    joint's placement, and the spec's gravity in the world."""
 
     def __init__(self, spec: RobotSpec):
         spec = spec.numeric()
         model = pin.Model()
         parent = 0
         previous = None
+        xyz, rpy = spec.base
+        self.base = _se3(pin.rpy.rpyToMatrix(*(_f(v) for v in rpy)), [_f(v) for v in xyz])
         for link in spec.links:
             a, alpha, d, theta = (_f(v) for v in (link.a, link.alpha, link.d, link.theta))
             motion = _se3(_rz(theta), [0, 0, d])  # the constant part of Rz(theta) Tz(d)
@@ -128,6 +132,8 @@ class PinocchioArm(Pinocchio):
                     _se3(np.eye(3), [_f(previous.a), 0, 0]) * _se3(_rx(_f(previous.alpha)), [0, 0, 0]))
                 placement = before * motion
                 body = _se3(np.eye(3), [a, 0, 0]) * _se3(_rx(alpha), [0, 0, 0])
+            if previous is None:
+                placement = self.base * placement
             joint = pin.JointModelRZ() if link.joint == "revolute" else pin.JointModelPZ()
             parent = model.addJoint(parent, joint, placement, link.name)
             xx, yy, zz, xy, xz, yz = (_f(v) for v in link.inertia)

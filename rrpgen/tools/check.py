@@ -76,7 +76,8 @@ def check(robot: Robot, states: int = 50, seed: int = 0) -> list[Finding]:
     bias = values(fast, fast.bias) - g - friction
     findings.append(_compare("C qd = Newton-Euler bias", coriolis, bias, where))
     if any(j.viscous != 0 or j.coulomb != 0 or j.armature != 0 for j in chain.joints):
-        findings.append(_compare("tau - (M qdd + C qd + g) = Ia qdd + Fv qd + Fc sign(qd)",
+        offset = " + Fco sign(qd)^2" if any(j.coulomb_offset != 0 for j in chain.joints) else ""
+        findings.append(_compare("tau - (M qdd + C qd + g) = Ia qdd + Fv qd + Fc sign(qd)" + offset,
                                  _joint_terms(fast, inputs, M, coriolis, g),
                                  _friction_and_armature(chain, inputs), where))
     gradient = values(fast, [fast.tape.derivative([fast.potential], {q: 1})[0] for q in chain.q])
@@ -98,9 +99,9 @@ def _joint_terms(dynamics: Dynamics, inputs: dict, M: np.ndarray, coriolis: np.n
 
 
 def _friction_and_armature(chain, inputs: dict) -> np.ndarray:
-    """Ia q̈ + Fv q̇ + Fc sign(q̇) from the joints' coefficients, with numpy."""
+    """Ia q̈ + Fv q̇ + Fc sign(q̇) + Fco sign(q̇)² from the joints' coefficients, with numpy."""
     return np.stack([float(j.armature) * inputs[a] + float(j.viscous) * inputs[v] + float(j.coulomb) * np.sign(inputs[v])
-                     for j, v, a in zip(chain.joints, chain.qd, chain.qdd)])
+                     + float(j.coulomb_offset) * np.sign(inputs[v]) ** 2 for j, v, a in zip(chain.joints, chain.qd, chain.qdd)])
 
 
 def _compare(name: str, value: np.ndarray, reference: np.ndarray, how: str) -> Finding:

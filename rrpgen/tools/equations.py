@@ -200,7 +200,7 @@ def _christoffel(M: list[Expr], chain: Chain) -> list[Expr]:
 def _inverse_dynamics(simplified: dict[str, list[Expr]], chain: Chain) -> list[Expr]:
     """τ = M q̈ + C q̇ + g from the entries of M, C and g."""
     n, M, C, g = chain.n, simplified["M"], simplified["C"], simplified["g"]
-    friction = [j.viscous * rate + j.coulomb * sympy.sign(rate) for j, rate in zip(chain.joints, chain.qd)]
+    friction = [j.friction(rate) for j, rate in zip(chain.joints, chain.qd)]
     return [
         sum((M[i * n + j] * chain.qdd[j] + C[i * n + j] * chain.qd[j] for j in range(n)), g[i] + friction[i])
         for i in range(n)

@@ -37,7 +37,7 @@ def starter_spec(joints: str, convention: str = "modified", name: str = "arm") -
         ("# your robot's values, then read its model with `rrpgen show` or compile it with `rrpgen build`.", ""),
         (f"name: {name}", "identifier: names the generated module and its C prefix"),
         (f"convention: {convention}", _CONVENTION_NOTES[convention]),
-        ("gravity: [0, 0, -g]", "gravitational acceleration in base-frame coordinates"),
+        ("gravity: [0, 0, -g]", "gravitational acceleration in the world frame: the base frame, unless base: places it"),
         ("parameters:", "named constants, usable in any value below (+ - * / ** sqrt sin cos pi deg)"),
         ("  g: 9.81", ""),
     ]

@@ -117,14 +117,27 @@ def _inertials(model: Model) -> list[tuple[Expr, tuple, tuple]]:
             for j in model.chain.joints]
 
 
-_JOINT_TERMS = ("armature I_a", "viscous F_v", "Coulomb F_c")
-
-
-def _joint_terms(model: Model) -> list[tuple[Expr, Expr, Expr]]:
-    """Per joint (armature, viscous, Coulomb friction), or nothing when every one is zero."""
+def _joint_terms(model: Model) -> tuple[list[tuple], bool]:
+    """Per joint (armature, viscous, Coulomb friction), or nothing when every one is zero; and
+    whether a Coulomb force is asymmetric, when each joint's is shown as [Fc+, Fc-]."""
     source = model.spec.links if model.spec is not None else model.chain.joints
-    rows = [(j.armature, j.viscous, j.coulomb) for j in source]
-    return rows if any(v != 0 for row in rows for v in row) else []
+    if all(v == 0 for j in source for v in (j.armature, j.viscous, j.coulomb)):
+        return [], False
+    asymmetric = any(j.coulomb_offset != 0 for j in source)
+    return [(j.armature, j.viscous, [j.coulomb + j.coulomb_offset, j.coulomb_offset - j.coulomb] if asymmetric
+             else j.coulomb) for j in source], asymmetric
+
+
+def _joint_columns(asymmetric: bool) -> tuple[str, str, str]:
+    return ("armature I_a", "viscous F_v", "Coulomb [F_c+, F_c-]" if asymmetric else "Coulomb F_c")
+
+
+def _placement(model: Model) -> tuple[tuple[str, list], tuple[str, list]] | None:
+    """Where a DH spec's ``base`` puts the base frame in the world, (xyz, rpy); None where the base
+    frame is the world frame (a URDF's root link always is)."""
+    if model.spec is None or not model.chain.placed:
+        return None
+    return ("xyz", list(model.spec.base[0])), ("rpy", list(model.spec.base[1]))
 
 
 def _frame_rule(model: Model, latex: bool) -> str:
@@ -163,6 +176,9 @@ class _Text(_Writer):
         model, chain = self.model, self.model.chain
         out = [self.summary(), f"  frame i from frame i-1: {_frame_rule(model, False)}",
                f"  gravity: {self.expr(list(chain.gravity))}"]
+        placement = _placement(model)
+        if placement:
+            out.append("  base frame in the world: " + ", ".join(f"{key} = {self.expr(v)}" for key, v in placement))
         out += [f"  {note}" for note in model.robot.notes]
         if chain.parameters:
             out.append("  parameters: " + ", ".join(f"{s} = {self.expr(v)}" for s, v in chain.parameters))
@@ -181,10 +197,12 @@ class _Text(_Writer):
             for i, (mass, com, inertia) in enumerate(_inertials(model))
         ]
         out += ["", "Inertial parameters", *_align(table)]
-        terms = _joint_terms(model)
+        terms, asymmetric = _joint_terms(model)
         if terms:
-            table = [["i", *_JOINT_TERMS]] + [[str(i + 1), *(self.expr(v) for v in row)] for i, row in enumerate(terms)]
-            out += ["", "Joint friction and armature (tau gains Ia qdd + Fv qd + Fc sign(qd))", *_align(table)]
+            table = [["i", *_joint_columns(asymmetric)]] + [[str(i + 1), *(self.expr(v) for v in row)]
+                                                           for i, row in enumerate(terms)]
+            gains = "Fc+ if qd > 0, Fc- if qd < 0" if asymmetric else "Fc sign(qd)"
+            out += ["", f"Joint friction and armature (tau gains Ia qdd + Fv qd + {gains})", *_align(table)]
         out += ["", "Link transforms"]
         for i, transform in enumerate(model.transforms):
             cells = [[self.expr(transform[r, c]) for c in range(4)] for r in range(4)]
@@ -253,6 +271,19 @@ class _LatexMath(_Writer):
     def row(self, values) -> str:
         return self.expr(tuple(values))
 
+    def placement(self) -> str:
+        """``; base frame in the world: xyz (..), rpy (..)``, or nothing where it is the world frame."""
+        placement = _placement(self.model)
+        if not placement:
+            return ""
+        return "; base frame in the world: " + ", ".join(f"{key} ${self.expr(value)}$" for key, value in placement)
+
+    def coulomb_gains(self, asymmetric: bool) -> tuple[str, str]:
+        """The friction terms τ gains, and the Coulomb column's heading."""
+        if asymmetric:
+            return (r"$I_a \ddot q + F_v \dot q + F_c^+$ if $\dot q > 0$, $F_c^-$ if $\dot q < 0$", "$[F_c^+, F_c^-]$")
+        return r"$I_a \ddot q + F_v \dot q + F_c \operatorname{sign}(\dot q)$", "$F_c$"
+
 
 def _aligned(lines: list[str], environment: str = "align*", wrap: tuple[str, str] = ("", "")) -> str:
     """``lines`` (equations with ``&=``) in ``environment``s of at most ``_BLOCK`` each, each inside ``wrap``."""
@@ -265,12 +296,12 @@ def _aligned(lines: list[str], environment: str = "align*", wrap: tuple[str, str
 
 class _Latex(_LatexMath):
     def joint_terms_table(self) -> list[str]:
-        terms = _joint_terms(self.model)
+        terms, asymmetric = _joint_terms(self.model)
         if not terms:
             return []
-        return ["", r"\subsection*{Joint friction and armature}",
-                r"$\tau$ gains $I_a \ddot q + F_v \dot q + F_c \operatorname{sign}(\dot q)$.", "",
-                r"\begin{tabular}{llll}", r"$i$ & $I_a$ & $F_v$ & $F_c$ \\ \hline",
+        gains, heading = self.coulomb_gains(asymmetric)
+        return ["", r"\subsection*{Joint friction and armature}", rf"$\tau$ gains {gains}.", "",
+                r"\begin{tabular}{llll}", rf"$i$ & $I_a$ & $F_v$ & {heading} \\ \hline",
                 *(f"{i + 1} & " + " & ".join(f"${self.expr(v)}$" for v in row) + r" \\" for i, row in enumerate(terms)),
                 r"\end{tabular}"]
 
@@ -298,7 +329,7 @@ class _Latex(_LatexMath):
             r"\documentclass{article}", r"\usepackage[margin=2cm]{geometry}", r"\usepackage{amsmath}",
             r"\allowdisplaybreaks", r"\begin{document}",
             rf"\section*{{{_latex_text(chain.name)}: {chain.n} joints, {chain.source}}}",
-            rf"Frame $i$ from frame $i-1$: ${_frame_rule(model, True)}$; gravity ${self.row(chain.gravity)}$.",
+            rf"Frame $i$ from frame $i-1$: ${_frame_rule(model, True)}$; gravity ${self.row(chain.gravity)}${self.placement()}.",
             "", rf"\subsection*{{{title}}}", r"\begin{tabular}{" + "l" * (3 + len(columns)) + "}",
             header + r" \\ \hline", *(row + r" \\" for row in body), r"\end{tabular}",
             "", r"\subsection*{Inertial parameters}", r"\begin{tabular}{llll}",
@@ -331,7 +362,7 @@ class _Markdown(_LatexMath):
         title, columns, rows = _joint_rows(model)
         out = [f"# {chain.name}", "", self.summary() + ".",
                f"Frame $i$ from frame $i-1$: ${_frame_rule(model, True)}$; "
-               f"gravity ${self.row(chain.gravity)}$.", "", f"## {title}", "",
+               f"gravity ${self.row(chain.gravity)}${self.placement()}.", "", f"## {title}", "",
                "| $i$ | joint | type | " + " | ".join(f"${_latex_column(c)}$" for c in columns) + " |",
                "|" + "---|" * (3 + len(columns))]
         out += [f"| {i + 1} | ${self.expr(model.q[i])}$ | {kind} | " + " | ".join(f"${self.expr(v)}$" for v in values) + " |"
@@ -341,11 +372,11 @@ class _Markdown(_LatexMath):
         out += [f"| {i + 1} | ${self.expr(mass)}$ | ${self.row(com)}$ | $"
                 + ", ".join(f"I_{{{k}}} = {self.expr(v)}" for k, v in self.inertia_pairs(inertia)) + "$ |"
                 for i, (mass, com, inertia) in enumerate(_inertials(model))]
-        terms = _joint_terms(model)
+        terms, asymmetric = _joint_terms(model)
         if terms:
-            out += ["", "## Joint friction and armature", "",
-                    r"$\tau$ gains $I_a \ddot q + F_v \dot q + F_c \operatorname{sign}(\dot q)$.", "",
-                    "| $i$ | $I_a$ | $F_v$ | $F_c$ |", "|---|---|---|---|"]
+            gains, heading = self.coulomb_gains(asymmetric)
+            out += ["", "## Joint friction and armature", "", rf"$\tau$ gains {gains}.", "",
+                    f"| $i$ | $I_a$ | $F_v$ | {heading} |", "|---|---|---|---|"]
             out += [f"| {i + 1} | " + " | ".join(f"${self.expr(v)}$" for v in row) + " |" for i, row in enumerate(terms)]
         out += ["", "## Link transforms", "", _aligned(self.transform_lines(), "aligned", ("$$\n", "\n$$"))]
         if model.temps:

@@ -118,6 +118,10 @@ def spec_clean(data: bytes | str) -> RobotSpec | UrdfReference | None:
         assert all(_finite(v) for v in (link.a, link.alpha, link.d, link.theta, *link.com)), link
         xx, yy, zz, xy, xz, yz = link.inertia
         check_body(f"link {link.name!r}", link.mass, [[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+        fc, offset = float(link.coulomb), float(link.coulomb_offset)
+        assert float(link.viscous) >= 0 and float(link.armature) >= 0, link
+        assert fc >= 0 and abs(offset) <= fc * (1 + 1e-12), link  # Fc+ >= 0 >= Fc-
+    assert all(_finite(v) for part in (*numeric.base, *numeric.tool) for v in part), (numeric.base, numeric.tool)
     return result
 
 
@@ -310,6 +314,7 @@ VECTOR = st.lists(st.one_of(NUMBER, EXPRESSION, SCALAR), min_size=0, max_size=5)
 INERTIA = st.dictionaries(st.sampled_from(["xx", "yy", "zz", "xy", "xz", "yz"]), st.one_of(NUMBER, EXPRESSION, SCALAR),
                           max_size=6)
 SHAPED = st.one_of(SCALAR, VECTOR, INERTIA, JUNK)
+PLACEMENT = st.fixed_dictionaries({}, optional={"xyz": VECTOR, "rpy": VECTOR, "bogus": SCALAR})
 
 
 def _slots(node: Any, trail: tuple = ()) -> list[tuple[Any, Any, tuple]]:
@@ -373,7 +378,10 @@ def _link_row() -> st.SearchStrategy[dict]:
         {"joint": st.sampled_from(["revolute", "prismatic"]), "mass": st.sampled_from([0, 1, 2.5, "m1"]),
          "inertia": st.just({"xx": 1, "yy": 1, "zz": 1})},
         optional={"name": st.sampled_from(["q1", "q2", "j", "theta1", "class", "m1", "2x"]),
-                  "a": SCALAR, "alpha": SCALAR, "d": SCALAR, "theta": SCALAR, "com": VECTOR, "bogus": JUNK},
+                  "a": SCALAR, "alpha": SCALAR, "d": SCALAR, "theta": SCALAR, "com": VECTOR, "bogus": JUNK,
+                  "friction": st.one_of(st.fixed_dictionaries({}, optional={"viscous": SCALAR, "coulomb": st.one_of(
+                      SCALAR, VECTOR, st.lists(st.one_of(NUMBER, EXPRESSION), min_size=2, max_size=2))}), JUNK),
+                  "motor": st.one_of(st.fixed_dictionaries({"inertia": SCALAR, "gear_ratio": SCALAR}), JUNK)},
     )
     # at most one of the required keys replaced, so that most rows get past them
     override = st.one_of(st.just({}), st.fixed_dictionaries({}, optional={
@@ -392,6 +400,8 @@ SPEC_FROM_SCRATCH = st.fixed_dictionaries(
                                                 max_size=5), JUNK),
         "links": st.one_of(st.lists(_link_row(), max_size=4), st.lists(_link_row(), min_size=30, max_size=32), JUNK),
         "strict": st.one_of(st.booleans(), SCALAR),
+        "base": st.one_of(PLACEMENT, JUNK),
+        "tool": st.one_of(PLACEMENT, JUNK),
     },
 ).flatmap(lambda doc: st.one_of(st.just(doc), st.dictionaries(KEY, JUNK, max_size=2).map(lambda extra: {**doc, **extra})))
 
