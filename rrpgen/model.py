@@ -29,10 +29,12 @@ class Joint:
     ``rotation``/``translation``: the placement of the joint frame in the previous body frame;
     ``axis``: unit 3-vector in the joint frame; ``offset``: constant added to the joint variable;
     ``com`` and ``inertia`` (3x3, about the centre of mass) are in this body frame.  ``viscous``
-    and ``coulomb`` are the joint friction coefficients (force Fv q̇ + Fc sign(q̇)), ``armature``
-    the reflected rotor inertia added to M's diagonal.  ``link_frame`` is the link's own frame
-    (where the description gives its inertial data: DH frame i, the URDF link frame) as (R, p)
-    in the body frame; the identity unless the front end's frames differ from the body frames.
+    Fv, ``coulomb`` Fc and ``coulomb_offset`` Fco are the joint friction coefficients (``friction``:
+    Fv q̇ + Fc sign(q̇) + Fco sign(q̇)², a Coulomb force of Fc + Fco when q̇ > 0 and Fco - Fc when
+    q̇ < 0), ``armature`` the reflected rotor inertia added to M's diagonal.  ``link_frame`` is the
+    link's own frame (where the description gives its inertial data: DH frame i, the URDF link
+    frame) as (R, p) in the body frame; the identity unless the front end's frames differ from the
+    body frames.
     """
 
     name: str
@@ -48,10 +50,19 @@ class Joint:
     coulomb: sympy.Expr = sympy.S.Zero
     armature: sympy.Expr = sympy.S.Zero
     link_frame: tuple[Matrix, Matrix] = (Matrix.eye(3), Matrix.zeros(3, 1))
+    coulomb_offset: sympy.Expr = sympy.S.Zero
 
     @property
     def revolute(self) -> bool:
         return self.kind == "revolute"
+
+    def friction(self, rate: sympy.Expr) -> sympy.Expr:
+        """The friction force at joint rate ``rate``: Fv q̇ + Fc sign(q̇), and for an asymmetric
+        Coulomb force + Fco sign(q̇)², written (Fc + Fco sign(q̇)) sign(q̇)."""
+        sign = sympy.sign(rate)
+        if sympy.sympify(self.coulomb_offset).is_zero:
+            return self.viscous * rate + self.coulomb * sign
+        return self.viscous * rate + (self.coulomb + self.coulomb_offset * sign) * sign
 
 
 @dataclass(frozen=True)
@@ -60,9 +71,11 @@ class Chain:
 
     Each joint moves one body; ``parents`` gives the body each joint's body hangs from (its
     placement is in that body's frame; -1 is the base), every parent before its children, as
-    Pinocchio's ``parents``; empty for a serial chain (joint i hangs from body i-1).  ``gravity``
-    is the base-frame gravitational acceleration; ``parameters`` maps the symbols the values may
-    use to their exact values; ``source`` says which front end and format it came from
+    Pinocchio's ``parents``; empty for a serial chain (joint i hangs from body i-1).  ``base`` is
+    the placement of the base frame in the world as (R, p), the identity unless the robot is
+    mounted otherwise; ``gravity`` is the world-frame gravitational acceleration (the dynamics read
+    it in the base frame, ``base_gravity``); ``parameters`` maps the symbols the values may use to
+    their exact values; ``source`` says which front end and format it came from
     (``"modified DH"``, ``"URDF"``); ``source_hash`` is the SHA-256 of what was read; ``tool`` is
     the tool frame as (R, p) in the last body frame; ``frames`` the named frames of a tree (name,
     body, (R, p) in that body's frame), empty for the one tool frame of a chain.
@@ -77,6 +90,7 @@ class Chain:
     tool: tuple[Matrix, Matrix] = (Matrix.eye(3), Matrix.zeros(3, 1))
     parents: tuple[int, ...] = ()
     frames: tuple[tuple[str, int, tuple[Matrix, Matrix]], ...] = ()
+    base: tuple[Matrix, Matrix] = (Matrix.eye(3), Matrix.zeros(3, 1))
 
     @property
     def n(self) -> int:
@@ -118,6 +132,18 @@ class Chain:
     def joint_names(self) -> tuple[str, ...]:
         return tuple(joint.name for joint in self.joints)
 
+    @property
+    def placed(self) -> bool:
+        """Whether the base frame is placed in the world other than at the identity."""
+        rotation, translation = self.base
+        return rotation != Matrix.eye(3) or translation != Matrix.zeros(3, 1)
+
+    @property
+    def base_gravity(self) -> Matrix:
+        """The gravitational acceleration in the base frame, Rᵀ g: what the dynamics read."""
+        rotation = self.base[0]
+        return self.gravity if rotation == Matrix.eye(3) else Matrix(rotation.T * self.gravity)
+
     @cached_property
     def _symbols(self) -> tuple[tuple[sympy.Symbol, ...], ...]:
         return joint_symbols(self.joint_names)
@@ -145,12 +171,13 @@ class Chain:
 
         joints = tuple(
             replace(joint, **{field: sub(getattr(joint, field)) for field in (
-                "rotation", "translation", "axis", "offset", "mass", "com", "inertia", "viscous", "coulomb", "armature")},
+                "rotation", "translation", "axis", "offset", "mass", "com", "inertia", "viscous", "coulomb", "armature",
+                "coulomb_offset")},
                     link_frame=tuple(sub(part) for part in joint.link_frame))
             for joint in self.joints
         )
         return replace(self, joints=joints, gravity=sub(self.gravity), parameters=(),
-                       tool=tuple(sub(part) for part in self.tool),
+                       tool=tuple(sub(part) for part in self.tool), base=tuple(sub(part) for part in self.base),
                        frames=tuple((name, body, tuple(sub(part) for part in frame)) for name, body, frame in self.frames))
 
     def motion(self, i: int) -> tuple[Matrix, Matrix]:

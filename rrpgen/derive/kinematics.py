@@ -1,10 +1,11 @@
 """Kinematics on the tape: link poses, the poses of the tool frames, their geometric Jacobians and J̇ q̇.
 
-Poses are base-frame 4x4 transforms of the link frames (``Joint.link_frame``: DH frame i, the URDF
-link frame) and of the tool frames (``Chain.tool_frames``: the tool of a chain, the named frames
-of a tree).  A frame's Jacobian maps q̇ to its origin's linear velocity and its angular velocity,
-rows linear then angular, in base-frame axes (Pinocchio's ``LOCAL_WORLD_ALIGNED``); the columns of
-joints that do not carry the frame are zero.  J̇ q̇ is the exact time derivative of J(q) q̇ at constant
+Poses are world-frame 4x4 transforms of the base frame (``Chain.base``, the identity unless the
+robot is placed otherwise), the link frames (``Joint.link_frame``: DH frame i, the URDF link frame)
+and the tool frames (``Chain.tool_frames``: the tool of a chain, the named frames of a tree).  A
+frame's Jacobian maps q̇ to its origin's linear velocity and its angular velocity, rows linear then
+angular, in world-frame axes (Pinocchio's ``LOCAL_WORLD_ALIGNED``); the columns of joints that do
+not carry the frame are zero.  J̇ q̇ is the exact time derivative of J(q) q̇ at constant
 q̇, taken on the tape: the classical acceleration of the tool origin and the angular acceleration
 when q̈ = 0.
 """
@@ -22,8 +23,8 @@ Pose = tuple[Matrix, Matrix]
 
 
 def body_poses(chain: Chain, tape: Tape, kin: Frames) -> list[Pose]:
-    """(R, p) of every body frame in the base frame."""
-    base: Pose = (Matrix.eye(3), Matrix.zeros(3, 1))
+    """(R, p) of every body frame in the world frame."""
+    base: Pose = chain.base
     poses: list[Pose] = []
     for i in range(chain.n):
         rotation, origin = poses[chain.parent[i]] if chain.parent[i] >= 0 else base
@@ -40,8 +41,7 @@ def flat(pose: Pose) -> tuple[sympy.Expr, ...]:
 
 def link_poses(chain: Chain, tape: Tape, poses: list[Pose]) -> tuple[sympy.Expr, ...]:
     """The base frame and every link frame, (n + 1) 4x4 transforms, row-major."""
-    frames = [(Matrix.eye(3), Matrix.zeros(3, 1))] + [_recorded(tape, compose(pose, joint.link_frame))
-                                                     for pose, joint in zip(poses, chain.joints)]
+    frames = [chain.base] + [_recorded(tape, compose(pose, joint.link_frame)) for pose, joint in zip(poses, chain.joints)]
     return tuple(entry for frame in frames for entry in flat(frame))
 
 
@@ -53,7 +53,7 @@ def tool_poses(chain: Chain, tape: Tape, poses: list[Pose]) -> list[Pose]:
 def jacobians(chain: Chain, tape: Tape, poses: list[Pose], tools: list[Pose]) -> tuple[tuple[sympy.Expr, ...], ...]:
     """J of each tool frame (6 rows each, one below another, n columns): column i is
     (z_i × (p_tool - p_i), z_i) for a revolute joint that carries the frame, (z_i, 0) for a
-    prismatic one, zero for a joint that does not carry it, with z_i the joint axis in base-frame axes."""
+    prismatic one, zero for a joint that does not carry it, with z_i the joint axis in world-frame axes."""
     axes = {}
     rows = []
     for (_, body, _), tool in zip(chain.tool_frames, tools):

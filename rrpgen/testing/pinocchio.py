@@ -111,12 +111,16 @@ class PinocchioUrdf(Pinocchio):
 
 class PinocchioArm(Pinocchio):
     """A Pinocchio model of ``spec`` (a chain or a tree of DH rows, built here with numpy from the
-    rows alone) with numpy-style accessors for each dynamics quantity."""
+    rows alone) with numpy-style accessors for each dynamics quantity; its world frame is
+    Pinocchio's, with the spec's ``base`` placement (``self.base``) in the placement of each joint
+    that hangs from the base, and the spec's gravity in the world."""
 
     def __init__(self, spec: RobotSpec):
         spec = spec.numeric()
         model = pin.Model()
         ids = []
+        xyz, rpy = spec.base
+        self.base = _se3(pin.rpy.rpyToMatrix(*(_f(v) for v in rpy)), [_f(v) for v in xyz])
         for index, link in enumerate(spec.links):
             up = index - 1 if link.parent is None else link.parent
             previous = spec.links[up] if up >= 0 else None
@@ -134,6 +138,8 @@ class PinocchioArm(Pinocchio):
                     before = before * _se3(pin.rpy.rpyToMatrix(*rpy), xyz)
                 placement = before * motion
                 body = _se3(np.eye(3), [a, 0, 0]) * _se3(_rx(alpha), [0, 0, 0])
+            if previous is None:
+                placement = self.base * placement
             joint = pin.JointModelRZ() if link.joint == "revolute" else pin.JointModelPZ()
             parent = model.addJoint(ids[up] if up >= 0 else 0, joint, placement, link.name)
             ids.append(parent)
