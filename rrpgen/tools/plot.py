@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..derive.frames import frames
-from ..derive.kinematics import body_poses, flat, link_poses, tool_pose
+from ..derive.kinematics import body_poses, flat, link_poses, tool_poses
 from ..derive.tape import Tape
 from ..errors import UsageError
 from ..frontends.robot import Robot, as_robot
@@ -49,9 +49,11 @@ class Scene:
 
     ``q``: the configuration; ``frames``: the base frame and every link frame, (n + 1, 4, 4), as
     ``link_poses(q)``;
-    ``tool``: the tool frame (4, 4), as ``forward_kinematics(q)``; ``joints`` (n, 3): the origin
-    of each body frame, a point on the joint's axis; ``axes`` (n, 3): the unit joint axes;
-    ``coms`` (n, 3) and ``masses`` (n,): the bodies' centres of mass and masses.
+    ``tools``: the tool frames (k, 4, 4), as ``forward_kinematics(q)`` (one for a chain), named
+    ``tool_names`` and carried by the bodies ``tool_bodies``; ``parents``: each joint's parent body
+    (-1: the base); ``joints`` (n, 3): the origin of each body frame, a point on the joint's axis;
+    ``axes`` (n, 3): the unit joint axes; ``coms`` (n, 3) and ``masses`` (n,): the bodies' centres
+    of mass and masses.
     """
 
     name: str
@@ -59,11 +61,19 @@ class Scene:
     revolute: tuple[bool, ...]
     q: np.ndarray
     frames: np.ndarray
-    tool: np.ndarray
+    tools: np.ndarray
+    tool_names: tuple[str, ...]
+    tool_bodies: tuple[int, ...]
+    parents: tuple[int, ...]
     joints: np.ndarray
     axes: np.ndarray
     coms: np.ndarray
     masses: np.ndarray
+
+    @property
+    def tool(self) -> np.ndarray:
+        """The first (for a chain, the only) tool frame, (4, 4)."""
+        return self.tools[0]
 
     @property
     def size(self) -> float:
@@ -74,7 +84,7 @@ class Scene:
 
     def points(self) -> np.ndarray:
         """Every point drawn: frame origins, joint points, centres of mass, the tool origin."""
-        return np.vstack([self.frames[:, :3, 3], self.joints, self.coms, self.tool[None, :3, 3]])
+        return np.vstack([self.frames[:, :3, 3], self.joints, self.coms, self.tools[:, :3, 3]])
 
 
 def configuration(robot: Robot, q: str | Sequence[float] | np.ndarray | None = None, label: str = "q") -> np.ndarray:
@@ -116,14 +126,14 @@ def scene(robot: Robot | RobotSpec | str | Path, q: Sequence[float] | np.ndarray
     tape = Tape()
     poses = body_poses(chain, tape, frames(chain, tape))
     links = link_poses(chain, tape, poses)
-    tool = flat(tool_pose(chain, tape, poses))
+    tools = [entry for pose in tool_poses(chain, tape, poses) for entry in flat(pose)]
     bodies = [entry for rotation, origin in poses for entry in (*rotation, *origin)]
-    numbers = tape.evaluate([*links, *tool, *bodies], dict(zip(chain.q, values)))
+    numbers = tape.evaluate([*links, *tools, *bodies], dict(zip(chain.q, values)))
     numbers = np.array([float(value) for value in numbers])
-    n = chain.n
+    n, k = chain.n, len(chain.tool_frames)
     link_frames = numbers[:16 * (n + 1)].reshape(n + 1, 4, 4)
-    tool_frame = numbers[16 * (n + 1):16 * (n + 2)].reshape(4, 4)
-    body = numbers[16 * (n + 2):].reshape(n, 12)
+    tool_frames = numbers[16 * (n + 1):16 * (n + 1 + k)].reshape(k, 4, 4)
+    body = numbers[16 * (n + 1 + k):].reshape(n, 12)
     rotations, origins = body[:, :9].reshape(n, 3, 3), body[:, 9:]
     axes = np.array([rotation @ np.array(joint.axis, dtype=float).reshape(3)
                      for rotation, joint in zip(rotations, chain.joints)])
@@ -131,7 +141,8 @@ def scene(robot: Robot | RobotSpec | str | Path, q: Sequence[float] | np.ndarray
                      for rotation, origin, joint in zip(rotations, origins, chain.joints)])
     masses = np.array([float(joint.mass) for joint in chain.joints])
     return Scene(robot.name, robot.joint_names, tuple(joint.revolute for joint in chain.joints), values,
-                 link_frames, tool_frame, origins, axes, coms.reshape(n, 3), masses)
+                 link_frames, tool_frames, tuple(name for name, _, _ in chain.tool_frames),
+                 tuple(body for _, body, _ in chain.tool_frames), chain.parent, origins, axes, coms.reshape(n, 3), masses)
 
 
 def plot(robot: Robot | RobotSpec | str | Path, path: str | Path,
@@ -194,11 +205,12 @@ def _draw(figure, drawn: Scene, source: str) -> None:
     size = drawn.size
     frame_length, joint_length = 0.13 * size, 0.11 * size
 
-    links = _polyline(drawn)
-    axes3d.plot(*links.T, color=_LINK, linewidth=6, solid_capstyle="round", zorder=1)
+    for links in _polylines(drawn):
+        axes3d.plot(*links.T, color=_LINK, linewidth=6, solid_capstyle="round", zorder=1)
     for frame in drawn.frames:
         _frame(axes3d, frame, frame_length, linewidth=1.8)
-    _frame(axes3d, drawn.tool, frame_length * 1.25, linewidth=3.0)
+    for tool in drawn.tools:
+        _frame(axes3d, tool, frame_length * 1.25, linewidth=3.0)
 
     for point, axis, revolute in zip(drawn.joints, drawn.axes, drawn.revolute):
         ends = np.array([point - joint_length * axis, point + joint_length * axis])
@@ -224,7 +236,8 @@ def _draw(figure, drawn: Scene, source: str) -> None:
                 **label)
     for point, names in _labels(drawn, 0.03 * size):
         axes3d.text(*(point + offset), ", ".join(names), fontsize=9, ha="left", va="bottom", **label)
-    axes3d.text(*(drawn.tool[:3, 3] - offset), "tool", fontsize=8, color="#444444", ha="right", va="top", **label)
+    for tool, name in zip(drawn.tools, drawn.tool_names):
+        axes3d.text(*(tool[:3, 3] - offset), name, fontsize=8, color="#444444", ha="right", va="top", **label)
 
     centre = (np.min(drawn.points(), axis=0) + np.max(drawn.points(), axis=0)) / 2
     half = 0.5 * size + frame_length * 1.3
@@ -267,17 +280,27 @@ def _frame(axes3d, frame: np.ndarray, length: float, linewidth: float) -> None:
         axes3d.plot(*np.array([origin, end]).T, color=colour, linewidth=linewidth, zorder=3)
 
 
-def _polyline(drawn: Scene) -> np.ndarray:
-    """Base, then per joint its point and its link frame's origin, then the tool: repeats left out."""
-    points = [drawn.frames[0, :3, 3]]
-    for point, frame in zip(drawn.joints, drawn.frames[1:]):
-        points += [point, frame[:3, 3]]
-    points.append(drawn.tool[:3, 3])
-    kept = [points[0]]
-    for point in points[1:]:
-        if np.linalg.norm(point - kept[-1]) > 1e-9 * drawn.size:
-            kept.append(point)
-    return np.array(kept)
+def _polylines(drawn: Scene) -> list[np.ndarray]:
+    """The links as polylines: for a chain one, base, then per joint its point and its link frame's
+    origin, then the tool; for a tree one from each body's parent frame through its joint to its own
+    frame, and one to each tool; repeats left out."""
+    if drawn.parents == tuple(range(-1, len(drawn.parents) - 1)) and len(drawn.tools) == 1:
+        points = [drawn.frames[0, :3, 3]]
+        for point, frame in zip(drawn.joints, drawn.frames[1:]):
+            points += [point, frame[:3, 3]]
+        lines = [[*points, drawn.tool[:3, 3]]]
+    else:
+        lines = [[drawn.frames[up + 1, :3, 3], point, drawn.frames[i + 1, :3, 3]]
+                 for i, (up, point) in enumerate(zip(drawn.parents, drawn.joints))]
+        lines += [[drawn.frames[body + 1, :3, 3], tool[:3, 3]] for body, tool in zip(drawn.tool_bodies, drawn.tools)]
+    result = []
+    for points in lines:
+        kept = [points[0]]
+        for point in points[1:]:
+            if np.linalg.norm(point - kept[-1]) > 1e-9 * drawn.size:
+                kept.append(point)
+        result.append(np.array(kept))
+    return result
 
 
 def _labels(drawn: Scene, near: float) -> list[tuple[np.ndarray, list[str]]]:

@@ -206,3 +206,28 @@ def test_without_matplotlib_the_error_says_what_to_install(capsys, tmp_path, mon
         monkeypatch.delitem(sys.modules, name)
     monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib raises ImportError
     refused(capsys, tmp_path, ["--plot", str(tmp_path / "robot.png")], "pip install 'rrpgen[plot]'")
+
+
+def test_a_tree_is_drawn_with_a_frame_at_each_leaf(tmp_path):
+    """A tree: links from each body's parent, a tool frame at each leaf, as the module's kinematics."""
+    from support import ROOT
+
+    tree = ROOT / "examples" / "twin_rrp.yaml"
+    q = np.linspace(-0.6, 0.6, 7)
+    drawn = scene(tree, q)
+    assert drawn.tools.shape == (2, 4, 4) and drawn.tool_names == ("left3", "right3")
+    assert drawn.parents == (-1, 0, 1, 2, 0, 4, 5)
+    path = tmp_path / "tree.png"
+    plot(tree, path, q)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.slow
+def test_the_drawn_tree_is_the_modules(tmp_path):
+    from support import ROOT
+
+    tree = ROOT / "examples" / "twin_rrp.yaml"
+    module, q = rrpgen.build(tree), np.linspace(-0.6, 0.6, 7)
+    drawn = scene(tree, q)
+    np.testing.assert_allclose(drawn.tools, module.forward_kinematics(q), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(drawn.frames, module.link_poses(q), rtol=0, atol=1e-12)
