@@ -10,6 +10,7 @@ import functools
 import hashlib
 import tempfile
 import time
+from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -97,14 +98,31 @@ def generate(robot: Robot | RobotSpec | str | Path, options: Options = Options()
     return kernels, _stage(progress, timings, "emit", emit, kernels, robot.key)
 
 
+KEPT_KERNELS = 16
+"""Kernels derived in this process that are kept for the next back end or build of the same robot."""
+
+_derived: OrderedDict[tuple, Kernels] = OrderedDict()
+
+
 def _kernels(robot: Robot, runtime: tuple[str, ...], options: Options, progress: Progress | None,
              timings: list[tuple[str, float]]) -> Kernels:
-    """The kernels of ``robot`` with the ``runtime`` parameters (as ``Robot.runtime_parameters`` gave them)."""
+    """The kernels of ``robot`` with the ``runtime`` parameters (as ``Robot.runtime_parameters`` gave
+    them); derived once per process for the same robot and options (the C module, then the CasADi,
+    JAX or PyTorch package of it, share one derivation), the last ``KEPT_KERNELS`` kept."""
+    key = (robot.key, robot.name, runtime, options)
+    if key in _derived:
+        _derived.move_to_end(key)
+        timings.append(("derived earlier in this process", 0.0))
+        return _derived[key]
     chain = _stage(progress, timings, "model", robot.numeric, runtime)
     if options.regressor:
         _check_regressor_inputs(chain)
     dynamics = _stage(progress, timings, "dynamics", derive, chain, options.method, options.regressor, options.derivatives)
-    return _stage(progress, timings, "optimize", optimize, dynamics, options.cse, options.terms)
+    kernels = _stage(progress, timings, "optimize", optimize, dynamics, options.cse, options.terms)
+    _derived[key] = kernels
+    while len(_derived) > KEPT_KERNELS:
+        _derived.popitem(last=False)
+    return kernels
 
 
 def _stage(progress: Progress | None, timings: list[tuple[str, float]], label: str, function, *args):
