@@ -24,8 +24,6 @@ from rrpgen.compiler import Options, build_casadi, derive_kernels  # noqa: E402
 from rrpgen.frontends.robot import load_robot  # noqa: E402
 from rrpgen.packages import import_package  # noqa: E402
 
-pytestmark = pytest.mark.xdist_group("casadi")  # its module fixtures are work no cache shares: one worker
-
 RRP = ROOT / "examples" / "rrp.yaml"
 MPC = ROOT / "examples" / "mpc_rrp.py"
 EVERYTHING = {"derivatives": True, "terms": True, "regressor": True}

@@ -32,7 +32,7 @@ import rrpgen
 from rrpgen.compiler import generate
 from rrpgen.frontends.robot import load_robot
 
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("simd")]  # compilers, sanitizers and every instruction set
+pytestmark = pytest.mark.slow  # compilers, sanitizers and every instruction set
 
 GCC = shutil.which("gcc")
 TOLERANCE = 1e-13

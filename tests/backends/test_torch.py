@@ -22,8 +22,6 @@ from rrpgen.compiler import Options, build_torch, derive_kernels  # noqa: E402
 from rrpgen.frontends.robot import load_robot  # noqa: E402
 from rrpgen.packages import import_package  # noqa: E402
 
-pytestmark = pytest.mark.xdist_group("torch")  # its module fixtures are work no cache shares: one worker
-
 RRP = ROOT / "examples" / "rrp.yaml"
 TWIN = ROOT / "examples" / "twin_rrp.yaml"
 EVERYTHING = {"derivatives": True, "terms": True, "regressor": True}

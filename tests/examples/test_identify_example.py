@@ -11,8 +11,6 @@ import sys
 import pytest
 from support import ROOT
 
-pytestmark = pytest.mark.xdist_group("identify_example")  # its module fixtures are work no cache shares: one worker
-
 SCRIPT = ROOT / "examples" / "identify.py"
 HAVE_MATPLOTLIB = importlib.util.find_spec("matplotlib") is not None
 PLOTS = ("identify_validation_torques.png", "identify_parameter_errors.png")

@@ -38,7 +38,7 @@ import rrpgen
 from rrpgen.compiler import generate
 from rrpgen.frontends.robot import load_robot
 
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("sanitizers")]  # compilers, sanitizers and every instruction set
+pytestmark = pytest.mark.slow  # compilers, sanitizers and every instruction set
 
 GCC = shutil.which("gcc")
 SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer"]

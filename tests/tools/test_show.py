@@ -15,8 +15,6 @@ from rrpgen import cli
 from rrpgen.frontends.spec import load_spec
 from rrpgen.tools.show import model, render, show
 
-pytestmark = pytest.mark.xdist_group("show")  # its module fixtures are work no cache shares: one worker
-
 RRP = ROOT / "examples" / "rrp.yaml"
 R = dict(real=True)
 theta1, theta2, d3 = sympy.symbols("theta1 theta2 d3", **R)
