@@ -10,16 +10,14 @@ Python float.  Output is deterministic.
 
 from __future__ import annotations
 
-import json
 import math
-import textwrap
 from dataclasses import dataclass
 
 import sympy
 from sympy.printing.pycode import PythonCodePrinter
 
 from ..kernels.optimize import Kernel, Kernels
-from .common import ArithmeticPrinting
+from .common import PythonPrinting, python_literal
 
 CALLS = {"sin": "sin", "cos": "cos", "sign": "sign", "Abs": "abs", "tan": "tan", "exp": "exp", "log": "log"}
 """The array namespace's function for each sympy function a kernel may hold (sin, cos and sign occur today)."""
@@ -31,56 +29,30 @@ def local_name(text: str) -> str:
     return f"{array}_{index}"
 
 
-class ArrayPrinter(ArithmeticPrinting, PythonCodePrinter):
+class ArrayPrinter(PythonPrinting, PythonCodePrinter):
     """Python over the array namespace ``module`` (``jnp``, ``torch``): inputs by their local names
     (``q_0``), exact float literals (``repr``), integer powers as products, NaN and infinity as
-    ``math.nan`` and ``math.inf``.  Products and powers are written as the C back end writes them."""
+    ``math.nan`` and ``math.inf``, a function or power of numbers alone as its value.  Products
+    and powers are written as the C back end writes them."""
+
+    nan, inf = "math.nan", "math.inf"
 
     def __init__(self, names: dict[sympy.Symbol, str], module: str):
         super().__init__({"strict": False})
         self.names = {symbol: local_name(text) for symbol, text in names.items()}
-        self.module = module
+        self.backend = module
+        self.calls = {function: f"{module}.{name}" for function, name in CALLS.items()}
         self.sqrt, self.power = f"{module}.sqrt", f"{module}.pow" if module == "torch" else f"{module}.power"
 
     def _print(self, expr, **kwargs) -> str:
         if isinstance(expr, (sympy.Function, sympy.Pow)) and not expr.free_symbols:
             return self.literal(float(expr))
-        if isinstance(expr, sympy.Function):
-            return self._print_call(expr)
         return super()._print(expr, **kwargs)
-
-    def _print_call(self, expr: sympy.Function) -> str:
-        name = CALLS.get(type(expr).__name__)
-        if name is None:
-            raise TypeError(f"the {self.module} back end cannot print {type(expr).__name__}")
-        return f"{self.module}.{name}({', '.join(self._print(arg) for arg in expr.args)})"
-
-    @staticmethod
-    def literal(value: float) -> str:
-        return literal(value)
-
-    def _print_NaN(self, expr) -> str:
-        return "math.nan"
-
-    def _print_Infinity(self, expr) -> str:
-        return "math.inf"
-
-    def _print_NegativeInfinity(self, expr) -> str:
-        return "-math.inf"
-
-    def _print_NumberSymbol(self, expr) -> str:
-        return literal(float(expr))
-
-    _print_Exp1 = _print_NumberSymbol
 
 
 def literal(value: float) -> str:
     """A Python float literal that reads back as exactly ``value`` (``math.nan``, ``math.inf`` if not finite)."""
-    if math.isnan(value):
-        return "math.nan"
-    if math.isinf(value):
-        return "math.inf" if value > 0 else "-math.inf"
-    return repr(value)
+    return python_literal(value, ArrayPrinter.nan, ArrayPrinter.inf)
 
 
 @dataclass(frozen=True)
@@ -148,21 +120,3 @@ def _function(kernels: Kernels, kernel: Kernel, module: str) -> Function:
         temps=tuple((symbol.name, printer.doprint(expr)) for symbol, expr in kernel.temps),
         ops=kernel.ops,
     )
-
-
-def strings(items) -> str:
-    """A Python tuple of strings, written with double quotes: ``("q", "qd")``, ``("q",)``, ``()``."""
-    texts = [json.dumps(str(item)) for item in items]
-    return f"({texts[0]},)" if len(texts) == 1 else f"({', '.join(texts)})"
-
-
-def wrapped(names: list[str]) -> str:
-    """The items of ``__all__``, quoted and wrapped at 100 columns under ``__all__ = [``."""
-    return "\n           ".join(textwrap.wrap(", ".join(json.dumps(name) for name in names), 88))
-
-
-def exported(kernels: Kernels, names: list[str]) -> str:
-    """``__all__`` of a package: the functions ``names``, then the robot's constants."""
-    return wrapped([*names, "n", "joint_names", *(("frame_names",) if len(kernels.frame_names) > 1 else ()),
-                    "parameter_names", "parameter_values", "inertial_parameter_names", "inertial_parameters",
-                    *(("base_parameter_names", "base_parameter_map") if kernels.base_parameter_names else ())])

@@ -6,6 +6,9 @@ generated package's preamble and constants come from."""
 
 from __future__ import annotations
 
+import json
+import math
+import textwrap
 from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
@@ -110,3 +113,66 @@ def context(kernels: Kernels, text_hash: str, literal: Callable[[float], str]) -
         "text_hash": text_hash,
         "note": GENERATED_NOTE,
     }
+
+
+class PythonPrinting(ArithmeticPrinting):
+    """A mixin for the Python back ends' printers (CasADi, JAX, PyTorch): math calls spelled by
+    ``calls`` (sympy function name → Python call), numbers as exact ``repr`` literals, NaN and
+    infinity as ``nan`` and ``inf`` (the spellings the generated package defines)."""
+
+    calls: dict[str, str]
+    nan: str
+    inf: str
+    backend: str
+
+    def _print(self, expr, **kwargs) -> str:
+        if isinstance(expr, sympy.Function):
+            return self._print_call(expr)
+        return super()._print(expr, **kwargs)
+
+    def _print_call(self, expr: sympy.Function) -> str:
+        name = self.calls.get(type(expr).__name__)
+        if name is None:
+            raise TypeError(f"the {self.backend} back end cannot print {type(expr).__name__}")
+        return f"{name}({', '.join(self._print(arg) for arg in expr.args)})"
+
+    def literal(self, value: float) -> str:
+        return python_literal(value, self.nan, self.inf)
+
+    def _print_NaN(self, expr) -> str:
+        return self.nan
+
+    def _print_Infinity(self, expr) -> str:
+        return self.inf
+
+    def _print_NegativeInfinity(self, expr) -> str:
+        return f"-{self.inf}"
+
+    def _print_NumberSymbol(self, expr) -> str:
+        return self.literal(float(expr))
+
+    _print_Exp1 = _print_NumberSymbol
+
+
+def python_literal(value: float, nan: str, inf: str) -> str:
+    """A Python float literal that reads back as exactly ``value``; ``nan``, ``inf`` if not finite."""
+    if math.isnan(value):
+        return nan
+    if math.isinf(value):
+        return inf if value > 0 else f"-{inf}"
+    return repr(value)
+
+
+def strings(items) -> str:
+    """A Python tuple of strings, written with double quotes: ``("q", "qd")``, ``("q",)``, ``()``."""
+    texts = [json.dumps(str(item)) for item in items]
+    return f"({texts[0]},)" if len(texts) == 1 else f"({', '.join(texts)})"
+
+
+def exported(kernels: Kernels, names: list[str]) -> str:
+    """``__all__`` of a Python package: the functions ``names``, then the robot's constants, quoted
+    and wrapped at 100 columns under ``__all__ = [``."""
+    items = [*names, "n", "joint_names", *(("frame_names",) if len(kernels.frame_names) > 1 else ()),
+             "parameter_names", "parameter_values", "inertial_parameter_names", "inertial_parameters",
+             *(("base_parameter_names", "base_parameter_map") if kernels.base_parameter_names else ())]
+    return "\n           ".join(textwrap.wrap(", ".join(json.dumps(name) for name in items), 88))

@@ -17,23 +17,20 @@ A kernel with several results (``terms``, the derivatives) has one output per re
 
 from __future__ import annotations
 
-import json
-import math
-import textwrap
 from dataclasses import dataclass
 
 import sympy
 from sympy.printing.pycode import PythonCodePrinter
 
 from ...kernels.optimize import Kernel, Kernels
-from ..common import ArithmeticPrinting, context, templates
+from ..common import PythonPrinting, context, exported, python_literal, strings, templates
 
 CALLS = {"sin": "ca.sin", "cos": "ca.cos", "sign": "ca.sign", "Abs": "ca.fabs", "tan": "ca.tan", "exp": "ca.exp",
          "log": "ca.log"}
 """The casadi function for each sympy function a kernel may hold (sin, cos and sign occur today)."""
 
 
-class CasadiPrinter(ArithmeticPrinting, PythonCodePrinter):
+class CasadiPrinter(PythonPrinting, PythonCodePrinter):
     """Python over casadi for kernel expressions: inputs as elements of the SX input vectors (``q[0]``),
     exact float literals (``repr``), integer powers as products, NaN as ``_NAN`` (the package's
     ``float("nan")``: casadi has no ``nan`` constant), infinity as ``ca.inf``.
@@ -42,48 +39,16 @@ class CasadiPrinter(ArithmeticPrinting, PythonCodePrinter):
     same operations in the same order."""
 
     sqrt, power = "ca.sqrt", "ca.power"
+    calls, nan, inf, backend = CALLS, "_NAN", "ca.inf", "CasADi"
 
     def __init__(self, names: dict[sympy.Symbol, str]):
         super().__init__({"strict": False})
         self.names = names
 
-    def _print(self, expr, **kwargs) -> str:
-        if isinstance(expr, sympy.Function):
-            return self._print_call(expr)
-        return super()._print(expr, **kwargs)
-
-    def _print_call(self, expr: sympy.Function) -> str:
-        name = CALLS.get(type(expr).__name__)
-        if name is None:
-            raise TypeError(f"the CasADi back end cannot print {type(expr).__name__}")
-        return f"{name}({', '.join(self._print(arg) for arg in expr.args)})"
-
-    @staticmethod
-    def literal(value: float) -> str:
-        return literal(value)
-
-    def _print_NaN(self, expr) -> str:
-        return "_NAN"
-
-    def _print_Infinity(self, expr) -> str:
-        return "ca.inf"
-
-    def _print_NegativeInfinity(self, expr) -> str:
-        return "-ca.inf"
-
-    def _print_NumberSymbol(self, expr) -> str:
-        return literal(float(expr))
-
-    _print_Exp1 = _print_NumberSymbol
-
 
 def literal(value: float) -> str:
     """A Python float literal that reads back as exactly ``value`` (``_NAN``, ``ca.inf`` if not finite)."""
-    if math.isnan(value):
-        return "_NAN"
-    if math.isinf(value):
-        return "ca.inf" if value > 0 else "-ca.inf"
-    return repr(value)
+    return python_literal(value, CasadiPrinter.nan, CasadiPrinter.inf)
 
 
 @dataclass(frozen=True)
@@ -124,25 +89,11 @@ def emit(kernels: Kernels, text_hash: str) -> dict[str, str]:
     values = context(kernels, text_hash, literal) | {
         "package": package_name(kernels),
         "functions": functions,
-        "exported": _wrapped([*(f.name for f in functions), "n", "joint_names", *(("frame_names",) if len(kernels.frame_names) > 1 else ()),
-                              "parameter_names", "parameter_values",
-                              "inertial_parameter_names", "inertial_parameters",
-                              *(("base_parameter_names", "base_parameter_map") if kernels.base_parameter_names else ())]),
+        "exported": exported(kernels, [f.name for f in functions]),
     }
     environment = templates("casadi")
-    environment.filters["strings"] = _strings
+    environment.filters["strings"] = strings
     return {"__init__.py": environment.get_template("__init__.py.jinja").render(values)}
-
-
-def _strings(items) -> str:
-    """A Python tuple of strings, written with double quotes: ``("q", "qd")``, ``("q",)``, ``()``."""
-    texts = [json.dumps(str(item)) for item in items]
-    return f"({texts[0]},)" if len(texts) == 1 else f"({', '.join(texts)})"
-
-
-def _wrapped(names: list[str]) -> str:
-    """The items of ``__all__``, quoted and wrapped at 100 columns under ``__all__ = [``."""
-    return "\n           ".join(textwrap.wrap(", ".join(json.dumps(name) for name in names), 88))
 
 
 def _function(kernels: Kernels, kernel: Kernel) -> Function:

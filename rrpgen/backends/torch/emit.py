@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from ...kernels.optimize import Kernels
 from .. import arrays
-from ..common import context, templates
+from ..common import context, exported, strings, templates
 
 
 def package_name(kernels: Kernels) -> str:
@@ -30,8 +30,8 @@ def emit(kernels: Kernels, text_hash: str) -> dict[str, str]:
     values = context(kernels, text_hash, arrays.literal) | {
         "package": package_name(kernels),
         "functions": functions,
-        "exported": arrays.exported(kernels, [f.name for f in functions]),
+        "exported": exported(kernels, [f.name for f in functions]),
     }
     environment = templates("torch")
-    environment.filters["strings"] = arrays.strings
+    environment.filters["strings"] = strings
     return {"__init__.py": environment.get_template("__init__.py.jinja").render(values)}
