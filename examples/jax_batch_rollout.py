@@ -19,8 +19,8 @@ mode) and runs them slowly (about 20,000 states/s against 300,000 for C and 800,
 jax 0.10 on a 2-core AMD EPYC, 2026-12-17; see benchmarks/accelerators.py), while M, C and g,
 whose many outputs XLA fuses into many small loops, compile and run fast.
 
-    python examples/jax_batch_rollout.py                     # 4096 rollouts of 0.2 s
-    python examples/jax_batch_rollout.py --batch 256 --steps 200
+    python examples/jax_batch_rollout.py                     # 256 rollouts of 0.2 s
+    python examples/jax_batch_rollout.py --batch 4096 --steps 200
 
 Prints the loss, its gradient and how long each part took; one gradient step along it must lower
 the loss (exit status 1 if not).  Needs jax (``pip install '.[jax]'``) and writes the package
@@ -92,7 +92,7 @@ def build(out: Path):
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--batch", type=int, default=4096, help="rollouts (default 4096)")
+    parser.add_argument("--batch", type=int, default=256, help="rollouts (default 256)")
     parser.add_argument("--steps", type=int, default=100, help="steps of 2 ms (default 100)")
     args = parser.parse_args(argv)
 

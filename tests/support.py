@@ -41,6 +41,13 @@ def assert_matches_single(row, single, mass=None, what: str = "") -> None:
     assert error <= SIMD_TOLERANCE, f"{what}: {error:.2e} from the single call"
 
 
+def assert_close(value, reference, tolerance=1e-10) -> None:
+    """|value - reference| <= tolerance * max(1, |reference|), elementwise at the largest."""
+    value, reference = np.asarray(value), np.asarray(reference)
+    scale = max(1.0, float(np.max(np.abs(reference))))
+    assert np.max(np.abs(value - reference)) <= tolerance * scale, (value, reference)
+
+
 def assert_refused(capsys, path: Path, expected: str, source: Path | None = None) -> None:
     """``rrpgen build path`` exits 1 with one error line naming ``source`` (default ``path``) and
     containing ``expected``, prints nothing else and writes nothing."""

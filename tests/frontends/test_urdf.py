@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 import sympy
-from support import ROOT, assert_refused
+from support import ROOT, assert_close, assert_refused
 
 import rrpgen
 from rrpgen.cli import main
@@ -90,12 +90,6 @@ def random_urdf(seed: int) -> tuple[str, dict[str, float], list[str]]:
 def states(n: int, count: int = 6, seed: int = 1):
     rng = np.random.default_rng(seed)
     return (rng.uniform(-np.pi, np.pi, (count, n)), rng.uniform(-2, 2, (count, n)), rng.uniform(-3, 3, (count, n)))
-
-
-def assert_close(value, reference, tolerance=1e-10):
-    value, reference = np.asarray(value), np.asarray(reference)
-    scale = max(1.0, float(np.max(np.abs(reference))))
-    assert np.max(np.abs(value - reference)) <= tolerance * scale, (value, reference)
 
 
 def agree_with_pinocchio(module, oracle):

@@ -1,0 +1,94 @@
+"""Robot descriptions as published: every URDF of example-robot-data (the robots Pinocchio and
+Crocoddyl are tested on) is read, or refused with one line naming the file and what is wrong, never
+a traceback; and the arms and a quadruped built from them agree with Pinocchio's own reading of
+the same files.  ``RRPGEN_SWEEP=all`` builds every readable robot of at most 12 joints instead of
+the sample (minutes per tree)."""
+
+from __future__ import annotations
+
+import os
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+import pytest
+from support import assert_close
+
+import rrpgen
+from rrpgen.errors import RrpgenError
+from rrpgen.frontends.robot import load_robot
+from rrpgen.testing.pinocchio import PinocchioUrdf
+
+
+def _urdfs() -> dict[str, Path]:
+    """The URDFs of the installed example-robot-data, by their path below ``robots/``."""
+    try:
+        files = metadata.distribution("example-robot-data").files or []
+    except metadata.PackageNotFoundError:
+        return {}
+    found = {}
+    for file in files:
+        text = str(file)
+        if text.endswith(".urdf") and "/robots/" in text:
+            found[text.split("/robots/", 1)[1]] = Path(file.locate())
+    return dict(sorted(found.items()))
+
+
+URDFS = _urdfs()
+pytestmark = pytest.mark.skipif(not URDFS, reason="example-robot-data is not installed (pip install '.[test]')")
+SAMPLE = ("ur_description/urdf/ur5_robot.urdf", "z1_description/urdf/z1.urdf", "xarm_description/urdf/xarm7.urdf",
+          "so_arm_description/urdf/so101.urdf", "double_pendulum_description/urdf/double_pendulum_continuous.urdf",
+          "solo_description/robots/solo.urdf")
+"""Built and compared with Pinocchio: arms of four makers, a pendulum of continuous joints, a quadruped tree."""
+
+
+def test_the_package_holds_the_published_robots():
+    assert len(URDFS) >= 60
+    assert set(SAMPLE) <= set(URDFS)
+
+
+@pytest.mark.parametrize("name", list(URDFS))
+def test_every_published_urdf_is_read_or_refused_in_one_line(name):
+    try:
+        robot = load_robot(URDFS[name])
+    except RrpgenError as error:
+        message = str(error)
+        assert "\n" not in message and str(URDFS[name]) in message
+        return
+    oracle = PinocchioUrdf(URDFS[name].read_text())  # the whole tree on a fixed base, as rrpgen reads it
+    assert robot.joint_names == oracle.joint_names
+    assert robot.n == oracle.n
+
+
+def _agree(module, oracle, seed: int = 0) -> None:
+    rng = np.random.default_rng(seed)
+    for _ in range(3):
+        q, qd, qdd = rng.uniform(-1.2, 1.2, (3, module.n))
+        assert_close(module.M(q), oracle.M(q))
+        assert_close(module.g(q), oracle.g(q))
+        assert_close(module.C(q, qd) @ qd, oracle.Cqd(q, qd))
+        tau = oracle.tau(q, qd, qdd)
+        assert_close(module.inverse_dynamics(q, qd, qdd), tau)
+        assert_close(module.forward_dynamics(q, qd, tau), qdd)
+
+
+def _built() -> list[str]:
+    if os.environ.get("RRPGEN_SWEEP") != "all":
+        return list(SAMPLE)
+    names = []
+    for name, path in URDFS.items():
+        try:
+            if load_robot(path).n <= 12:
+                names.append(name)
+        except RrpgenError:
+            pass
+    return names
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", _built())
+def test_published_robots_agree_with_pinocchios_reading(name):
+    module = rrpgen.build(URDFS[name])
+    oracle = PinocchioUrdf(URDFS[name].read_text())
+    assert module.joint_names == oracle.joint_names
+    _agree(module, oracle)
