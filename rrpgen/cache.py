@@ -5,6 +5,11 @@ depends on, with a manifest of its files' sizes and digests beside it; it is wri
 folder and renamed into place, under a file lock, so two processes building the same robot at once
 both end with one complete package.  An entry is served only if its files match the manifest; a
 cache folder that cannot be written falls back to a build in a temporary folder.
+
+Below them, ``<cache>/objects/`` keeps compiled translation units by the hash of what they are
+compiled from (``cached_object``, ``store_object``): a build that changes one kernel compiles only
+that kernel.  Each object's name carries its own digest, checked on every use, and it is renamed
+into place whole, so a damaged or half-written object is never linked.
 """
 
 from __future__ import annotations
@@ -143,11 +148,14 @@ def _write_entry(name: str, write: Writer, entry: Path) -> None:
 
 
 def _remove_abandoned(root: Path, prefix: str) -> None:
-    """Remove staging folders ``prefix<pid>-*`` whose process is gone (a build that was killed)."""
-    for folder in root.glob(prefix + "*"):
-        pid = folder.name[len(prefix):].split("-")[0]
+    """Remove staging folders and files ``prefix<pid>-*`` whose process is gone (a build that was killed)."""
+    for path in root.glob(prefix + "*"):
+        pid = path.name[len(prefix):].split("-")[0]
         if pid.isdigit() and not _alive(int(pid)):
-            shutil.rmtree(folder, ignore_errors=True)
+            if path.is_dir():
+                shutil.rmtree(path, ignore_errors=True)
+            else:
+                path.unlink(missing_ok=True)
 
 
 def _alive(pid: int) -> bool:
@@ -170,3 +178,46 @@ def locked(path: Path) -> Iterator[None]:
             yield
         finally:
             fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def objects_root() -> Path:
+    """Where compiled translation units are kept: ``<cache_root()>/objects``."""
+    return cache_root() / "objects"
+
+
+def cached_object(key: str) -> Path | None:
+    """The object file compiled for ``key``, if the cache holds one whose content matches the
+    digest in its name (a damaged one is removed)."""
+    folder = objects_root() / key[:2]
+    for path in folder.glob(f"{key}-*.o") if folder.is_dir() else ():
+        try:
+            if hashlib.sha256(path.read_bytes()).hexdigest()[:32] == path.stem.rsplit("-", 1)[1]:
+                return path
+            path.unlink()
+        except OSError:
+            pass
+    return None
+
+
+def store_object(key: str, compiled: Path) -> Path | None:
+    """Keep the object file ``compiled`` for ``key``; give its path in the cache, or None if the
+    cache cannot be written (the build then links ``compiled`` itself)."""
+    folder = objects_root() / key[:2]
+    try:
+        content = compiled.read_bytes()
+        final = folder / f"{key}-{hashlib.sha256(content).hexdigest()[:32]}.o"
+        folder.mkdir(parents=True, exist_ok=True)
+        _remove_abandoned(folder, f".{key[:16]}-")
+        handle, temporary = tempfile.mkstemp(prefix=f".{key[:16]}-{os.getpid()}-", dir=folder)
+        try:
+            with os.fdopen(handle, "wb") as out:
+                out.write(content)
+                out.flush()
+                os.fsync(out.fileno())
+            os.replace(temporary, final)
+        finally:
+            if os.path.exists(temporary):
+                os.unlink(temporary)
+        return final
+    except OSError:
+        return None

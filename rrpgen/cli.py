@@ -244,6 +244,9 @@ def _summary(result: Result, target: Path) -> str:
         total = sum(seconds for _, seconds in result.timings)
         stages = ", ".join(f"{label} {seconds:.2f} s" for label, seconds in result.timings)
         lines.append(f"  stages: {stages}; total {total:.2f} s")
+        if result.units:
+            compiled, units = result.units
+            lines.append(f"  C units: {compiled} of {units} compiled, {units - compiled} from the object cache")
         width = max(len(kernel.name) for kernel in result.kernels.kernels)
         lines.append(f"  {'kernel':<{width}} {'operations':>10}")
         for kernel in result.kernels.kernels:

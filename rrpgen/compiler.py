@@ -65,6 +65,7 @@ class Result:
     timings: list[tuple[str, float]] = field(default_factory=list)
     kernels: Kernels | None = None
     cache_notes: tuple[str, ...] = ()
+    units: tuple[int, int] | None = None  # C translation units (compiled, in all); the rest came from the object cache
 
     def warnings(self, module=None) -> list[str]:
         """The cache's and the front end's warnings, and one if M(q) is singular: of the built C
@@ -184,11 +185,12 @@ def build(robot: Robot | RobotSpec | str | Path, options: Options = Options(), p
     if progress:
         progress("build")
     start = time.perf_counter()
-    package, fallback = cache.store(robot.name, key, functools.partial(c_build.compile_package, sources),
+    counts: list[tuple[int, int]] = []
+    package, fallback = cache.store(robot.name, key, functools.partial(c_build.compile_package, sources, counts),
                                     replace=force or lookup.damage is not None, required=required)
     timings.append(("build", time.perf_counter() - start))
     cache_notes = tuple(note for note in (lookup.damage, fallback) if note)
-    return Result(robot, package, key, False, timings, kernels, cache_notes)
+    return Result(robot, package, key, False, timings, kernels, cache_notes, counts[-1] if counts else None)
 
 
 PYTHON_BACK_ENDS = {"casadi": casadi_emit, "jax": jax_emit, "torch": torch_emit}

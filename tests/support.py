@@ -48,6 +48,16 @@ def assert_close(value, reference, tolerance=1e-10) -> None:
     assert np.max(np.abs(value - reference)) <= tolerance * scale, (value, reference)
 
 
+def assert_whole_objects(cache: Path) -> None:
+    """Every object file in the object cache under ``cache`` matches the digest in its name."""
+    import hashlib
+
+    objects = [p for p in (cache / "objects").rglob("*.o")]
+    assert objects
+    for path in objects:
+        assert hashlib.sha256(path.read_bytes()).hexdigest()[:32] == path.stem.rsplit("-", 1)[1], path
+
+
 def assert_refused(capsys, path: Path, expected: str, source: Path | None = None) -> None:
     """``rrpgen build path`` exits 1 with one error line naming ``source`` (default ``path``) and
     containing ``expected``, prints nothing else and writes nothing."""

@@ -16,12 +16,12 @@ from rrpgen.compiler import source_fingerprint
 PACKAGE = ROOT / "rrpgen"
 
 LAYERS = [
-    {"_version", "errors", "arithmetic", "model"},
+    {"_version", "errors", "arithmetic", "model", "cache"},
     {"frontends"},
     {"derive"},
     {"kernels"},
     {"backends"},
-    {"cache", "packages"},
+    {"packages"},
     {"compiler", "remote"},
     {"tools", "testing"},
     {"cli", "__init__", "__main__"},
@@ -93,7 +93,8 @@ def test_the_back_ends_read_only_the_kernels_and_their_common_module():
         if name.startswith("rrpgen.backends.casadi"):
             assert not any(t.startswith("rrpgen.backends.c.") or t == "rrpgen.backends.c" for t in targets), name
         if name.startswith("rrpgen.backends"):
-            allowed = ("rrpgen.backends", "rrpgen.kernels", "rrpgen.arithmetic", "rrpgen._version", "rrpgen.errors")
+            allowed = ("rrpgen.backends", "rrpgen.kernels", "rrpgen.arithmetic", "rrpgen._version", "rrpgen.errors",
+                       "rrpgen.cache")
             assert all(t.startswith(allowed) for t in targets), (name, targets)
 
 

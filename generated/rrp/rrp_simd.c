@@ -16,9 +16,6 @@
  * kernel (no contraction in ISO C mode); sin and cos are the branch-free rrpgen_sin and rrpgen_cos
  * below, within 1 ulp of libm's, so a batch agrees with single calls to about 1e-15 relative, not
  * bit for bit.
- *
- * The kernels are in 4 parts of about equal size: the extension compiles this file once per part,
- * in parallel, with -DRRPGEN_SIMD_PART=0 .. 3; without RRPGEN_SIMD_PART, one compile has them all.
  */
 #ifndef RRPGEN_SIMD
 #error "rrp_simd.c needs -DRRPGEN_SIMD (and -fopenmp-simd); without it, rrp.c has the batch functions"
@@ -247,7 +244,6 @@ RRPGEN_INLINE double rrpgen_cos(double x)
     return rrpgen_trig(x, 1.0);
 }
 
-#if !defined(RRPGEN_SIMD_PART) || RRPGEN_SIMD_PART == 3
 #if 21 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_M_LANES RRPGEN_W
 #elif 21 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
@@ -315,9 +311,7 @@ void rrp_M_batch(size_t count, const double *q, double *M)
         rrp_M(q + 3 * k, M + 9 * k);
     }
 }
-#endif
 
-#if !defined(RRPGEN_SIMD_PART) || RRPGEN_SIMD_PART == 0
 #if 24 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_C_LANES RRPGEN_W
 #elif 24 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
@@ -486,9 +480,7 @@ void rrp_C_batch(size_t count, const double *q, const double *qd, double *C)
         rrp_C(q + 3 * k, qd + 3 * k, C + 9 * k);
     }
 }
-#endif
 
-#if !defined(RRPGEN_SIMD_PART) || RRPGEN_SIMD_PART == 3
 #if 9 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_G_LANES RRPGEN_W
 #elif 9 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
@@ -542,9 +534,7 @@ void rrp_g_batch(size_t count, const double *q, double *g)
         rrp_g(q + 3 * k, g + 3 * k);
     }
 }
-#endif
 
-#if !defined(RRPGEN_SIMD_PART) || RRPGEN_SIMD_PART == 2
 #if 15 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_INVERSE_DYNAMICS_LANES RRPGEN_W
 #elif 15 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
@@ -668,9 +658,7 @@ void rrp_inverse_dynamics_batch(size_t count, const double *q, const double *qd,
         rrp_inverse_dynamics(q + 3 * k, qd + 3 * k, qdd + 3 * k, tau + 3 * k);
     }
 }
-#endif
 
-#if !defined(RRPGEN_SIMD_PART) || RRPGEN_SIMD_PART == 1
 #if 15 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_FORWARD_DYNAMICS_LANES RRPGEN_W
 #elif 15 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
@@ -811,9 +799,7 @@ void rrp_forward_dynamics_batch(size_t count, const double *q, const double *qd,
         rrp_forward_dynamics(q + 3 * k, qd + 3 * k, tau + 3 * k, qdd + 3 * k);
     }
 }
-#endif
 
-#if !defined(RRPGEN_SIMD_PART) || RRPGEN_SIMD_PART == 3
 #if 8 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_KINETIC_ENERGY_LANES RRPGEN_W
 #elif 8 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
@@ -890,9 +876,7 @@ void rrp_kinetic_energy_batch(size_t count, const double *q, const double *qd, d
         rrp_kinetic_energy(q + 3 * k, qd + 3 * k, T + 1 * k);
     }
 }
-#endif
 
-#if !defined(RRPGEN_SIMD_PART) || RRPGEN_SIMD_PART == 2
 #if 5 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_POTENTIAL_ENERGY_LANES RRPGEN_W
 #elif 5 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
@@ -941,9 +925,7 @@ void rrp_potential_energy_batch(size_t count, const double *q, double *P)
         rrp_potential_energy(q + 3 * k, P + 1 * k);
     }
 }
-#endif
 
-#if !defined(RRPGEN_SIMD_PART) || RRPGEN_SIMD_PART == 2
 #if 35 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_FORWARD_KINEMATICS_LANES RRPGEN_W
 #elif 35 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
@@ -1016,9 +998,7 @@ void rrp_forward_kinematics_batch(size_t count, const double *q, double *T)
         rrp_forward_kinematics(q + 3 * k, T + 16 * k);
     }
 }
-#endif
 
-#if !defined(RRPGEN_SIMD_PART) || RRPGEN_SIMD_PART == 1
 #if 131 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_LINK_POSES_LANES RRPGEN_W
 #elif 131 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
@@ -1140,9 +1120,7 @@ void rrp_link_poses_batch(size_t count, const double *q, double *T)
         rrp_link_poses(q + 3 * k, T + 64 * k);
     }
 }
-#endif
 
-#if !defined(RRPGEN_SIMD_PART) || RRPGEN_SIMD_PART == 2
 #if 39 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_JACOBIAN_LANES RRPGEN_W
 #elif 39 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
@@ -1222,9 +1200,7 @@ void rrp_jacobian_batch(size_t count, const double *q, double *J)
         rrp_jacobian(q + 3 * k, J + 18 * k);
     }
 }
-#endif
 
-#if !defined(RRPGEN_SIMD_PART) || RRPGEN_SIMD_PART == 3
 #if 18 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_JACOBIAN_DOT_QD_LANES RRPGEN_W
 #elif 18 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
@@ -1315,4 +1291,3 @@ void rrp_jacobian_dot_qd_batch(size_t count, const double *q, const double *qd, 
         rrp_jacobian_dot_qd(q + 3 * k, qd + 3 * k, a + 6 * k);
     }
 }
-#endif

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from support import ROOT, assert_matches_single, random_arm
+from support import ROOT, assert_matches_single, assert_whole_objects, random_arm
 
 import rrpgen
 from rrpgen.cli import main
@@ -68,8 +68,12 @@ def test_concurrent_builds_of_one_robot(tmp_path):
     outputs = [run.communicate(timeout=300)[0] for run in runs]
     assert all(run.returncode == 0 for run in runs)
     assert len(set(outputs)) == 1
-    builds = [p for p in (tmp_path / "cache").iterdir() if not p.name.startswith(".")]
-    assert len(builds) == 1 and not any(p.name.startswith(".arm42-") and p.is_dir() for p in (tmp_path / "cache").iterdir())
+    cache = tmp_path / "cache"
+    builds = [p for p in cache.iterdir() if not p.name.startswith(".") and p.name != "objects"]
+    assert len(builds) == 1 and not any(p.name.startswith(".arm42-") and p.is_dir() for p in cache.iterdir())
+    objects = sorted((cache / "objects").rglob("*"))
+    assert not [p for p in objects if p.name.startswith(".")]  # no half-written object left
+    assert_whole_objects(cache)
 
 
 def test_cli_build_writes_the_package(tmp_path, capsys):

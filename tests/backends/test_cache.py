@@ -1,5 +1,6 @@
 """The build cache under faults: damaged entries are rebuilt, killed builds leave whole entries or
-none, and a cache that cannot be written falls back or stops with one line."""
+none, and a cache that cannot be written falls back or stops with one line; the object cache below
+it serves unchanged kernels to a changed build, and never a damaged object."""
 
 from __future__ import annotations
 
@@ -11,13 +12,13 @@ import time
 from pathlib import Path
 
 import pytest
-from support import ROOT, random_arm
+from support import ROOT, assert_whole_objects, random_arm
 
 import rrpgen
 from rrpgen.cache import MANIFEST
 from rrpgen.cache import damage as _damage
 from rrpgen.cli import main
-from rrpgen.compiler import build
+from rrpgen.compiler import Options, build
 
 RRP = ROOT / "examples" / "rrp.yaml"
 
@@ -88,6 +89,8 @@ def test_a_killed_build_never_leaves_a_broken_entry(tmp_path):
         child.wait()
         for entry in (p for p in cache.glob("killed-*") if p.is_dir()):
             assert _damage(entry, "killed") is None, (delay, sorted(entry.rglob("*")))
+        if any((cache / "objects").rglob("*.o")):
+            assert_whole_objects(cache)
         if any(cache.glob("killed-*")):
             break  # the build finished before the kill: later kills would hit a cache hit
     done = subprocess.run([sys.executable, "-c", code + "; import rrpgen; print(rrpgen.build(sys.argv[1]).n)", str(spec)],
@@ -95,6 +98,7 @@ def test_a_killed_build_never_leaves_a_broken_entry(tmp_path):
     assert done.returncode == 0 and done.stdout.strip() == "4", done.stderr
     leftovers = [p.name for p in cache.iterdir() if p.name.startswith(".killed-") and p.is_dir()]
     assert not leftovers, leftovers
+    assert not [p for p in (cache / "objects").rglob(".*")], "a killed build's object left half-written"
 
 
 @pytest.mark.slow
@@ -127,3 +131,45 @@ def test_a_full_disk_stops_with_one_line(tmp_path):
     lines = done.stderr.strip().splitlines()
     assert done.returncode == 1 and len(lines) == 1 and lines[0].startswith("rrpgen: error:"), done.stderr
     assert "Traceback" not in done.stderr
+
+
+@pytest.mark.slow
+def test_adding_kernels_compiles_only_them(tmp_path, monkeypatch):
+    """M, C, g ... come from the object cache when --regressor adds its kernels; only the new
+    kernels' units and the fast path (which lists every kernel) are compiled."""
+    monkeypatch.setenv("RRPGEN_CACHE_DIR", str(tmp_path / "cache"))
+    first = build(RRP)
+    compiled, units = first.units
+    assert compiled == units
+    per_kernel = (units - 1) // len(first.kernels.kernels)  # scalar and SIMD, or scalar alone
+    second = build(RRP, Options(regressor=True))
+    added = len(second.kernels.kernels) - len(first.kernels.kernels)  # the regressor and the base regressor
+    assert added == 2 and second.units == (1 + added * per_kernel, units + added * per_kernel)
+    assert_whole_objects(tmp_path / "cache")
+
+
+@pytest.mark.slow
+def test_a_damaged_object_is_compiled_again(tmp_path, monkeypatch):
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("RRPGEN_CACHE_DIR", str(cache))
+    build(RRP)
+    (victim,) = [p for p in (cache / "objects").rglob("*.o")][:1]
+    victim.write_bytes(victim.read_bytes()[:100])
+    result = build(RRP, force=True)
+    assert result.units[0] == 1
+    assert_whole_objects(cache)
+    check = "import sys, rrpgen; print(rrpgen.build(sys.argv[1]).M([0.1, 0.2, 0.3])[0, 0])"
+    done = subprocess.run([sys.executable, "-c", check, str(RRP)], capture_output=True, text=True,
+                          env=dict(os.environ, RRPGEN_CACHE_DIR=str(cache)))
+    assert done.returncode == 0 and float(done.stdout) > 0, done.stderr
+
+
+@pytest.mark.slow
+def test_an_object_cache_that_cannot_be_written_still_builds(tmp_path, monkeypatch):
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    (cache / "objects").write_text("not a folder")
+    monkeypatch.setenv("RRPGEN_CACHE_DIR", str(cache))
+    result = build(RRP)
+    assert result.units[0] == result.units[1] and not result.cache_notes
+    assert build(RRP).cached

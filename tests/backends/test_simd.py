@@ -287,8 +287,7 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
     """Strict C99 without a warning, every lane loop vectorized (gcc's report), and the batch equal
     to the module's single calls within 1e-13; with RRPGEN_W=16 and RRPGEN_SIMD_STACK=20000 the larger
     kernels take half as many lanes (link_poses, 263 doubles a lane), the same again; with RRPGEN_SIMD_STACK=0
-    every kernel keeps the scalar loop and a batch is the single calls bit for bit.  The parts of
-    panda_simd.c, compiled one by one, make the same library as one compile of it."""
+    every kernel keeps the scalar loop and a batch is the single calls bit for bit."""
     if not compiler_takes(["-fopenmp-simd", *flags]):
         pytest.skip(f"gcc does not take {flags}")
     source, simd = panda_sources / "panda.c", panda_sources / "panda_simd.c"
@@ -302,20 +301,12 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
                                                        built.stderr)]
     missed = [line for line in pragmas if not any(line < report <= line + 3 for report in vectorized)]
     assert len(pragmas) == len(kernels(modules["panda"])) and not missed, f"lane loops not vectorized at lines {missed}"
-    halved, plain, parted = (tmp_path / f"libpanda_{label}.so" for label in ("halved", "scalar", "parts"))
+    halved, plain = (tmp_path / f"libpanda_{label}.so" for label in ("halved", "scalar"))
     for path, options in ((halved, ["-DRRPGEN_W=16", "-DRRPGEN_SIMD_STACK=20000"]), (plain, ["-DRRPGEN_SIMD_STACK=0"])):
         subprocess.run([GCC, *STRICT, *flags, *options, "-shared", "-fPIC", "-o", str(path), str(source), str(simd),
                         "-lm"], check=True)
     text = simd.read_text()
     assert "#define PANDA_LINK_POSES_LANES (RRPGEN_W / 2)" in text and "#define PANDA_M_LANES RRPGEN_W" in text
-    parts = sorted({int(part) for part in re.findall(r"RRPGEN_SIMD_PART == (\d+)", text)})
-    assert parts == list(range(4)), parts
-    objects = []
-    for part in parts:
-        objects.append(str(tmp_path / f"part{part}.o"))
-        subprocess.run([GCC, *STRICT, *flags, f"-DRRPGEN_SIMD_PART={part}", "-fPIC", "-c", "-o", objects[-1], str(simd)],
-                       check=True)
-    subprocess.run([GCC, *STRICT, *flags, "-shared", "-fPIC", "-o", str(parted), str(source), *objects, "-lm"], check=True)
 
     module = modules["panda"]
     count = 103
@@ -323,7 +314,7 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
     data["q"][20, 3] = 1e6
     data["qd"][21, 1] = np.nan
     pointer = lambda a: a.ctypes.data_as(ctypes.c_void_p)  # noqa: E731
-    for path, exact in ((library, False), (halved, False), (parted, False), (plain, True)):
+    for path, exact in ((library, False), (halved, False), (plain, True)):
         lib = ctypes.CDLL(str(path))
         for name, inputs in kernels(module).items():
             single = singles(module, name, inputs, data)

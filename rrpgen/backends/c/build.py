@@ -20,8 +20,9 @@ from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
 
+from ...cache import cache_key, cached_object, store_object
 from ...errors import BuildError
-from .emit import Sources
+from .emit import Sources, Unit
 
 COMPILE_FLAGS = ("-O2", "-g0", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter")
 """Flags for the extension: strict on our source; cffi's own wrapper has unused parameters."""
@@ -74,47 +75,47 @@ def required_files(name: str) -> tuple[str, ...]:
     return ("__init__.py", f"_{name}.")
 
 
-def compile_package(sources: Sources, package: Path) -> None:
-    """Write ``sources`` into the new folder ``package`` and compile its extension there."""
+def compile_package(sources: Sources, counts: list[tuple[int, int]], package: Path) -> None:
+    """Write ``sources`` into the new folder ``package`` and compile its extension there; append
+    (units compiled, units in all) to ``counts``."""
     work = package.parent / "build"
-    _compile(sources, package, work)
+    _compile(sources, package, work, counts)
     shutil.rmtree(work)
 
 
-def _compile(sources: Sources, package: Path, work: Path) -> None:
+def _compile(sources: Sources, package: Path, work: Path, counts: list[tuple[int, int]]) -> None:
     """One extension: the cffi module, which also holds the fast path's ``PyInit`` (see ``__init__.py``).
 
-    The generated C files (and each part of ``<name>_simd.c``, where the compiler takes
-    ``SIMD_FLAGS``) are compiled in parallel, one process a core; then cffi compiles its module and
-    links them in."""
+    The translation units (each kernel alone, scalar and, where the compiler takes ``SIMD_FLAGS``,
+    SIMD; then the fast path) come from the object cache or are compiled, in parallel, one process
+    a core; then cffi compiles its module and links them in."""
     import cffi
 
     package.mkdir(parents=True)
     for filename, text in sources.files.items():
         (package / filename).write_text(text, encoding="utf-8")
     flags = [*COMPILE_FLAGS, *machine_flags()[0]]
-    units = [(f"{sources.name}.c", ()),  # the longest compile first, the shortest last
-             *((f"{sources.name}_simd.c", (f"-DRRPGEN_SIMD_PART={part}",)) for part in range(sources.simd_parts)
-               if SIMD_FLAGS[0] in flags),
-             (f"{sources.name}_python.c", ())]
+    units = [unit for unit in sources.units if SIMD_FLAGS[0] in flags or not unit.simd]
     work.mkdir()
     try:
         with _quiet():
-            objects = _compile_units(package, units, flags, work)
+            objects = compile_units(sources.name, units, flags, work, counts)
             ffi = cffi.FFI()
             ffi.cdef(sources.cdef)
             ffi.set_source(sources.extension, f'#include "{sources.name}.h"', include_dirs=[str(package)],
-                           extra_compile_args=flags, extra_objects=objects, libraries=["m"])
+                           extra_compile_args=flags, extra_objects=[str(path) for path in objects], libraries=["m"])
             library = ffi.compile(tmpdir=str(work), verbose=False)
     except Exception as error:  # distutils raises several unrelated types
         raise BuildError(f"C build of {sources.name} failed: {_first_line(error)}") from error
     shutil.copy2(library, package / Path(library).name)
 
 
-def _compile_units(package: Path, units: list[tuple[str, tuple[str, ...]]], flags: list[str], work: Path) -> list[str]:
-    """The object files of ``units`` (file in ``package``, its own flags), compiled as the
-    extension's own sources would be (distutils' compiler with the interpreter's configuration),
-    as many at once as this process may use cores."""
+def compile_units(name: str, units: list[Unit], flags: list[str], work: Path,
+                  counts: list[tuple[int, int]]) -> list[Path]:
+    """The object files of ``units`` (each with ``name``.h beside it): from the object cache where
+    it holds them, else compiled as the extension's own sources would be (distutils' compiler with
+    the interpreter's configuration), as many at once as this process may use cores, and kept.
+    Appends (units compiled, units in all) to ``counts``."""
     from distutils.ccompiler import new_compiler
     from distutils.sysconfig import customize_compiler, get_python_inc
 
@@ -123,16 +124,29 @@ def _compile_units(package: Path, units: list[tuple[str, tuple[str, ...]]], flag
 
     compiler = new_compiler()
     customize_compiler(compiler)
-    include_dirs = [str(package), numpy.get_include(), get_python_inc(), get_python_inc(plat_specific=True)]
+    setup = (*toolchain(), *flags, *compiler.compiler_so)
+    keys = [cache_key(*setup, unit.filename, unit.header, unit.text) for unit in units]
+    found = [cached_object(key) for key in keys]
+    missing = [index for index, path in enumerate(found) if path is None]
 
-    def compile_unit(index: int) -> list[str]:
-        filename, defines = units[index]
-        return compiler.compile([str(package / filename)], output_dir=str(work / f"unit{index}"),
-                                include_dirs=include_dirs, extra_postargs=[*flags, *defines])
+    def compile_unit(index: int) -> Path:
+        unit, folder = units[index], work / f"unit{index}"
+        folder.mkdir()
+        (folder / f"{name}.h").write_text(unit.header, encoding="utf-8")
+        (folder / unit.filename).write_text(unit.text, encoding="utf-8")
+        (compiled,) = compiler.compile([str(folder / unit.filename)], output_dir=str(folder),
+                                       include_dirs=[str(folder), numpy.get_include(), get_python_inc(),
+                                                     get_python_inc(plat_specific=True)],
+                                       extra_postargs=flags)
+        return store_object(keys[index], Path(compiled)) or Path(compiled)
 
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-    with ThreadPoolExecutor(min(len(units), cores)) as pool:
-        return [obj for objects in pool.map(compile_unit, range(len(units))) for obj in objects]
+    if missing:
+        with ThreadPoolExecutor(min(len(missing), cores)) as pool:
+            for index, path in zip(missing, pool.map(compile_unit, missing)):
+                found[index] = path
+    counts.append((len(missing), len(units)))
+    return found
 
 
 @contextmanager

@@ -18,13 +18,27 @@ from .printer import KernelPrinter, LanePrinter, literal
 
 
 @dataclass(frozen=True)
+class Unit:
+    """A translation unit the extension is compiled from: one kernel of ``<name>.c`` or of
+    ``<name>_simd.c`` (rendered by the same template with that kernel alone), with a ``<name>.h``
+    that declares that kernel alone, or the fast path ``<name>_python.c`` with the whole header.  Its object
+    depends on nothing else, so it is cached by content (``build.compile_units``)."""
+
+    filename: str
+    text: str
+    header: str
+    simd: bool  # a SIMD batch: compiled only where the compiler takes SIMD_FLAGS
+
+
+@dataclass(frozen=True)
 class Sources:
-    """The text of every generated file, keyed by file name, and the cffi declarations."""
+    """The text of every generated file, keyed by file name, the cffi declarations and the units
+    the extension is compiled from."""
 
     name: str
     files: dict[str, str]
     cdef: str
-    simd_parts: int  # the parts of <name>_simd.c, each compiled on its own (-DRRPGEN_SIMD_PART=k)
+    units: tuple[Unit, ...]
 
     @property
     def extension(self) -> str:
@@ -118,41 +132,33 @@ COST_MODEL = (0.050, 4.6, 1.1)
 squares fit of ``benchmarks/throughput.py`` (M, C, g, ID, FD of random arms, n = 3 .. 20, one
 AVX-512 core; median error 9 %, 90th percentile 29 %)."""
 
-SIMD_PARTS = 4
-"""Parts of ``<name>_simd.c`` (at most; one kernel a part), for compilers running in parallel."""
-
 
 def emit(kernels: Kernels, text_hash: str) -> Sources:
-    """Render the C header, the portable C source, its SIMD batches and the Python wrapper of ``kernels``."""
+    """Render the C header, the portable C source, its SIMD batches and the Python wrapper of
+    ``kernels``, and the translation units of the extension: each kernel alone, scalar and SIMD,
+    the largest first, then the fast path."""
     functions = [_function(kernels, kernel) for kernel in kernels.kernels]
-    parts = _parts([f.ops for f in functions], SIMD_PARTS)
-    values = context(kernels, text_hash, literal) | {
-        "functions": functions,
-        "simd_functions": list(zip(functions, parts)),
-        "parts": max(parts) + 1,
-    }
+    values = context(kernels, text_hash, literal) | {"functions": functions}
     environment = templates("c")
+    header, source, simd, python = (environment.get_template(f"robot{suffix}.jinja")
+                                    for suffix in (".h", ".c", "_simd.c", "_python.c"))
+    name = kernels.name
     files = {
-        f"{kernels.name}.h": environment.get_template("robot.h.jinja").render(values),
-        f"{kernels.name}.c": environment.get_template("robot.c.jinja").render(values),
-        f"{kernels.name}_simd.c": environment.get_template("robot_simd.c.jinja").render(values),
-        f"{kernels.name}_python.c": environment.get_template("robot_python.c.jinja").render(values),
+        f"{name}.h": header.render(values),
+        f"{name}.c": source.render(values),
+        f"{name}_simd.c": simd.render(values),
+        f"{name}_python.c": python.render(values),
         "__init__.py": environment.get_template("__init__.py.jinja").render(values),
     }
+    units = []
+    for f in sorted(functions, key=lambda f: -f.ops):
+        alone = values | {"functions": [f]}
+        declarations = f"#include <stddef.h>\n{f.signature};\n{f.batch_signature};\n"
+        units += [Unit(f"{f.symbol}.c", source.render(alone), declarations, simd=False),
+                  Unit(f"{f.symbol}_simd.c", simd.render(alone), declarations, simd=True)]
+    units.append(Unit(f"{name}_python.c", files[f"{name}_python.c"], files[f"{name}.h"], simd=False))
     cdef = "\n".join(f"{f.signature};\n{f.batch_signature};" for f in functions) + "\n"
-    return Sources(kernels.name, files, cdef, max(parts) + 1)
-
-
-def _parts(sizes: list[int], count: int) -> list[int]:
-    """The part of each size, in at most ``count`` parts of about equal sums (largest first, each to
-    the smallest part so far; ties to the lower part, so the result is deterministic)."""
-    totals = [0] * min(count, len(sizes))
-    parts = [0] * len(sizes)
-    for index in sorted(range(len(sizes)), key=lambda i: (-sizes[i], i)):
-        part = min(range(len(totals)), key=lambda k: (totals[k], k))
-        parts[index] = part
-        totals[part] += sizes[index]
-    return parts
+    return Sources(name, files, cdef, tuple(units))
 
 
 def _function(kernels: Kernels, kernel: Kernel) -> Function:
