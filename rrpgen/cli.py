@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import threading
+import time
 from pathlib import Path
 
 from ._version import __version__
@@ -85,6 +87,10 @@ def _parser() -> argparse.ArgumentParser:
     build.add_argument("--method", choices=METHODS, default="newton_euler",
                        help="derivation: newton_euler (default, fast) or lagrange (the seed paper's)")
     build.add_argument("--force", action="store_true", help="rebuild even if the cache holds this build (C target)")
+    build.add_argument("--timings", action="store_true",
+                       help="print the time of each stage, and how many C units were compiled")
+    build.add_argument("--quiet", action="store_true",
+                       help="print nothing but warnings and errors (no progress, no summary)")
     build.add_argument("--runtime", metavar="NAMES", type=_names, default=(),
                        help="make these spec parameters (comma-separated, or all) inputs of the generated code "
                             "instead of constants: every function then takes params=")
@@ -211,42 +217,87 @@ def _load(args: argparse.Namespace):
 
 
 def _build(args: argparse.Namespace) -> int:
-    progress = _progress if sys.stderr.isatty() else None
+    progress = ProgressBar(sys.stderr) if sys.stderr.isatty() and not args.quiet else None
     options = Options(method=args.method, regressor=args.regressor, derivatives=args.derivatives, terms=args.terms,
                       runtime=args.runtime)
     python = args.target != "c"
-    if python:  # generated straight into OUT: no compiler, no cache
-        result = build_python(args.target, _load(args), Path(args.out), options, progress=progress)
-        warnings = result.warnings()
-    else:
-        result = compile_build(_load(args), options, progress=progress, force=args.force)
-        warnings = result.warnings(load_package(result.package, result.key))
-    if progress:
-        print("\r\033[K", end="", file=sys.stderr, flush=True)
+    try:
+        if python:  # generated straight into OUT: no compiler, no cache
+            result = build_python(args.target, _load(args), Path(args.out), options, progress=progress)
+            warnings = result.warnings()
+        else:
+            result = compile_build(_load(args), options, progress=progress, force=args.force)
+            warnings = result.warnings(load_package(result.package, result.key))
+    finally:
+        if progress:
+            progress.clear()
     for line in warnings:
         print(f"rrpgen: warning: {line}", file=sys.stderr)
     target = result.package if python else install_package(result.package, Path(args.out))
-    print(_summary(result, target))
+    if not args.quiet:
+        print(_summary(result, target, args.timings))
     return 0
 
 
-def _progress(stage: str) -> None:
-    print(f"\r\033[Krrpgen: {stage}...", end="", file=sys.stderr, flush=True)
+class ProgressBar:
+    """A one-line progress display on a terminal: the stage, and a bar of the kernels optimized or
+    the C units compiled.  It appears once the build has run for ``delay`` seconds (a timer shows
+    the stage then, even in the middle of it), so that a quick or cached build prints nothing."""
+
+    WIDTH = 24
+    ITEMS = {"optimize": "kernels", "build": "C units"}
+
+    def __init__(self, stream, delay: float = 2.0):
+        self.stream, self.delay = stream, delay
+        self.start = time.monotonic()
+        self.state = ("start", 0, 0)
+        self.shown = False
+        self.lock = threading.Lock()
+        self.timer = threading.Timer(delay, self._render)
+        self.timer.daemon = True
+        self.timer.start()
+
+    def __call__(self, stage: str, done: int, total: int) -> None:
+        self.state = (stage, done, total)
+        if time.monotonic() - self.start >= self.delay:
+            self._render()
+
+    def _render(self) -> None:
+        stage, done, total = self.state
+        line = f"rrpgen: {stage}"
+        if total:
+            filled = self.WIDTH * done // total
+            line += f" [{'#' * filled}{'.' * (self.WIDTH - filled)}] {done}/{total} {self.ITEMS.get(stage, '')}".rstrip()
+        else:
+            line += "..."
+        with self.lock:
+            print(f"\r\033[K{line}", end="", file=self.stream, flush=True)
+            self.shown = True
+
+    def clear(self) -> None:
+        """Stop the timer and erase the line, if it was shown."""
+        self.timer.cancel()
+        with self.lock:
+            if self.shown:
+                print("\r\033[K", end="", file=self.stream, flush=True)
+            self.shown = False
+            self.state = ("done", 0, 0)
 
 
-def _summary(result: Result, target: Path) -> str:
+def _summary(result: Result, target: Path, timings: bool = False) -> str:
     spec = result.robot
     lines = [f"{spec.name}: {spec.n} joint{'s' * (spec.n != 1)} ({', '.join(spec.joint_names)}), {spec.chain.source}"]
     lines += [f"  {note}" for note in spec.notes]
     if result.cached:
         lines.append(f"  served from the cache ({result.package.parent})")
     else:
-        total = sum(seconds for _, seconds in result.timings)
-        stages = ", ".join(f"{label} {seconds:.2f} s" for label, seconds in result.timings)
-        lines.append(f"  stages: {stages}; total {total:.2f} s")
-        if result.units:
-            compiled, units = result.units
-            lines.append(f"  C units: {compiled} of {units} compiled, {units - compiled} from the object cache")
+        if timings:
+            total = sum(seconds for _, seconds in result.timings)
+            stages = ", ".join(f"{label} {seconds:.2f} s" for label, seconds in result.timings)
+            lines.append(f"  stages: {stages}; total {total:.2f} s")
+            if result.units:
+                compiled, units = result.units
+                lines.append(f"  C units: {compiled} of {units} compiled, {units - compiled} from the object cache")
         width = max(len(kernel.name) for kernel in result.kernels.kernels)
         lines.append(f"  {'kernel':<{width}} {'operations':>10}")
         for kernel in result.kernels.kernels:

@@ -79,7 +79,9 @@ class Result:
         return lines
 
 
-Progress = Callable[[str], None]
+Progress = Callable[[str, int, int], None]
+"""Told where a build is: the stage, and how many of its items (kernels, C units) are done of how
+many (0 of 0 when the stage does not count them)."""
 
 
 def derive_kernels(robot: Robot | RobotSpec | str | Path, options: Options = Options(), progress: Progress | None = None,
@@ -119,7 +121,8 @@ def _kernels(robot: Robot, runtime: tuple[str, ...], options: Options, progress:
     if options.regressor:
         _check_regressor_inputs(chain)
     dynamics = _stage(progress, timings, "dynamics", derive, chain, options.method, options.regressor, options.derivatives)
-    kernels = _stage(progress, timings, "optimize", optimize, dynamics, options.cse, options.terms)
+    tick = functools.partial(progress, "optimize") if progress else None
+    kernels = _stage(progress, timings, "optimize", optimize, dynamics, options.cse, options.terms, tick)
     _derived[key] = kernels
     while len(_derived) > KEPT_KERNELS:
         _derived.popitem(last=False)
@@ -129,7 +132,7 @@ def _kernels(robot: Robot, runtime: tuple[str, ...], options: Options, progress:
 def _stage(progress: Progress | None, timings: list[tuple[str, float]], label: str, function, *args):
     """``function(*args)``, announced to ``progress`` and timed into ``timings`` under ``label``."""
     if progress:
-        progress(label)
+        progress(label, 0, 0)
     start = time.perf_counter()
     value = function(*args)
     timings.append((label, time.perf_counter() - start))
@@ -183,10 +186,10 @@ def build(robot: Robot | RobotSpec | str | Path, options: Options = Options(), p
     kernels = _kernels(robot, runtime, options, progress, timings)
     sources = _stage(progress, timings, "emit", emit, kernels, robot.key)
     if progress:
-        progress("build")
+        progress("build", 0, 0)
     start = time.perf_counter()
     counts: list[tuple[int, int]] = []
-    package, fallback = cache.store(robot.name, key, functools.partial(c_build.compile_package, sources, counts),
+    package, fallback = cache.store(robot.name, key, functools.partial(c_build.compile_package, sources, counts, progress),
                                     replace=force or lookup.damage is not None, required=required)
     timings.append(("build", time.perf_counter() - start))
     cache_notes = tuple(note for note in (lookup.damage, fallback) if note)

@@ -8,6 +8,7 @@ renumbered ``x0, x1, ...`` in a dependency order, and operation counts before an
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import sympy
@@ -66,9 +67,11 @@ class Kernels:
         return result_shape(kind, self.n, len(self.parameter_names), len(self.base_parameter_names), len(self.frame_names))
 
 
-def optimize(dynamics: Dynamics, shared: bool = True, terms: bool = False) -> Kernels:
+def optimize(dynamics: Dynamics, shared: bool = True, terms: bool = False,
+             tick: Callable[[int, int], None] | None = None) -> Kernels:
     """Kernels for every public function (``terms`` only if asked for, the regressor and the
-    derivatives where the dynamics has them); ``shared=False`` skips the final ``sympy.cse`` pass."""
+    derivatives where the dynamics has them); ``shared=False`` skips the final ``sympy.cse`` pass.
+    ``tick(done, total)`` is called after each kernel."""
     chain = dynamics.chain
     input_names: dict[sympy.Symbol, str] = {}
     for array, symbols in (("q", chain.q), ("qd", chain.qd), ("qdd", chain.qdd), ("tau", dynamics.tau_in)):
@@ -77,7 +80,12 @@ def optimize(dynamics: Dynamics, shared: bool = True, terms: bool = False) -> Ke
     defaults = dict(chain.parameters)
     present = {"": True, "terms": terms, "regressor": dynamics.regressor is not None, "derivatives": dynamics.derivatives is not None}
     specs = [spec for spec in KERNEL_SPECS if present[spec.group]]
-    kernels = tuple(_kernel(dynamics, spec, shared) for spec in specs)
+    kernels = []
+    for spec in specs:
+        kernels.append(_kernel(dynamics, spec, shared))
+        if tick:
+            tick(len(kernels), len(specs))
+    kernels = tuple(kernels)
     base = dynamics.base
     return Kernels(chain.name, chain.n, tuple(j.name for j in chain.joints), dynamics.method, kernels, input_names,
                    dynamics.parameter_names, tuple(float(v.xreplace(defaults)) for v in dynamics.parameter_values),

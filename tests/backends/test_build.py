@@ -204,3 +204,50 @@ def test_fast_path_hands_on_errors(rrp, arguments, keywords, error):
     with pytest.raises(error) as raised:
         rrp.M(*arguments, **keywords)
     assert "_general" not in str(raised.value)
+
+
+def _on_a_terminal(command: list[str], env: dict) -> tuple[int, str, str]:
+    """Run ``command`` with its stderr on a pseudo-terminal: (exit status, stdout, what the terminal got)."""
+    import pty
+    import threading
+
+    master, slave = pty.openpty()
+    received = []
+
+    def read() -> None:
+        while True:
+            try:
+                chunk = os.read(master, 4096)
+            except OSError:  # the child side closed
+                return
+            if not chunk:
+                return
+            received.append(chunk)
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    run = subprocess.run(command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=slave, env=env,
+                         text=True, timeout=600)
+    os.close(slave)
+    reader.join(timeout=10)
+    os.close(master)
+    return run.returncode, run.stdout, b"".join(received).decode()
+
+
+@pytest.mark.slow
+def test_a_long_build_on_a_terminal_shows_its_progress(tmp_path):
+    """More than 2 s on a terminal: the stage and a bar of kernels and C units on stderr, erased at
+    the end; --quiet, or stderr not a terminal, prints no progress."""
+    spec = tmp_path / "arm.yaml"
+    spec.write_text(random_arm(17, 5, "standard").replace("name: arm17", "name: slow"))
+    env = dict(os.environ, RRPGEN_CACHE_DIR=str(tmp_path / "cache"))
+    command = [sys.executable, "-m", "rrpgen", "build", str(spec), "-o", str(tmp_path / "out"), "--derivatives"]
+    status, out, terminal = _on_a_terminal([*command, "--timings"], env)
+    assert status == 0 and "slow: 5 joints" in out and "stages: " in out and "C units: " in out, (out, terminal)
+    assert "rrpgen: optimize [" in terminal and " kernels" in terminal, terminal
+    assert re.search(r"rrpgen: build \[#+\] (\d+)/\1 C units", terminal), terminal
+    assert terminal.endswith("\r\x1b[K")  # the line erased
+    status, out, terminal = _on_a_terminal([*command, "--force", "--quiet"], env)
+    assert status == 0 and out == "" and terminal == ""
+    piped = subprocess.run([*command, "--force"], capture_output=True, text=True, env=env, timeout=600)
+    assert piped.returncode == 0 and piped.stderr == "" and "stages: " not in piped.stdout

@@ -224,7 +224,7 @@ def test_cli_writes_the_package_and_its_summary(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["build", str(RRP), "--target", "casadi", "--terms", "-o", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "rrp: 3 joints (theta1, theta2, d3)" in text and "stages: " in text and "operations" in text
+    assert "rrp: 3 joints (theta1, theta2, d3)" in text and "operations" in text
     assert re.search(r"\n  terms +[0-9,]+\n", text)
     assert f"package: {out / 'rrp_casadi'}/  (import rrp_casadi with {out} on sys.path)" in text
     assert not (out / "rrp").exists()

@@ -15,8 +15,8 @@ import shutil
 import subprocess
 import sys
 import sysconfig
-from collections.abc import Iterator
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Callable, Iterator
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -75,15 +75,20 @@ def required_files(name: str) -> tuple[str, ...]:
     return ("__init__.py", f"_{name}.")
 
 
-def compile_package(sources: Sources, counts: list[tuple[int, int]], package: Path) -> None:
+Progress = Callable[[str, int, int], None]
+"""``progress("build", done, total)``: ``done`` of the ``total`` units to compile are compiled."""
+
+
+def compile_package(sources: Sources, counts: list[tuple[int, int]], progress: Progress | None, package: Path) -> None:
     """Write ``sources`` into the new folder ``package`` and compile its extension there; append
-    (units compiled, units in all) to ``counts``."""
+    (units compiled, units in all) to ``counts``; tell ``progress`` of each unit compiled."""
     work = package.parent / "build"
-    _compile(sources, package, work, counts)
+    _compile(sources, package, work, counts, progress)
     shutil.rmtree(work)
 
 
-def _compile(sources: Sources, package: Path, work: Path, counts: list[tuple[int, int]]) -> None:
+def _compile(sources: Sources, package: Path, work: Path, counts: list[tuple[int, int]],
+             progress: Progress | None) -> None:
     """One extension: the cffi module, which also holds the fast path's ``PyInit`` (see ``__init__.py``).
 
     The translation units (each kernel alone, scalar and, where the compiler takes ``SIMD_FLAGS``,
@@ -99,7 +104,7 @@ def _compile(sources: Sources, package: Path, work: Path, counts: list[tuple[int
     work.mkdir()
     try:
         with _quiet():
-            objects = compile_units(sources.name, units, flags, work, counts)
+            objects = compile_units(sources.name, units, flags, work, counts, progress)
             ffi = cffi.FFI()
             ffi.cdef(sources.cdef)
             ffi.set_source(sources.extension, f'#include "{sources.name}.h"', include_dirs=[str(package)],
@@ -110,12 +115,12 @@ def _compile(sources: Sources, package: Path, work: Path, counts: list[tuple[int
     shutil.copy2(library, package / Path(library).name)
 
 
-def compile_units(name: str, units: list[Unit], flags: list[str], work: Path,
-                  counts: list[tuple[int, int]]) -> list[Path]:
+def compile_units(name: str, units: list[Unit], flags: list[str], work: Path, counts: list[tuple[int, int]],
+                  progress: Progress | None = None) -> list[Path]:
     """The object files of ``units`` (each with ``name``.h beside it): from the object cache where
     it holds them, else compiled as the extension's own sources would be (distutils' compiler with
     the interpreter's configuration), as many at once as this process may use cores, and kept.
-    Appends (units compiled, units in all) to ``counts``."""
+    Appends (units compiled, units in all) to ``counts``; tells ``progress`` of each unit compiled."""
     from distutils.ccompiler import new_compiler
     from distutils.sysconfig import customize_compiler, get_python_inc
 
@@ -143,8 +148,11 @@ def compile_units(name: str, units: list[Unit], flags: list[str], work: Path,
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
     if missing:
         with ThreadPoolExecutor(min(len(missing), cores)) as pool:
-            for index, path in zip(missing, pool.map(compile_unit, missing)):
-                found[index] = path
+            futures = {pool.submit(compile_unit, index): index for index in missing}
+            for done, future in enumerate(as_completed(futures), 1):
+                found[futures[future]] = future.result()
+                if progress:
+                    progress("build", done, len(missing))
     counts.append((len(missing), len(units)))
     return found
 
