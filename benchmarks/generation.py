@@ -8,6 +8,14 @@ What it measures, for each example arm (``examples/*.yaml``):
   importing the compiled module), rrpgen's own per-stage times (read, model, dynamics,
   optimize, emit, build = C compile), and the whole process's wall time (interpreter start
   included).  ``--repeat N`` runs N cold builds and quotes medians.
+- **Peak memory** of the build (the child's maximum resident set, and the compiler processes'),
+  the **C size** (bytes of the generated ``.c`` files), and a **warm rebuild**: the same robot
+  built again with ``--regressor`` added (not for ``ARM+all``, which has it), whose package is new
+  but whose unchanged kernels come from the object cache: its compile time as a share of the cold
+  build's, and the C units it compiled.
+- **Random chains** (``--random 10 15 20``: ``rrpgen.testing.random_arm``, standard DH) and the
+  **growth exponent** of the cold build time with the number of joints (least squares of
+  log time on log n over the random chains).
 - **Operation counts** of M, C, g, inverse_dynamics, forward_dynamics as generated, counted twice:
   the numbers rrpgen reports (``Kernel.ops``), and an independent counter in this file that parses
   the generated C function bodies (binary ``+ - * /`` and math-function calls such as ``sin cos
@@ -20,7 +28,7 @@ build < 10 s, goal 5 s; Panda C <= 3259 ops).  Timings are never asserted.
 Run from the repository root::
 
     python benchmarks/generation.py                      # all example arms, median of 3 cold builds
-    python benchmarks/generation.py --arms rrp panda --repeat 1
+    python benchmarks/generation.py --arms rrp panda panda+all twin_rrp --random 10 15 20 --repeat 1
     python benchmarks/generation.py --plot benchmarks/results/generation.png
 """
 
@@ -41,7 +49,9 @@ from pathlib import Path
 from arms import find_specs, table
 
 ROOT = Path(__file__).resolve().parent.parent
-DEFAULT_ARMS = ("rrp", "puma560", "stanford", "panda", "ur5", "panda_urdf")
+DEFAULT_ARMS = ("rrp", "puma560", "stanford", "panda", "panda+all", "ur5", "panda_urdf", "twin_rrp")
+ALL_OPTIONS = {"derivatives": True, "regressor": True, "terms": True}
+"""What an ``ARM+all`` build adds: every optional kernel."""
 KERNELS = ("M", "C", "g", "inverse_dynamics", "forward_dynamics")
 STAGES = ("read", "model", "dynamics", "optimize", "emit", "build")
 
@@ -145,8 +155,11 @@ def _self_test() -> None:
 # One cold build, in a child process
 # ----------------------------------------------------------------------------------------------
 
-def child(spec_path: str, method: str) -> None:
-    """Run in a fresh process with an empty cache: build, import, print one JSON line."""
+def child(spec_path: str, method: str, everything: bool) -> None:
+    """Run in a fresh process with an empty cache: build, import, rebuild with one option more
+    (the object cache warm), print one JSON line."""
+    import resource
+
     start = time.perf_counter()
     import sympy  # noqa: F401  (the first import of sympy is part of a cold build)
 
@@ -155,11 +168,16 @@ def child(spec_path: str, method: str) -> None:
     from rrpgen.compiler import Options, build
 
     imported = time.perf_counter() - start
-    result = build(spec_path, Options(method=method), force=True)
+    options = Options(method=method, **(ALL_OPTIONS if everything else {}))
+    result = build(spec_path, options, force=True)
     built = time.perf_counter() - start
-    module = rrpgen.build(spec_path, method=method)  # a cache hit: loads the module just built
+    module = rrpgen.build(spec_path, method=method, **(ALL_OPTIONS if everything else {}))  # a cache hit
     module.M([0.0] * module.n)
     total = time.perf_counter() - start
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    compiler_peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    warm = None if everything else build(spec_path, Options(method=method, regressor=True))
+    c_files = list(Path(result.package).glob("*.c"))
     c_file = Path(result.package) / f"{result.robot.name}.c"
     print("RESULT " + json.dumps({
         "name": result.robot.name,
@@ -169,6 +187,12 @@ def child(spec_path: str, method: str) -> None:
         "built": built,
         "total": total,
         "stages": dict(result.timings),
+        "units": result.units,
+        "peak_mb": peak,
+        "compiler_peak_mb": compiler_peak,
+        "c_bytes": sum(path.stat().st_size for path in c_files),
+        "warm_stages": dict(warm.timings) if warm else {},
+        "warm_units": warm.units if warm else None,
         "ops": {k.name: k.ops for k in result.kernels.kernels},
         "ops_unshared": {k.name: k.ops_unshared for k in result.kernels.kernels},
         "c_ops": count_c_ops(c_file.read_text()),
@@ -176,13 +200,14 @@ def child(spec_path: str, method: str) -> None:
     }))
 
 
-def cold_build(spec: Path, method: str) -> dict:
+def cold_build(spec: Path, method: str, everything: bool = False) -> dict:
     cache = tempfile.mkdtemp(prefix="rrpgen-cold-")
     try:
         env = dict(os.environ, RRPGEN_CACHE_DIR=cache, PYTHONDONTWRITEBYTECODE="1")
         start = time.perf_counter()
         done = subprocess.run(
-            [sys.executable, str(Path(__file__).resolve()), "--_child", str(spec), "--method", method],
+            [sys.executable, str(Path(__file__).resolve()), "--_child", str(spec), "--method", method,
+             *(["--_everything"] if everything else [])],
             env=env, capture_output=True, text=True, cwd=ROOT,
         )
         wall = time.perf_counter() - start
@@ -225,6 +250,34 @@ def report(results: dict[str, list[dict]], repeat: int) -> str:
     out.append("\nspec→module: `import rrpgen` (sympy included) + all stages + import of the compiled module, "
                "measured inside the child; process: the child's whole wall time, interpreter start included.")
 
+    out.append("\n## Memory, C size and a warm rebuild (one option more, unchanged kernels from the object cache)\n")
+    headers = ["arm", "peak MB", "compiler peak MB", "C bytes", "C units", "warm: added", "warm build s",
+               "warm / cold build", "warm units compiled"]
+    rows = []
+    for name, runs in results.items():
+        cold = median(runs, lambda r: r["stages"].get("build", 0.0))
+        units, warm_units = runs[0]["units"] or (0, 0), runs[0]["warm_units"]
+        cells = ["-"] * 4
+        if warm_units:
+            warm = median(runs, lambda r: r["warm_stages"].get("build", 0.0))
+            cells = ["--regressor", f"{warm:.2f}", f"{warm / cold:.0%}" if cold else "-",
+                     f"{warm_units[0]} of {warm_units[1]}"]
+        rows.append([name, f"{median(runs, lambda r: r['peak_mb']):.0f}", f"{median(runs, lambda r: r['compiler_peak_mb']):.0f}",
+                     f"{runs[0]['c_bytes']:,}", str(units[1]), *cells])
+    out.append(table(headers, rows))
+    out.append("\nwarm / cold build: the C compile of the rebuild (its `build` stage) over the cold build's. Peak: "
+               "maximum resident set of the build process and of its largest compiler process.")
+    growth = [(runs[0]["n"], median(runs, lambda r: r["total"])) for name, runs in results.items()
+              if name.startswith("random")]
+    if len(growth) >= 2:
+        import math
+
+        xs, ys = [math.log(n) for n, _ in growth], [math.log(t) for _, t in growth]
+        mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+        slope = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+        out.append(f"\nGrowth of the cold build with joints over the random chains ({', '.join(f'n = {n}: {t:.1f} s' for n, t in growth)}): "
+                   f"time ~ n^{slope:.2f}")
+
     out.append("\n## Operations per kernel as generated (rrpgen's count / independent count of the C bodies)\n")
     headers = ["arm", *KERNELS, "all kernels", "counts agree"]
     rows = []
@@ -232,7 +285,7 @@ def report(results: dict[str, list[dict]], repeat: int) -> str:
         r = runs[0]
         cells, agree = [], True
         for kernel in KERNELS:
-            own, c = r["ops"].get(kernel), r["c_ops"].get(f"{name}_{kernel}")
+            own, c = r["ops"].get(kernel), r["c_ops"].get(f"{r['name']}_{kernel}")
             agree &= own == c
             cells.append(f"{own} / {c}" if own != c else f"{own}")
         total_own = sum(r["ops"].values())
@@ -333,24 +386,39 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--method", default="newton_euler", help="rrpgen derivation method (default newton_euler)")
     parser.add_argument("--plot", type=Path, metavar="PATH", help="also write a PNG plot here")
     parser.add_argument("--quick", action="store_true", help="a smoke test: one cold build of rrp and puma560")
+    parser.add_argument("--random", type=int, nargs="*", default=[10, 15, 20], metavar="N",
+                        help="random standard-DH chains of these joint counts (default 10 15 20; none to skip)")
     parser.add_argument("--_child", help=argparse.SUPPRESS)
+    parser.add_argument("--_everything", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.quick:
-        args.arms, args.repeat = args.arms or ["rrp", "puma560"], 1
+        args.arms, args.repeat, args.random = args.arms or ["rrp", "puma560"], 1, []
     if args._child:
-        child(args._child, args.method)
+        child(args._child, args.method, args._everything)
         return 0
     _self_test()
-    specs, notes = find_specs(args.arms, DEFAULT_ARMS)
+    jobs, notes = [], []
+    for name in args.arms or DEFAULT_ARMS:  # ARM+all: the arm with every optional kernel
+        found, missing = find_specs([name.removesuffix("+all")], ())
+        jobs += [(name, path) for _, path in found]
+        notes += missing
+    folder = Path(tempfile.mkdtemp(prefix="rrpgen-generation-"))
+    from rrpgen.testing import random_arm
+
+    for n in args.random:
+        path = folder / f"random{n}.yaml"
+        path.write_text(random_arm(n, n, "standard").replace(f"name: arm{n}", f"name: random{n}"))
+        jobs.append((f"random{n}", path))
     for note in notes:
         print(f"note: {note}")
     results: dict[str, list[dict]] = {}
-    for name, path in specs:
+    for name, path in jobs:
         runs = []
         for k in range(max(1, args.repeat)):
             print(f"cold build {k + 1}/{args.repeat}: {name} ({path})", file=sys.stderr, flush=True)
-            runs.append(cold_build(path, args.method))
+            runs.append(cold_build(path, args.method, name.endswith("+all")))
         results[name] = runs
+    shutil.rmtree(folder, ignore_errors=True)
     if not results:
         print("no specs to build")
         return 1
