@@ -7,8 +7,8 @@ both end with one complete package.  An entry is served only if its files match 
 cache folder that cannot be written falls back to a build in a temporary folder.
 
 Below them, ``<cache>/objects/`` keeps compiled translation units by the hash of what they are
-compiled from (``cached_object``, ``store_object``): a build that changes one kernel compiles only
-that kernel.  Each object's name carries its own digest, checked on every use, and it is renamed
+compiled from (``cached_object``, ``store_object``): a build that adds kernels compiles only
+theirs.  Each object's name carries its own digest, checked on every use, and it is renamed
 into place whole, so a damaged or half-written object is never linked.
 """
 

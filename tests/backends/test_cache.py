@@ -135,16 +135,13 @@ def test_a_full_disk_stops_with_one_line(tmp_path):
 
 @pytest.mark.slow
 def test_adding_kernels_compiles_only_them(tmp_path, monkeypatch):
-    """M, C, g ... come from the object cache when --regressor adds its kernels; only the new
-    kernels' units and the fast path (which lists every kernel) are compiled."""
+    """M, C, g ... come from the object cache when --regressor adds its kernels; only the units of
+    the new kernels and the fast path (which lists every kernel) are compiled."""
     monkeypatch.setenv("RRPGEN_CACHE_DIR", str(tmp_path / "cache"))
-    first = build(RRP)
-    compiled, units = first.units
+    compiled, units = build(RRP).units
     assert compiled == units
-    per_kernel = (units - 1) // len(first.kernels.kernels)  # scalar and SIMD, or scalar alone
-    second = build(RRP, Options(regressor=True))
-    added = len(second.kernels.kernels) - len(first.kernels.kernels)  # the regressor and the base regressor
-    assert added == 2 and second.units == (1 + added * per_kernel, units + added * per_kernel)
+    more = build(RRP, Options(regressor=True))
+    assert more.units[1] > units and more.units[0] == more.units[1] - units + 1
     assert_whole_objects(tmp_path / "cache")
 
 

@@ -597,7 +597,7 @@ def test_urdf_random_tree_reaches_models():
     """The tree strategy is useful only if a good share of its examples make it to a chain."""
     outcomes = []
 
-    @fuzz(100)
+    @fuzz(300)
     @given(urdf_robot())
     def collect(robot):
         try:

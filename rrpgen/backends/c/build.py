@@ -91,20 +91,19 @@ def _compile(sources: Sources, package: Path, work: Path, counts: list[tuple[int
              progress: Progress | None) -> None:
     """One extension: the cffi module, which also holds the fast path's ``PyInit`` (see ``__init__.py``).
 
-    The translation units (each kernel alone, scalar and, where the compiler takes ``SIMD_FLAGS``,
-    SIMD; then the fast path) come from the object cache or are compiled, in parallel, one process
-    a core; then cffi compiles its module and links them in."""
+    The translation units (each kernel alone, with its SIMD batch where the compiler takes
+    ``SIMD_FLAGS``; then the fast path) come from the object cache or are compiled, in parallel,
+    one process a core; then cffi compiles its module and links them in."""
     import cffi
 
     package.mkdir(parents=True)
     for filename, text in sources.files.items():
         (package / filename).write_text(text, encoding="utf-8")
     flags = [*COMPILE_FLAGS, *machine_flags()[0]]
-    units = [unit for unit in sources.units if SIMD_FLAGS[0] in flags or not unit.simd]
     work.mkdir()
     try:
         with _quiet():
-            objects = compile_units(sources.name, units, flags, work, counts, progress)
+            objects = compile_units(sources.name, list(sources.units), flags, work, counts, progress)
             ffi = cffi.FFI()
             ffi.cdef(sources.cdef)
             ffi.set_source(sources.extension, f'#include "{sources.name}.h"', include_dirs=[str(package)],
@@ -130,7 +129,8 @@ def compile_units(name: str, units: list[Unit], flags: list[str], work: Path, co
     compiler = new_compiler()
     customize_compiler(compiler)
     setup = (*toolchain(), *flags, *compiler.compiler_so)
-    keys = [cache_key(*setup, unit.filename, unit.header, unit.text) for unit in units]
+    simd = SIMD_FLAGS[0] in flags
+    keys = [cache_key(*setup, unit.filename, unit.header, unit.source(simd)) for unit in units]
     found = [cached_object(key) for key in keys]
     missing = [index for index, path in enumerate(found) if path is None]
 
@@ -138,7 +138,7 @@ def compile_units(name: str, units: list[Unit], flags: list[str], work: Path, co
         unit, folder = units[index], work / f"unit{index}"
         folder.mkdir()
         (folder / f"{name}.h").write_text(unit.header, encoding="utf-8")
-        (folder / unit.filename).write_text(unit.text, encoding="utf-8")
+        (folder / unit.filename).write_text(unit.source(simd), encoding="utf-8")
         (compiled,) = compiler.compile([str(folder / unit.filename)], output_dir=str(folder),
                                        include_dirs=[str(folder), numpy.get_include(), get_python_inc(),
                                                      get_python_inc(plat_specific=True)],

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import sympy
 
+from ...kernels.catalogue import KERNEL_SPECS
 from ...kernels.optimize import Kernel, Kernels
 from ..common import context, templates
 from .printer import KernelPrinter, LanePrinter, literal
@@ -19,15 +20,21 @@ from .printer import KernelPrinter, LanePrinter, literal
 
 @dataclass(frozen=True)
 class Unit:
-    """A translation unit the extension is compiled from: one kernel of ``<name>.c`` or of
-    ``<name>_simd.c`` (rendered by the same template with that kernel alone), with a ``<name>.h``
-    that declares that kernel alone, or the fast path ``<name>_python.c`` with the whole header.  Its object
-    depends on nothing else, so it is cached by content (``build.compile_units``)."""
+    """A translation unit the extension is compiled from: some kernels of one option group, their
+    functions of ``<name>.c`` followed by their batches of ``<name>_simd.c`` (each rendered by the
+    same template with those kernels alone) beside a ``<name>.h`` that declares them alone; or the
+    fast path ``<name>_python.c`` with the whole header.  Its object depends on nothing else, so it
+    is cached by content (``build.compile_units``), and the units of one group are the same
+    whichever other groups a build has."""
 
     filename: str
     text: str
     header: str
-    simd: bool  # a SIMD batch: compiled only where the compiler takes SIMD_FLAGS
+    simd: str = ""  # appended where the compiler takes SIMD_FLAGS (the kernels' SIMD batches)
+
+    def source(self, simd: bool) -> str:
+        """The unit's text, with its SIMD batches if ``simd``."""
+        return self.text + self.simd if simd else self.text
 
 
 @dataclass(frozen=True)
@@ -132,11 +139,15 @@ COST_MODEL = (0.050, 4.6, 1.1)
 squares fit of ``benchmarks/throughput.py`` (M, C, g, ID, FD of random arms, n = 3 .. 20, one
 AVX-512 core; median error 9 %, 90th percentile 29 %)."""
 
+UNIT_PARTS = 4
+"""Units per option group (at most; one kernel a unit), of about equal size: enough to keep the
+cores busy, few because each SIMD unit parses the vector intrinsics' headers (about 0.5 s)."""
+
 
 def emit(kernels: Kernels, text_hash: str) -> Sources:
     """Render the C header, the portable C source, its SIMD batches and the Python wrapper of
-    ``kernels``, and the translation units of the extension: each kernel alone, scalar and SIMD,
-    the largest first, then the fast path."""
+    ``kernels``, and the translation units of the extension: the kernels of each option group
+    (``KernelSpec.group``) in up to ``UNIT_PARTS`` units, then the fast path."""
     functions = [_function(kernels, kernel) for kernel in kernels.kernels]
     values = context(kernels, text_hash, literal) | {"functions": functions}
     environment = templates("c")
@@ -150,15 +161,33 @@ def emit(kernels: Kernels, text_hash: str) -> Sources:
         f"{name}_python.c": python.render(values),
         "__init__.py": environment.get_template("__init__.py.jinja").render(values),
     }
+    groups = {spec.name: spec.group for spec in KERNEL_SPECS}
     units = []
-    for f in sorted(functions, key=lambda f: -f.ops):
-        alone = values | {"functions": [f]}
-        declarations = f"#include <stddef.h>\n{f.signature};\n{f.batch_signature};\n"
-        units += [Unit(f"{f.symbol}.c", source.render(alone), declarations, simd=False),
-                  Unit(f"{f.symbol}_simd.c", simd.render(alone), declarations, simd=True)]
-    units.append(Unit(f"{name}_python.c", files[f"{name}_python.c"], files[f"{name}.h"], simd=False))
+    for group in dict.fromkeys(groups[f.name] for f in functions):
+        members = [f for f in functions if groups[f.name] == group]
+        parts = _parts([f.ops for f in members], UNIT_PARTS)
+        for part in range(max(parts) + 1):
+            alone = values | {"functions": [f for f, p in zip(members, parts) if p == part]}
+            declarations = "#include <stddef.h>\n" + "".join(f"{f.signature};\n{f.batch_signature};\n"
+                                                           for f in alone["functions"])
+            units.append(Unit(f"{name}_{group or 'dynamics'}{part}.c", source.render(alone), declarations,
+                              simd.render(alone)))
+    units.sort(key=lambda unit: -len(unit.text))  # the longest compile first
+    units.append(Unit(f"{name}_python.c", files[f"{name}_python.c"], files[f"{name}.h"]))
     cdef = "\n".join(f"{f.signature};\n{f.batch_signature};" for f in functions) + "\n"
     return Sources(name, files, cdef, tuple(units))
+
+
+def _parts(sizes: list[int], count: int) -> list[int]:
+    """The part of each size, in at most ``count`` parts of about equal sums (largest first, each to
+    the smallest part so far; ties to the lower part, so the result is deterministic)."""
+    totals = [0] * min(count, len(sizes))
+    parts = [0] * len(sizes)
+    for index in sorted(range(len(sizes)), key=lambda i: (-sizes[i], i)):
+        part = min(range(len(totals)), key=lambda k: (totals[k], k))
+        parts[index] = part
+        totals[part] += sizes[index]
+    return parts
 
 
 def _function(kernels: Kernels, kernel: Kernel) -> Function:
