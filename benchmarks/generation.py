@@ -11,8 +11,8 @@ What it measures, for each example arm (``examples/*.yaml``):
 - **Peak memory** of the build (the child's maximum resident set, and the compiler processes'),
   the **C size** (bytes of the generated ``.c`` files), and a **warm rebuild**: the same robot
   built again with ``--regressor`` added (not for ``ARM+all``, which has it), whose package is new
-  but whose unchanged kernels come from the object cache: its compile time as a share of the cold
-  build's, and the C units it compiled.
+  but whose unchanged kernels come from the object cache: its compile time, as a share of the cold
+  build's (which lacks the regressor's kernels), and the C units it compiled.
 - **Random chains** (``--random 10 15 20``: ``rrpgen.testing.random_arm``, standard DH) and the
   **growth exponent** of the cold build time with the number of joints (least squares of
   log time on log n over the random chains).
@@ -252,7 +252,7 @@ def report(results: dict[str, list[dict]], repeat: int) -> str:
 
     out.append("\n## Memory, C size and a warm rebuild (one option more, unchanged kernels from the object cache)\n")
     headers = ["arm", "peak MB", "compiler peak MB", "C bytes", "C units", "warm: added", "warm build s",
-               "warm / cold build", "warm units compiled"]
+               "warm / cold build without it", "warm units compiled"]
     rows = []
     for name, runs in results.items():
         cold = median(runs, lambda r: r["stages"].get("build", 0.0))
@@ -265,7 +265,8 @@ def report(results: dict[str, list[dict]], repeat: int) -> str:
         rows.append([name, f"{median(runs, lambda r: r['peak_mb']):.0f}", f"{median(runs, lambda r: r['compiler_peak_mb']):.0f}",
                      f"{runs[0]['c_bytes']:,}", str(units[1]), *cells])
     out.append(table(headers, rows))
-    out.append("\nwarm / cold build: the C compile of the rebuild (its `build` stage) over the cold build's. Peak: "
+    out.append("\nwarm / cold build without it: the C compile of the rebuild (its `build` stage, the added "
+               "kernels' units and the fast path) over the cold build's, which has no regressor. Peak: "
                "maximum resident set of the build process and of its largest compiler process.")
     growth = [(runs[0]["n"], median(runs, lambda r: r["total"])) for name, runs in results.items()
               if name.startswith("random")]
