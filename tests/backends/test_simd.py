@@ -480,7 +480,7 @@ int main(int argc, char **argv)
 @pytest.mark.skipif(GCC is None, reason="gcc is not installed")
 @pytest.mark.parametrize("arm", ["rrp", "random6"])
 def test_simd_batches_under_address_and_undefined_sanitizers(arm, modules, tmp_path):
-    from test_sanitizers import (
+    from robustness.test_sanitizers import (
         REPORTS,
         SANITIZE,
         edge_states,
