@@ -91,9 +91,9 @@ def _compile(sources: Sources, package: Path, work: Path, counts: list[tuple[int
              progress: Progress | None) -> None:
     """One extension: the cffi module, which also holds the fast path's ``PyInit`` (see ``__init__.py``).
 
-    The translation units (each kernel alone, with its SIMD batch where the compiler takes
-    ``SIMD_FLAGS``; then the fast path) come from the object cache or are compiled, in parallel,
-    one process a core; then cffi compiles its module and links them in."""
+    The translation units (the kernels of each option group, with their SIMD batches where the
+    compiler takes ``SIMD_FLAGS``; then the fast path) come from the object cache or are compiled,
+    in parallel, one process a core; then cffi compiles its module and links them in."""
     import cffi
 
     package.mkdir(parents=True)

@@ -140,8 +140,9 @@ squares fit of ``benchmarks/throughput.py`` (M, C, g, ID, FD of random arms, n =
 AVX-512 core; median error 9 %, 90th percentile 29 %)."""
 
 UNIT_PARTS = 4
-"""Units per option group (at most; one kernel a unit), of about equal size: enough to keep the
-cores busy, few because each SIMD unit parses the vector intrinsics' headers (about 0.5 s)."""
+"""Units per option group (at most, and no more than the group has kernels), of about equal size:
+enough to keep the cores busy, few because each SIMD unit parses the vector intrinsics' headers
+(about 0.5 s of compiler time)."""
 
 
 def emit(kernels: Kernels, text_hash: str) -> Sources:
