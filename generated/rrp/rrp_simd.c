@@ -13,9 +13,9 @@
  * RRPGEN_STREAM_BYTES); the last count % lanes states, and any state with an input that is not finite
  * or a sin/cos argument beyond RRPGEN_TRIG_BOUND, go through the scalar kernel.  Single calls are
  * the scalar kernels, always.  Arithmetic is the same, operation for operation, as in the scalar
- * kernel (no contraction in ISO C mode); sin and cos are the branch-free rrpgen_sin and rrpgen_cos
- * below, within 1 ulp of libm's, so a batch agrees with single calls to about 1e-15 relative, not
- * bit for bit.
+ * kernel (no contraction in ISO C mode); sin and cos are the branch-free rrpgen_sincos below, within
+ * 1 ulp of libm's, which the scalar kernel shares when it has a table of angles: a batch of such a
+ * kernel is its single calls bit for bit, one of another kernel agrees with them to about 1e-15.
  */
 #ifndef RRPGEN_SIMD
 #error "rrp_simd.c needs -DRRPGEN_SIMD (and -fopenmp-simd); without it, rrp.c has the batch functions"
@@ -46,7 +46,6 @@
 #if defined(__AVX512F__) || defined(__AVX__)
 #include <immintrin.h>
 #endif
-#define RRPGEN_TRIG_BOUND 65536.0
 #if defined(__GNUC__)
 #define RRPGEN_INLINE static inline __attribute__((always_inline))
 #define RRPGEN_ALIGNED __attribute__((aligned(64)))
@@ -202,15 +201,22 @@ static inline void rrpgen_fence(int stream)
 #endif
 }
 
-/* sin(x) (shift 0) or cos(x) (shift 1) for |x| <= RRPGEN_TRIG_BOUND, without branches (for other x,
- * NaN and inf included, a meaningless number that the caller discards, and no undefined behaviour):
- * fdlibm's reduction by pi/2 in three parts (33 + 33 + 53 bits; the first two products are exact
- * for |x| < 2^20 pi/2) to y0 + y1 in [-pi/4, pi/4], then fdlibm's kernels __kernel_sin and
+#ifndef RRPGEN_SINCOS_INLINE /* once in a unit of a kernel source and its SIMD batches */
+#define RRPGEN_TRIG_BOUND 65536.0
+#if defined(__GNUC__)
+#define RRPGEN_SINCOS_INLINE static inline __attribute__((always_inline))
+#else
+#define RRPGEN_SINCOS_INLINE static inline
+#endif
+/* sin(x) and cos(x) for |x| <= RRPGEN_TRIG_BOUND, without branches (for other x, NaN and inf
+ * included, meaningless numbers that the caller discards, and no undefined behaviour): fdlibm's
+ * reduction by pi/2 in three parts (33 + 33 + 53 bits; the first two products are exact for
+ * |x| < 2^20 pi/2) to y0 + y1 in [-pi/4, pi/4], then fdlibm's kernels __kernel_sin and
  * __kernel_cos (FreeBSD's form), the quadrant picked by blends, all in double arithmetic (no
- * integer lanes, so that SSE2 vectorizes it too).  Measured against glibc's libm over 10^7 random
- * arguments up to the bound: at most 1 ulp apart (about 3% of them by 1 ulp); against 200-bit
- * arithmetic at the worst of them, at most 0.73 ulp (libm: 0.51). */
-RRPGEN_INLINE double rrpgen_trig(double x, double shift)
+ * integer lanes, so that a loop of it vectorizes with SSE2 too).  Measured against glibc's libm
+ * over 10^7 random arguments up to the bound: at most 1 ulp apart (about 3% of them by 1 ulp);
+ * against 200-bit arithmetic at the worst of them, at most 0.73 ulp (libm: 0.51). */
+RRPGEN_SINCOS_INLINE void rrpgen_sincos(double x, double *sine, double *cosine)
 {
     const double fn = (x * 6.36619772367581382433e-01 + 6755399441055744.0) - 6755399441055744.0; /* rounded */
     const double r1 = x - fn * 1.57079632673412561417e+00;
@@ -228,20 +234,26 @@ RRPGEN_INLINE double rrpgen_trig(double x, double shift)
                                                                          + z * -1.13596475577881948265e-11));
     const double hz = 0.5 * z, h = 1.0 - hz;
     const double c = h + (((1.0 - h) - hz) + (z * pc - y0 * y1));
-    const double quadrant = fn + shift;
-    const double m = quadrant - 4.0 * ((quadrant * 0.25 + 6755399441055744.0) - 6755399441055744.0); /* mod 4: -2..2 */
-    const double value = fabs(m) == 1.0 ? c : s;
-    return (m > 1.5 || m < -0.5) ? -value : value;
+    const double m = fn - 4.0 * ((fn * 0.25 + 6755399441055744.0) - 6755399441055744.0); /* quadrant mod 4: -2..2 */
+    const double sv = fabs(m) == 1.0 ? c : s, cv = fabs(m) == 1.0 ? s : c;
+    *sine = (m > 1.5 || m < -0.5) ? -sv : sv;
+    *cosine = (m > 0.5 || m < -1.5) ? -cv : cv;
 }
+#endif
 
+/* sin and cos of one lane: rrpgen_sincos, whose two results the compiler shares between them. */
 RRPGEN_INLINE double rrpgen_sin(double x)
 {
-    return rrpgen_trig(x, 0.0);
+    double sine, cosine;
+    rrpgen_sincos(x, &sine, &cosine);
+    return sine;
 }
 
 RRPGEN_INLINE double rrpgen_cos(double x)
 {
-    return rrpgen_trig(x, 1.0);
+    double sine, cosine;
+    rrpgen_sincos(x, &sine, &cosine);
+    return cosine;
 }
 
 #if 21 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK

@@ -249,10 +249,10 @@ def test_c_example_runs_on_another_robot(arm6, tmp_path):
 def test_the_machine_tuned_module_against_the_portable_library(tmp_path):
     """The extension is built for the building machine's instruction set (-march=native where the
     compiler takes it) with its SIMD batch on.  With contraction off in ISO C, the machine's
-    instruction set changes speed, not one bit of a single call; a batch differs from the single
-    calls only through the vector sin/cos (within 1e-13, forward dynamics by its residual M dqdd
-    relative to tau), and its last count % W states (W the build's lanes), which take the scalar
-    kernel, not at all.  503 states leave a tail for every W (8, 4 or 2)."""
+    instruction set changes speed, not one bit of a single call.  Every Panda kernel has at least
+    ANGLE_TABLE angles, so its scalar form computes sin and cos by the same rrpgen_sincos as the
+    vector lanes: a batch is then its single calls bit for bit, whatever the lanes (8, 4 or 2).
+    A state beyond the table's bound, or not finite, takes libm's sin and cos."""
     import ctypes
 
     from rrpgen.backends.c.build import machine_flags
@@ -264,8 +264,8 @@ def test_the_machine_tuned_module_against_the_portable_library(tmp_path):
     plain = ctypes.CDLL(str(library))
     rng = np.random.default_rng(7)
     count = 503
-    tail = count - count % lanes(Path(module.__file__).parent)
     Q, QD, X = (rng.uniform(-3, 3, (count, 7)) for _ in range(3))
+    Q[5, 2], Q[6, 4], Q[7, 1] = 1e7, -3e300, np.inf  # beyond the table's bound, and not finite
     pointer = lambda a: a.ctypes.data_as(ctypes.c_void_p)  # noqa: E731
     for name, args in (("M", (Q,)), ("C", (Q, QD)), ("inverse_dynamics", (Q, QD, X)), ("forward_dynamics", (Q, QD, X)),
                        ("jacobian_dot_qd", (Q, QD))):
@@ -274,7 +274,9 @@ def test_the_machine_tuned_module_against_the_portable_library(tmp_path):
         getattr(plain, f"panda_{name}_batch")(ctypes.c_size_t(count), *map(pointer, args), pointer(portable))
         singles = np.array([function(*(a[k] for a in args)) for k in range(count)])
         np.testing.assert_array_equal(singles, portable, err_msg=f"{name} single calls with {machine_flags()[0]}")
-        batch = function(*args, threads=1)
-        for k in range(count):
-            assert_matches_single(batch[k], portable[k], module.M(Q[k]) if name == "forward_dynamics" else None, name)
-        np.testing.assert_array_equal(batch[tail:], portable[tail:], err_msg=f"{name}: the tail")
+        np.testing.assert_array_equal(function(*args, threads=1), portable, err_msg=f"{name}: the batch")
+        body = source.read_text().split(f"void panda_{name}(")[1].split("\n}\n")[0]
+        assert "rrpgen_sincos(angle[k]" in body, name
+    within = Q[6].copy()
+    within[4] = np.arctan2(np.sin(Q[6, 4]), np.cos(Q[6, 4]))  # libm's sin and cos of -3e300, within the bound
+    np.testing.assert_allclose(module.M(Q[6]), module.M(within), rtol=0, atol=1e-12)

@@ -81,6 +81,8 @@ class Function:
     simd_check: str  # per lane: <= RRPGEN_TRIG_BOUND iff every input is finite and the trig arguments in range
     simd_doubles: int  # doubles per lane in the SIMD block's buffers (inputs, output and its transpose)
     cost: float  # estimated ns per state in a SIMD batch (COST_MODEL), which sets the default threads
+    angles: tuple[str, ...]  # the angles whose sines and cosines the scalar kernel computes together
+    angle_slots: int  # their table's length, a multiple of ANGLE_LANES
 
     @property
     def docstring(self) -> str:
@@ -139,6 +141,14 @@ COST_MODEL = (0.050, 4.6, 1.1)
 squares fit of ``benchmarks/throughput.py`` (M, C, g, ID, FD of random arms, n = 3 .. 20, one
 AVX-512 core; median error 9 %, 90th percentile 29 %)."""
 
+ANGLE_TABLE = 4
+"""A scalar kernel with at least this many sin/cos arguments computes them all at once (``rrpgen_sincos``
+over a table padded to a multiple of ``ANGLE_LANES``, which the compiler vectorizes); one with fewer
+calls libm's, which the compiler fuses into ``sincos``.  Measured on the Panda's 7 angles with
+AVX2: 54 ns for the table against 106 ns for libm; the two are even at 3 angles."""
+
+ANGLE_LANES = 4
+
 UNIT_PARTS = 4
 """Units per option group (at most, and no more than the group has kernels), of about equal size:
 enough to keep the cores busy, few because each SIMD unit parses the vector intrinsics' headers
@@ -192,17 +202,20 @@ def _parts(sizes: list[int], count: int) -> list[int]:
 
 
 def _function(kernels: Kernels, kernel: Kernel) -> Function:
-    printer = KernelPrinter(kernels.input_names)
+    plain = KernelPrinter(kernels.input_names)
     used = {name.split("[")[0] for e in [*(e for _, e in kernel.temps), *kernel.results]
             for name in (kernels.input_names.get(s, "") for s in sympy.sympify(e).free_symbols) if name}
+    calls = {call.args[0] for e in [*(e for _, e in kernel.temps), *kernel.results]
+             for call in sympy.sympify(e).atoms(sympy.sin, sympy.cos)}
+    angles = sorted(calls, key=plain.doprint)
+    table = tuple(angle for angle in angles if angle.free_symbols <= kernels.input_names.keys())
+    table = table if len(table) >= ANGLE_TABLE else ()
+    printer = KernelPrinter(kernels.input_names, table)
     temps = tuple((symbol.name, printer.doprint(expr)) for symbol, expr in kernel.temps)
     results = tuple(printer.doprint(expr) for expr in kernel.results)
     arrays = tuple(name for name in (*kernel.inputs, *("params",) * bool(kernels.runtime_names)) if name in used)
     lane = LanePrinter(kernels.input_names, arrays)
-    calls = {call.args[0] for e in [*(e for _, e in kernel.temps), *kernel.results]
-             for call in sympy.sympify(e).atoms(sympy.sin, sympy.cos)}
-    angles = sorted(calls, key=printer.doprint)
-    angle_names = {printer.doprint(angle) for angle in angles}
+    angle_names = {plain.doprint(angle) for angle in angles}
     finite = [symbol for symbol, name in sorted(kernels.input_names.items(), key=lambda item: _input_order(item[1]))
               if name.split("[")[0] in arrays and name not in angle_names]
     check = ([f"fabs({lane.doprint(angle)})" for angle in angles]
@@ -227,6 +240,8 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
         simd_check=" + ".join(check) or "0.0",
         simd_doubles=2 * len(results) + sum(len(kernels.runtime_names) if name == "params" else kernels.n for name in arrays),
         cost=round(sum(c * x for c, x in zip(COST_MODEL, (kernel.ops, len(angles), len(results)))), 1),
+        angles=tuple(plain.doprint(angle) for angle in table),
+        angle_slots=-(-len(table) // ANGLE_LANES) * ANGLE_LANES,
     )
 
 

@@ -17,11 +17,22 @@ def literal(value: float) -> str:
 
 
 class KernelPrinter(ArithmeticPrinting, C99CodePrinter):
-    """C99 for kernel expressions: inputs as array elements, exact float literals, powers as products."""
+    """C99 for kernel expressions: inputs as array elements, exact float literals, powers as products;
+    the sine and cosine of the k-th of ``angles`` as ``sine[k]`` and ``cosine[k]`` (the kernel's
+    table of them, computed together)."""
 
-    def __init__(self, names: dict[sympy.Symbol, str]):
+    def __init__(self, names: dict[sympy.Symbol, str], angles: tuple[sympy.Expr, ...] = ()):
         super().__init__({"strict": False})
         self.names = names
+        self.angles = {angle: k for k, angle in enumerate(angles)}
+
+    def _print_sin(self, expr: sympy.sin) -> str:
+        k = self.angles.get(expr.args[0])
+        return f"sine[{k}]" if k is not None else f"sin({self._print(expr.args[0])})"
+
+    def _print_cos(self, expr: sympy.cos) -> str:
+        k = self.angles.get(expr.args[0])
+        return f"cosine[{k}]" if k is not None else f"cos({self._print(expr.args[0])})"
 
     @staticmethod
     def literal(value: float) -> str:
