@@ -7,9 +7,10 @@
  * The module's public functions are these C functions (bind() makes them, bound to a handle that
  * says how the function pickles).  Given exactly one state per argument as float64 C-contiguous
  * numpy arrays of shape (3,), one computes it here and
- * returns a new array (a float for energies, a tuple for several results); anything else it hands,
- * arguments as given, to the Python general path of the same function (batches, conversions,
- * out=, threads=, errors).
+ * returns a new array (a float for energies, a tuple for several results), or writes it into out=
+ * (a writeable float64 C-contiguous array of the result's shape that overlaps no input) and returns
+ * that; anything else it hands, arguments as given, to the Python general path of the same function
+ * (batches, conversions, threads=, out= otherwise, errors).
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -35,6 +36,103 @@ static const double *data(PyObject *x)
 
 #define FUNCTIONS 11
 static PyObject *general[FUNCTIONS]; /* each function's Python general path, set by bind() */
+static PyObject *out_name;           /* "out", interned, set by bind() */
+
+/* The keywords of a call, if the fast path takes them all: out= (*out, NULL for none), spelled as interned strings (a call site's are). */
+static int keywords(PyObject *const *args, Py_ssize_t count, PyObject *kwnames, PyObject **out, PyObject **params)
+{
+    Py_ssize_t k, given = kwnames == NULL ? 0 : PyTuple_GET_SIZE(kwnames);
+    *out = NULL;
+    (void)params;
+    for (k = 0; k < given; ++k) {
+        PyObject *key = PyTuple_GET_ITEM(kwnames, k), *value = args[count + k];
+        if (key == out_name) {
+            *out = value == Py_None ? NULL : value;
+        } else {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Whether x is a writeable, aligned, native float64 C-contiguous array of shape dims[:ndim]. */
+static int is_result(PyObject *x, int ndim, const npy_intp *dims)
+{
+    PyArrayObject *array = (PyArrayObject *)x;
+    int k;
+    if (!PyArray_CheckExact(x) || PyArray_TYPE(array) != NPY_DOUBLE || PyArray_NDIM(array) != ndim
+        || !PyArray_IS_C_CONTIGUOUS(array) || !PyArray_ISNOTSWAPPED(array) || !PyArray_ISALIGNED(array)
+        || !PyArray_ISWRITEABLE(array)) {
+        return 0;
+    }
+    for (k = 0; k < ndim; ++k) {
+        if (PyArray_DIM(array, k) != dims[k]) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Whether x can take a result of shape dims[:ndim] as out= here: is_result, sharing no byte with
+ * the inputs (the general path copies an input that out= overlaps). */
+static int is_out(PyObject *x, int ndim, const npy_intp *dims, PyObject *const *inputs, Py_ssize_t count)
+{
+    const char *start, *end;
+    Py_ssize_t k;
+    if (!is_result(x, ndim, dims)) {
+        return 0;
+    }
+    start = PyArray_BYTES((PyArrayObject *)x);
+    end = start + PyArray_NBYTES((PyArrayObject *)x);
+    for (k = 0; k < count; ++k) {
+        const char *first = PyArray_BYTES((PyArrayObject *)inputs[k]);
+        if (first < end && start < first + PyArray_NBYTES((PyArrayObject *)inputs[k])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Each function keeps the last POOL arrays it returned; one that nothing else refers to any more (no
+ * reference, view, buffer or weak reference: no one can see it) is the next result, which saves the
+ * allocation (about 60 ns with numpy 2).  Not with the GIL disabled, where reference counts do not
+ * say so. */
+#ifdef Py_GIL_DISABLED
+#define POOL 0
+#else
+#define POOL 2
+static PyObject *pool[FUNCTIONS][POOL];
+static int next_slot[FUNCTIONS];
+#endif
+
+/* A new result array of shape dims[:ndim] for function index, or a pooled one that no one can see. */
+static PyObject *result_array(int index, int ndim, const npy_intp *dims)
+{
+    PyObject *x;
+#if POOL
+    int k;
+    for (k = 0; k < POOL; ++k) {
+        x = pool[index][k];
+        if (x != NULL && Py_REFCNT(x) == 1 && is_result(x, ndim, dims) && PyArray_BASE((PyArrayObject *)x) == NULL
+            && PyArray_CHKFLAGS((PyArrayObject *)x, NPY_ARRAY_OWNDATA) && ((PyArrayObject_fields *)x)->weakreflist == NULL) {
+            Py_INCREF(x);
+            return x;
+        }
+    }
+#endif
+    x = PyArray_SimpleNew(ndim, (npy_intp *)dims, NPY_DOUBLE);
+#if POOL
+    if (x != NULL) {
+        k = next_slot[index];
+        next_slot[index] = (k + 1) % POOL;
+        Py_INCREF(x);
+        Py_XSETREF(pool[index][k], x);
+    }
+#else
+    (void)index;
+#endif
+    return x;
+}
 
 static PyObject *general_path(int index, PyObject *const *args, Py_ssize_t count, PyObject *kwnames)
 {
@@ -47,13 +145,20 @@ static PyObject *general_path(int index, PyObject *const *args, Py_ssize_t count
 
 static PyObject *fast_M(PyObject *self, PyObject *const *args, Py_ssize_t count, PyObject *kwnames)
 {
+    PyObject *out, *params;
     npy_intp dims[2] = { 3, 3 };
     PyObject *result;
     (void)self;
-    if (kwnames != NULL || count != 1 || !is_state(args[0])) {
+    if (count != 1 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0])        || (out != NULL && !is_out(out, 2, dims, args, count))) {
         return general_path(0, args, count, kwnames);
     }
-    result = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    (void)params;
+    if (out != NULL) {
+        rrp_M(data(args[0]), (double *)PyArray_DATA((PyArrayObject *)out));
+        Py_INCREF(out);
+        return out;
+    }
+    result = result_array(0, 2, dims);
     if (result == NULL) {
         return NULL;
     }
@@ -63,13 +168,20 @@ static PyObject *fast_M(PyObject *self, PyObject *const *args, Py_ssize_t count,
 
 static PyObject *fast_C(PyObject *self, PyObject *const *args, Py_ssize_t count, PyObject *kwnames)
 {
+    PyObject *out, *params;
     npy_intp dims[2] = { 3, 3 };
     PyObject *result;
     (void)self;
-    if (kwnames != NULL || count != 2 || !is_state(args[0]) || !is_state(args[1])) {
+    if (count != 2 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0]) || !is_state(args[1])        || (out != NULL && !is_out(out, 2, dims, args, count))) {
         return general_path(1, args, count, kwnames);
     }
-    result = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    (void)params;
+    if (out != NULL) {
+        rrp_C(data(args[0]), data(args[1]), (double *)PyArray_DATA((PyArrayObject *)out));
+        Py_INCREF(out);
+        return out;
+    }
+    result = result_array(1, 2, dims);
     if (result == NULL) {
         return NULL;
     }
@@ -79,13 +191,20 @@ static PyObject *fast_C(PyObject *self, PyObject *const *args, Py_ssize_t count,
 
 static PyObject *fast_g(PyObject *self, PyObject *const *args, Py_ssize_t count, PyObject *kwnames)
 {
+    PyObject *out, *params;
     npy_intp dims[1] = { 3 };
     PyObject *result;
     (void)self;
-    if (kwnames != NULL || count != 1 || !is_state(args[0])) {
+    if (count != 1 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0])        || (out != NULL && !is_out(out, 1, dims, args, count))) {
         return general_path(2, args, count, kwnames);
     }
-    result = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    (void)params;
+    if (out != NULL) {
+        rrp_g(data(args[0]), (double *)PyArray_DATA((PyArrayObject *)out));
+        Py_INCREF(out);
+        return out;
+    }
+    result = result_array(2, 1, dims);
     if (result == NULL) {
         return NULL;
     }
@@ -95,13 +214,20 @@ static PyObject *fast_g(PyObject *self, PyObject *const *args, Py_ssize_t count,
 
 static PyObject *fast_inverse_dynamics(PyObject *self, PyObject *const *args, Py_ssize_t count, PyObject *kwnames)
 {
+    PyObject *out, *params;
     npy_intp dims[1] = { 3 };
     PyObject *result;
     (void)self;
-    if (kwnames != NULL || count != 3 || !is_state(args[0]) || !is_state(args[1]) || !is_state(args[2])) {
+    if (count != 3 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0]) || !is_state(args[1]) || !is_state(args[2])        || (out != NULL && !is_out(out, 1, dims, args, count))) {
         return general_path(3, args, count, kwnames);
     }
-    result = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    (void)params;
+    if (out != NULL) {
+        rrp_inverse_dynamics(data(args[0]), data(args[1]), data(args[2]), (double *)PyArray_DATA((PyArrayObject *)out));
+        Py_INCREF(out);
+        return out;
+    }
+    result = result_array(3, 1, dims);
     if (result == NULL) {
         return NULL;
     }
@@ -111,13 +237,20 @@ static PyObject *fast_inverse_dynamics(PyObject *self, PyObject *const *args, Py
 
 static PyObject *fast_forward_dynamics(PyObject *self, PyObject *const *args, Py_ssize_t count, PyObject *kwnames)
 {
+    PyObject *out, *params;
     npy_intp dims[1] = { 3 };
     PyObject *result;
     (void)self;
-    if (kwnames != NULL || count != 3 || !is_state(args[0]) || !is_state(args[1]) || !is_state(args[2])) {
+    if (count != 3 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0]) || !is_state(args[1]) || !is_state(args[2])        || (out != NULL && !is_out(out, 1, dims, args, count))) {
         return general_path(4, args, count, kwnames);
     }
-    result = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    (void)params;
+    if (out != NULL) {
+        rrp_forward_dynamics(data(args[0]), data(args[1]), data(args[2]), (double *)PyArray_DATA((PyArrayObject *)out));
+        Py_INCREF(out);
+        return out;
+    }
+    result = result_array(4, 1, dims);
     if (result == NULL) {
         return NULL;
     }
@@ -127,35 +260,46 @@ static PyObject *fast_forward_dynamics(PyObject *self, PyObject *const *args, Py
 
 static PyObject *fast_kinetic_energy(PyObject *self, PyObject *const *args, Py_ssize_t count, PyObject *kwnames)
 {
+    PyObject *out, *params;
     double result;
     (void)self;
-    if (kwnames != NULL || count != 2 || !is_state(args[0]) || !is_state(args[1])) {
+    if (count != 2 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0]) || !is_state(args[1])        || out != NULL) {
         return general_path(5, args, count, kwnames);
     }
+    (void)params;
     rrp_kinetic_energy(data(args[0]), data(args[1]), &result);
     return PyFloat_FromDouble(result);
 }
 
 static PyObject *fast_potential_energy(PyObject *self, PyObject *const *args, Py_ssize_t count, PyObject *kwnames)
 {
+    PyObject *out, *params;
     double result;
     (void)self;
-    if (kwnames != NULL || count != 1 || !is_state(args[0])) {
+    if (count != 1 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0])        || out != NULL) {
         return general_path(6, args, count, kwnames);
     }
+    (void)params;
     rrp_potential_energy(data(args[0]), &result);
     return PyFloat_FromDouble(result);
 }
 
 static PyObject *fast_forward_kinematics(PyObject *self, PyObject *const *args, Py_ssize_t count, PyObject *kwnames)
 {
+    PyObject *out, *params;
     npy_intp dims[2] = { 4, 4 };
     PyObject *result;
     (void)self;
-    if (kwnames != NULL || count != 1 || !is_state(args[0])) {
+    if (count != 1 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0])        || (out != NULL && !is_out(out, 2, dims, args, count))) {
         return general_path(7, args, count, kwnames);
     }
-    result = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    (void)params;
+    if (out != NULL) {
+        rrp_forward_kinematics(data(args[0]), (double *)PyArray_DATA((PyArrayObject *)out));
+        Py_INCREF(out);
+        return out;
+    }
+    result = result_array(7, 2, dims);
     if (result == NULL) {
         return NULL;
     }
@@ -165,13 +309,20 @@ static PyObject *fast_forward_kinematics(PyObject *self, PyObject *const *args, 
 
 static PyObject *fast_link_poses(PyObject *self, PyObject *const *args, Py_ssize_t count, PyObject *kwnames)
 {
+    PyObject *out, *params;
     npy_intp dims[3] = { 4, 4, 4 };
     PyObject *result;
     (void)self;
-    if (kwnames != NULL || count != 1 || !is_state(args[0])) {
+    if (count != 1 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0])        || (out != NULL && !is_out(out, 3, dims, args, count))) {
         return general_path(8, args, count, kwnames);
     }
-    result = PyArray_SimpleNew(3, dims, NPY_DOUBLE);
+    (void)params;
+    if (out != NULL) {
+        rrp_link_poses(data(args[0]), (double *)PyArray_DATA((PyArrayObject *)out));
+        Py_INCREF(out);
+        return out;
+    }
+    result = result_array(8, 3, dims);
     if (result == NULL) {
         return NULL;
     }
@@ -181,13 +332,20 @@ static PyObject *fast_link_poses(PyObject *self, PyObject *const *args, Py_ssize
 
 static PyObject *fast_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t count, PyObject *kwnames)
 {
+    PyObject *out, *params;
     npy_intp dims[2] = { 6, 3 };
     PyObject *result;
     (void)self;
-    if (kwnames != NULL || count != 1 || !is_state(args[0])) {
+    if (count != 1 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0])        || (out != NULL && !is_out(out, 2, dims, args, count))) {
         return general_path(9, args, count, kwnames);
     }
-    result = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    (void)params;
+    if (out != NULL) {
+        rrp_jacobian(data(args[0]), (double *)PyArray_DATA((PyArrayObject *)out));
+        Py_INCREF(out);
+        return out;
+    }
+    result = result_array(9, 2, dims);
     if (result == NULL) {
         return NULL;
     }
@@ -197,13 +355,20 @@ static PyObject *fast_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t
 
 static PyObject *fast_jacobian_dot_qd(PyObject *self, PyObject *const *args, Py_ssize_t count, PyObject *kwnames)
 {
+    PyObject *out, *params;
     npy_intp dims[1] = { 6 };
     PyObject *result;
     (void)self;
-    if (kwnames != NULL || count != 2 || !is_state(args[0]) || !is_state(args[1])) {
+    if (count != 2 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0]) || !is_state(args[1])        || (out != NULL && !is_out(out, 1, dims, args, count))) {
         return general_path(10, args, count, kwnames);
     }
-    result = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    (void)params;
+    if (out != NULL) {
+        rrp_jacobian_dot_qd(data(args[0]), data(args[1]), (double *)PyArray_DATA((PyArrayObject *)out));
+        Py_INCREF(out);
+        return out;
+    }
+    result = result_array(10, 1, dims);
     if (result == NULL) {
         return NULL;
     }
@@ -238,6 +403,9 @@ static PyObject *bind(PyObject *self, PyObject *args)
     }
     if (PyTuple_GET_SIZE(paths) != FUNCTIONS) {
         PyErr_Format(PyExc_ValueError, "bind: expected %d general paths", FUNCTIONS);
+        return NULL;
+    }
+    if (out_name == NULL && (out_name = PyUnicode_InternFromString("out")) == NULL) {
         return NULL;
     }
     result = PyTuple_New(FUNCTIONS);

@@ -206,6 +206,59 @@ def test_fast_path_hands_on_errors(rrp, arguments, keywords, error):
     assert "_general" not in str(raised.value)
 
 
+def test_out_is_written_in_place_and_returned(rrp):
+    """A single call with out= writes the result into it and returns it (the fast path allocates
+    nothing); an out= that overlaps an input, is read-only or has another shape goes the general
+    path's way (the same bits, or its error)."""
+    rng = np.random.default_rng(11)
+    q, qd, qdd = rng.uniform(-1, 1, (3, 3))
+    for name, args, shape in (("M", (q,), (3, 3)), ("g", (q,), (3,)), ("inverse_dynamics", (q, qd, qdd), (3,)),
+                              ("jacobian", (q,), (6, 3))):
+        out = np.full(shape, np.nan)
+        assert getattr(rrp, name)(*args, out=out) is out
+        np.testing.assert_array_equal(out, getattr(rrp, name)(*args))
+        assert getattr(rrp, name)(*args, out=None) is not out
+    buffer = np.concatenate([q, np.zeros(3)])
+    expected = rrp.g(q)
+    assert rrp.g(buffer[:3], out=buffer[:3]) is not None  # overlaps its input: computed from a copy
+    np.testing.assert_array_equal(buffer[:3], expected)
+    frozen = np.empty(3)
+    frozen.setflags(write=False)
+    for bad, error in ((frozen, TypeError), (np.empty(4), ValueError), (np.empty(3, np.float32), TypeError)):
+        with pytest.raises(error):
+            rrp.g(q, out=bad)
+
+
+def test_results_are_never_shared_with_what_a_caller_holds(rrp):
+    """A result the caller still holds (itself, a view, a buffer, a weak reference) is never written
+    again by a later call; one it has let go of may be handed out again (the pool), but only as
+    a fresh-looking array: its shape, dtype and flags whatever a caller did to it before."""
+    import weakref
+
+    rng = np.random.default_rng(12)
+    states = rng.uniform(-1, 1, (6, 3))
+    held = [rrp.M(q) for q in states]
+    view = rrp.M(states[0])[0]
+    memory = memoryview(rrp.M(states[1]))
+    weak = weakref.ref(rrp.M(states[2]))
+    for q in rng.uniform(-1, 1, (10, 3)):
+        rrp.M(q)
+    for q, result in zip(states, held):
+        np.testing.assert_array_equal(result, rrp.M(q))
+    np.testing.assert_array_equal(view, rrp.M(states[0])[0])
+    np.testing.assert_array_equal(np.asarray(memory), rrp.M(states[1]))
+    if weak() is not None:
+        np.testing.assert_array_equal(weak(), rrp.M(states[2]))
+    for change in (lambda a: a.setflags(write=False), lambda a: setattr(a, "shape", (9,)),
+                   lambda a: setattr(a, "dtype", np.int64)):
+        result = rrp.M(states[3])
+        change(result)
+        del result
+        again = rrp.M(states[3])
+        assert again.shape == (3, 3) and again.dtype == np.float64 and again.flags.writeable and again.flags.owndata
+        np.testing.assert_array_equal(again, held[3])
+
+
 def _on_a_terminal(command: list[str], env: dict) -> tuple[int, str, str]:
     """Run ``command`` with its stderr on a pseudo-terminal: (exit status, stdout, what the terminal got)."""
     import pty

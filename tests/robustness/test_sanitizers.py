@@ -459,6 +459,7 @@ def make_round(rrp):
     batch, other_batch = np.zeros((2, 3)), np.zeros((3, 3))
     strided = np.arange(6.0)[::2]
     bad_out, bad_out_dtype = np.empty((2, 2)), np.empty((3, 3), dtype=np.float32)
+    out_M, out_g, overlapping = np.empty((3, 3)), np.empty(3), np.zeros(3)
     M, C, g, ID, FD, T, P = (rrp.M, rrp.C, rrp.g, rrp.inverse_dynamics, rrp.forward_dynamics, rrp.kinetic_energy,
                              rrp.potential_energy)
     general = dict(zip((f.__name__ for f in rrp._GENERAL), rrp._GENERAL))
@@ -469,6 +470,8 @@ def make_round(rrp):
         for _ in range(6):
             M(q); C(q, qd); g(q); ID(q, qd, qdd); FD(q, qd, tau); T(q, qd); P(q)
             general_M(q); general_C(q, qd); general_T(q, qd)
+        # 3 calls with out=: two into it on the fast path, one handed on (out= overlaps the input)
+        M(q, out=out_M); g(q, out=out_g); g(overlapping, out=overlapping)
         # 10 calls that the C path hands on to the general path, or the general path itself
         M(floats32); g(strided); C(q, floats32); T([0.1, 0.2, 0.3], qd); P(strided)
         M(wide[:3]); general_M(strided); general_C(q, qd); M(floats32[None]); T(q[None], qd[None])
@@ -493,7 +496,7 @@ def make_round(rrp):
             M(q, key=1)
         except TypeError:
             pass
-        return 80
+        return 83
 
     return one_round, (q, qd, qdd, tau)
 
