@@ -28,7 +28,7 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
           name: str | None = None, strict: bool = False, regressor: bool = False,
           derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
           xacro_args: Mapping[str, str | float] | None = None,
-          package_paths: Sequence[str | Path] | str | Path = ()) -> ModuleType:
+          package_paths: Sequence[str | Path] | str | Path = (), fast_math: bool = False) -> ModuleType:
     """Compile ``robot`` (a YAML spec, URDF, xacro or MJCF file, a ``Robot`` or a ``RobotSpec``) and
     return the generated module.
 
@@ -40,7 +40,9 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
     ``regressor`` adds ``regressor(q, qd, qdd)``, the Y of τ = Y π, and the base regressor;
     ``derivatives`` adds the derivatives of inverse and forward dynamics and ``mass_matrix_inverse``;
     ``terms`` adds ``terms(q, qd)``, M, C and g in one call;
-    ``runtime`` names spec parameters (or ``"all"``) that the functions take in ``params=``.
+    ``runtime`` names spec parameters (or ``"all"``) that the functions take in ``params=``;
+    ``fast_math`` lets the C compiler contract multiplies and adds into FMAs (faster; results within
+    1e-13 relative of the default build's, no longer bit for bit).
     Front-end warnings (and a mass matrix found singular) are issued as ``RuntimeWarning``.
     A module built from a file, and its functions, pickle as the file's content and these options
     (``rrpgen.remote``; a xacro file as the URDF it expanded to): another process (a Dask worker)
@@ -56,7 +58,8 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
 
     choices = {"base": base, "tip": tip, "lock": lock, "name": name, "strict": strict, "xacro_args": xacro_args,
                "package_paths": package_paths}
-    options = Options(method=method, regressor=regressor, derivatives=derivatives, terms=terms, runtime=(runtime,) if isinstance(runtime, str) else tuple(runtime))
+    options = Options(method=method, regressor=regressor, derivatives=derivatives, terms=terms,
+                      runtime=(runtime,) if isinstance(runtime, str) else tuple(runtime), fast_math=fast_math)
     result = compile_build(robot, options, force=force, **choices)
     try:
         module = load_package(result.package, result.key)
@@ -73,7 +76,7 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
         from .remote import describe
 
         module._bind(describe(Path(robot), {"method": method, **choices, "regressor": regressor, "derivatives": derivatives,
-                                            "terms": terms, "runtime": options.runtime}, build))
+                                            "terms": terms, "runtime": options.runtime, "fast_math": fast_math}, build))
     return module
 
 

@@ -101,6 +101,9 @@ def _parser() -> argparse.ArgumentParser:
                        help="also emit terms(q, qd): M, C and g in one call (a computed-torque loop)")
     build.add_argument("--regressor", action="store_true",
                        help="also emit regressor(q, qd, qdd): Y with tau = Y pi (identification, adaptive control)")
+    build.add_argument("--fast-math", action="store_true",
+                       help="let the C compiler contract multiplies and adds into FMAs: faster, results within 1e-13 "
+                            "relative of the default build's instead of the portable C's bit for bit (C target only)")
     build.set_defaults(run=_build)
 
     show = commands.add_parser(
@@ -219,8 +222,10 @@ def _load(args: argparse.Namespace):
 def _build(args: argparse.Namespace) -> int:
     progress = ProgressBar(sys.stderr) if sys.stderr.isatty() and not args.quiet else None
     options = Options(method=args.method, regressor=args.regressor, derivatives=args.derivatives, terms=args.terms,
-                      runtime=args.runtime)
+                      runtime=args.runtime, fast_math=args.fast_math)
     python = args.target != "c"
+    if python and args.fast_math:
+        raise UsageError(f"--fast-math sets how the C target is compiled; --target {args.target} compiles nothing")
     try:
         if python:  # generated straight into OUT: no compiler, no cache
             result = build_python(args.target, _load(args), Path(args.out), options, progress=progress)

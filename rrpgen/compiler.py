@@ -12,7 +12,7 @@ import tempfile
 import time
 from collections import OrderedDict
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import sympy
@@ -38,8 +38,10 @@ from .packages import install_package
 @dataclass(frozen=True)
 class Options:
     """How to compile: the derivation method, whether to run the final CSE pass, whether to add
-    the inertial-parameter regressor, the derivatives of the dynamics and ``terms``, and the
-    parameters to take at run time besides the spec's ``runtime`` list (``("all",)`` for every one)."""
+    the inertial-parameter regressor, the derivatives of the dynamics and ``terms``, the
+    parameters to take at run time besides the spec's ``runtime`` list (``("all",)`` for every one),
+    and (the C back end) whether to let the compiler contract multiplies and adds into FMAs
+    (``fast_math``: faster, no longer the portable C's results bit for bit)."""
 
     method: str = "newton_euler"
     cse: bool = True
@@ -47,6 +49,7 @@ class Options:
     derivatives: bool = False
     terms: bool = False
     runtime: tuple[str, ...] = ()
+    fast_math: bool = False
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -112,7 +115,7 @@ def _kernels(robot: Robot, runtime: tuple[str, ...], options: Options, progress:
     """The kernels of ``robot`` with the ``runtime`` parameters (as ``Robot.runtime_parameters`` gave
     them); derived once per process for the same robot and options (the C module, then the CasADi,
     JAX or PyTorch package of it, share one derivation), the last ``KEPT_KERNELS`` kept."""
-    key = (robot.key, robot.name, runtime, options)
+    key = (robot.key, robot.name, runtime, replace(options, fast_math=False))  # the kernels do not depend on it
     if key in _derived:
         _derived.move_to_end(key)
         timings.append(("derived earlier in this process", 0.0))
@@ -178,7 +181,7 @@ def build(robot: Robot | RobotSpec | str | Path, options: Options = Options(), p
     runtime = robot.runtime_parameters(options.runtime)
     key = cache.cache_key(robot.key, options.method, str(options.cse), str(options.regressor), str(options.derivatives),
                           str(options.terms), ",".join(runtime), __version__, sympy.__version__, _fingerprint(),
-                          *c_build.toolchain())
+                          *c_build.toolchain(), *c_build.FAST_MATH_FLAGS * options.fast_math)
     required = c_build.required_files(robot.name)
     lookup = cache.Lookup(None) if force else cache.cached_package(robot.name, key, required)
     if lookup.package:
@@ -189,7 +192,8 @@ def build(robot: Robot | RobotSpec | str | Path, options: Options = Options(), p
         progress("build", 0, 0)
     start = time.perf_counter()
     counts: list[tuple[int, int]] = []
-    package, fallback = cache.store(robot.name, key, functools.partial(c_build.compile_package, sources, counts, progress),
+    package, fallback = cache.store(robot.name, key, functools.partial(c_build.compile_package, sources, counts, progress,
+                                                                      options.fast_math),
                                     replace=force or lookup.damage is not None, required=required)
     timings.append(("build", time.perf_counter() - start))
     cache_notes = tuple(note for note in (lookup.damage, fallback) if note)

@@ -90,6 +90,18 @@ def test_cli_build_writes_the_package(tmp_path, capsys):
     assert result.stdout.strip() == "3 ('theta1', 'theta2', 'd3')"
 
 
+def test_cli_fast_math_builds_the_c_target_only(tmp_path, capsys):
+    """--fast-math builds (its own cache entry) for the C target, and is refused in one line for a
+    target that compiles nothing."""
+    out = tmp_path / "out"
+    assert main(["build", str(RRP), "-o", str(out), "--fast-math", "--quiet"]) == 0
+    assert (out / "rrp" / "__init__.py").is_file()
+    assert main(["build", str(RRP), "-o", str(tmp_path / "jax"), "--target", "jax", "--fast-math"]) == 1
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and "--fast-math" in lines[0] and "--target jax" in lines[0], lines
+    assert not (tmp_path / "jax").exists()
+
+
 def test_cli_help():
     result = subprocess.run([sys.executable, "-m", "rrpgen", "build", "--help"], capture_output=True, text=True)
     assert result.returncode == 0 and "--method" in result.stdout and "generated" in result.stdout

@@ -280,3 +280,37 @@ def test_the_machine_tuned_module_against_the_portable_library(tmp_path):
     within = Q[6].copy()
     within[4] = np.arctan2(np.sin(Q[6, 4]), np.cos(Q[6, 4]))  # libm's sin and cos of -3e300, within the bound
     np.testing.assert_allclose(module.M(Q[6]), module.M(within), rtol=0, atol=1e-12)
+
+
+def has_fma() -> bool:
+    """Whether the extension's flags give the compiler FMA instructions."""
+    from rrpgen.backends.c.build import machine_flags
+
+    probe = subprocess.run([GCC, *machine_flags()[0], "-dM", "-E", "-x", "c", os.devnull], capture_output=True, text=True)
+    return "__FMA__" in probe.stdout
+
+
+@pytest.mark.parametrize("path", ["panda.yaml", "rrp.yaml"])
+def test_fast_math_stays_within_its_bound(path):
+    """fast_math=True contracts multiplies and adds into FMAs: every kernel within 1e-13 of the
+    default build's, relative to the kernel's largest value over the batch (forward dynamics by
+    its residual in the default build's M and bias); not bit for bit where the machine has FMA."""
+    default = rrpgen.build(ROOT / "examples" / path)
+    fast = rrpgen.build(ROOT / "examples" / path, fast_math=True)
+    assert Path(fast.__file__).parent != Path(default.__file__).parent
+    rng = np.random.default_rng(8)
+    Q, QD, X = (rng.uniform(-3, 3, (1000, default.n)) for _ in range(3))
+    differ = False
+    for name, args in (("M", (Q,)), ("C", (Q, QD)), ("g", (Q,)), ("inverse_dynamics", (Q, QD, X)),
+                       ("jacobian", (Q,)), ("forward_kinematics", (Q,)), ("jacobian_dot_qd", (Q, QD)),
+                       ("kinetic_energy", (Q, QD)), ("potential_energy", (Q,))):
+        for mine, theirs in ((getattr(fast, name)(*args, threads=1), getattr(default, name)(*args, threads=1)),
+                             (getattr(fast, name)(*(a[0] for a in args)), getattr(default, name)(*(a[0] for a in args)))):
+            error = np.max(np.abs(np.subtract(mine, theirs))) / np.max(np.abs(theirs))
+            assert error < 1e-13, f"{path} {name}: {error:.1e}"
+            differ |= not np.array_equal(mine, theirs)
+    qdd = fast.forward_dynamics(Q, QD, X, threads=1)
+    bias = default.inverse_dynamics(Q, QD, np.zeros_like(Q), threads=1)
+    residual = np.einsum("kij,kj->ki", default.M(Q, threads=1), qdd) + bias - X
+    assert np.max(np.abs(residual) / (np.abs(X) + np.abs(bias)).max(axis=1, keepdims=True)) < 1e-12
+    assert differ or not has_fma(), "fast_math changed no bit: is contraction on?"

@@ -28,6 +28,11 @@ COMPILE_FLAGS = ("-O2", "-g0", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-
 """Flags for the extension: strict on our source; cffi's own wrapper has unused parameters."""
 
 
+FAST_MATH_FLAGS = ("-ffp-contract=fast",)
+"""Flags of a ``fast_math`` build: multiplies and adds contracted into FMAs where the instruction set
+has them.  Not reassociation (``-fassociative-math``), which would undo the exact steps of
+``rrpgen_sincos``'s argument reduction."""
+
 SIMD_FLAGS = ("-DRRPGEN_SIMD", "-fopenmp-simd")
 """Flags that turn on the SIMD batch of the generated C (see ``templates/c/simd.c.jinja``): each
 ``*_batch`` function evaluates its states several at a time in vector lanes."""
@@ -79,16 +84,18 @@ Progress = Callable[[str, int, int], None]
 """``progress("build", done, total)``: ``done`` of the ``total`` units to compile are compiled."""
 
 
-def compile_package(sources: Sources, counts: list[tuple[int, int]], progress: Progress | None, package: Path) -> None:
-    """Write ``sources`` into the new folder ``package`` and compile its extension there; append
-    (units compiled, units in all) to ``counts``; tell ``progress`` of each unit compiled."""
+def compile_package(sources: Sources, counts: list[tuple[int, int]], progress: Progress | None, fast_math: bool,
+                    package: Path) -> None:
+    """Write ``sources`` into the new folder ``package`` and compile its extension there (with
+    ``FAST_MATH_FLAGS`` if ``fast_math``); append (units compiled, units in all) to ``counts``; tell
+    ``progress`` of each unit compiled."""
     work = package.parent / "build"
-    _compile(sources, package, work, counts, progress)
+    _compile(sources, package, work, counts, progress, fast_math)
     shutil.rmtree(work)
 
 
 def _compile(sources: Sources, package: Path, work: Path, counts: list[tuple[int, int]],
-             progress: Progress | None) -> None:
+             progress: Progress | None, fast_math: bool) -> None:
     """One extension: the cffi module, which also holds the fast path's ``PyInit`` (see ``__init__.py``).
 
     The translation units (the kernels of each option group, with their SIMD batches where the
@@ -99,7 +106,7 @@ def _compile(sources: Sources, package: Path, work: Path, counts: list[tuple[int
     package.mkdir(parents=True)
     for filename, text in sources.files.items():
         (package / filename).write_text(text, encoding="utf-8")
-    flags = [*COMPILE_FLAGS, *machine_flags()[0]]
+    flags = [*COMPILE_FLAGS, *machine_flags()[0], *FAST_MATH_FLAGS * fast_math]
     work.mkdir()
     try:
         with _quiet():
