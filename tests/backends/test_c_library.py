@@ -290,7 +290,7 @@ def has_fma() -> bool:
     return "__FMA__" in probe.stdout
 
 
-@pytest.mark.parametrize("path", ["panda.yaml", "rrp.yaml"])
+@pytest.mark.parametrize("path", [pytest.param("panda.yaml", marks=pytest.mark.slow), "rrp.yaml"])
 def test_fast_math_stays_within_its_bound(path):
     """fast_math=True contracts multiplies and adds into FMAs: every kernel within 1e-13 of the
     default build's, relative to the kernel's largest value over the batch (forward dynamics by
