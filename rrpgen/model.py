@@ -77,8 +77,9 @@ class Chain:
     it in the base frame, ``base_gravity``); ``parameters`` maps the symbols the values may use to
     their exact values; ``source`` says which front end and format it came from
     (``"modified DH"``, ``"URDF"``); ``source_hash`` is the SHA-256 of what was read; ``tool`` is
-    the tool frame as (R, p) in the last body frame; ``frames`` the named frames of a tree (name,
-    body, (R, p) in that body's frame), empty for the one tool frame of a chain.
+    the tool frame as (R, p) in the last body frame; ``frames`` the named frames of kinematics (name,
+    body, (R, p) in that body's frame): a tree's leaves or those a spec names, empty for the one tool
+    frame of a chain.
     """
 
     name: str

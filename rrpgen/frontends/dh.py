@@ -68,11 +68,13 @@ def chain_from_dh(spec: RobotSpec) -> Chain:
                             link.viscous, link.coulomb, link.armature, link_frame, link.coulomb_offset))
     xyz, rpy = spec.tool
     tool = compose(joints[-1].link_frame, (rpy_rotation(*rpy), Matrix(xyz)))
+    named = tuple((name, k, compose(joints[k].link_frame, (rpy_rotation(*rpy), Matrix(xyz))))
+                  for name, k, (xyz, rpy) in spec.frames)
     if parents == list(range(-1, len(parents) - 1)):
         return Chain(spec.name, tuple(joints), Matrix(spec.gravity), f"{spec.convention} DH", spec.text_hash,
-                     spec.parameters, tool, base=_placement(*spec.base))
+                     spec.parameters, tool, frames=named, base=_placement(*spec.base))
     leaves = [k for k in range(len(joints)) if k not in parents]
-    frames = tuple((spec.links[k].name, k, joints[k].link_frame) for k in leaves)
+    frames = named or tuple((spec.links[k].name, k, joints[k].link_frame) for k in leaves)
     return Chain(spec.name, tuple(joints), Matrix(spec.gravity), f"{spec.convention} DH tree", spec.text_hash,
                  spec.parameters, parents=tuple(parents), frames=frames, base=_placement(*spec.base))
 

@@ -36,8 +36,9 @@ from .expressions import ExpressionError, parse_expression
 JOINT_TYPES = ("revolute", "prismatic")
 CONVENTIONS = ("standard", "modified")
 INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
-_TOP_KEYS = ("name", "convention", "gravity", "parameters", "runtime", "links", "strict", "tool", "base")
+_TOP_KEYS = ("name", "convention", "gravity", "parameters", "runtime", "links", "strict", "tool", "frames", "base")
 _PLACEMENT_KEYS = ("xyz", "rpy")
+_FRAME_KEYS = ("name", "link", "xyz", "rpy")
 _URDF_KEYS = ("urdf", "name", "base", "tip", "lock", "gravity", "strict", "xacro_args")
 _LINK_KEYS = ("name", "parent", "joint", "gamma", "b", "placement", "a", "alpha", "d", "theta", "mass", "com", "inertia",
               "friction", "armature", "motor")
@@ -85,7 +86,9 @@ class RobotSpec:
     defined from others, the ones its definition reads; ``runtime`` names the parameters that the
     generated code takes as inputs; ``text_hash`` is the SHA-256 of the spec's text, named in
     generated preambles and used in cache keys.  ``tool`` (in DH frame n) and ``base`` (the base
-    frame in the world) are placements as (xyz, roll-pitch-yaw); ``gravity`` is in the world frame.
+    frame in the world) are placements as (xyz, roll-pitch-yaw); ``frames`` the named frames of
+    kinematics, each (name, link index, placement in that link's DH frame), empty for the default
+    (the tool of a chain, the leaves of a tree); ``gravity`` is in the world frame.
     """
 
     name: str
@@ -99,6 +102,7 @@ class RobotSpec:
     runtime: tuple[str, ...] = ()
     uses: tuple[tuple[str, tuple[str, ...]], ...] = ()
     base: tuple[tuple[sympy.Expr, ...], tuple[sympy.Expr, ...]] = ((0, 0, 0), (0, 0, 0))
+    frames: tuple[tuple[str, int, tuple[tuple[sympy.Expr, ...], tuple[sympy.Expr, ...]]], ...] = ()
 
     @property
     def n(self) -> int:
@@ -163,6 +167,8 @@ class RobotSpec:
             self.name, self.convention, tuple(sub(g) for g in self.gravity), kept, links, self.text_hash, self.warnings,
             tuple(tuple(sub(v) for v in part) for part in self.tool), keep,
             base=tuple(tuple(sub(v) for v in part) for part in self.base),
+            frames=tuple((name, link, tuple(tuple(sub(v) for v in part) for part in placement))
+                         for name, link, placement in self.frames),
         )
 
 
@@ -356,11 +362,15 @@ class _Validator:
             for derived in (link_name, f"{link_name}_dot", f"{link_name}_ddot"):
                 if derived in self.symbols:
                     raise SpecError(f"links[{index}].name: {derived!r} (this joint's variable or rate) is also a parameter name")
+        if "tool" in top and "frames" in top:
+            raise SpecError("tool: give the tool as one of frames; a spec has tool or frames, not both")
         if "tool" in top and any(link.parent is not None for link in parsed):
-            raise SpecError("tool: a tree has a frame at each leaf link (its DH frame); tool is for a serial chain")
+            raise SpecError("tool: a tree has a frame at each leaf link (its DH frame), or those of frames; "
+                            "tool is for a serial chain")
         tool, base = (self.placement(top.get(key, {}), key) for key in ("tool", "base"))
+        frames = self.frames(top["frames"], names) if "frames" in top else ()
         spec = RobotSpec(name, convention, gravity, tuple(self.values.items()), parsed, self.text_hash,
-                         tuple(self.warnings), tool, (), tuple(self.uses.items()), base)
+                         tuple(self.warnings), tool, (), tuple(self.uses.items()), base, frames)
         runtime = top.get("runtime", [])
         if runtime != "all" and not (isinstance(runtime, list) and all(isinstance(item, str) for item in runtime)):
             raise SpecError(f"runtime: expected a list of parameter names or all, got {shown(runtime)}")
@@ -397,6 +407,27 @@ class _Validator:
         """A frame given as ``{xyz: [x, y, z], rpy: [roll, pitch, yaw]}`` (each defaults to zeros)."""
         table = self.mapping(value, path, _PLACEMENT_KEYS, ())
         return tuple(self.vector(table.get(key, [0, 0, 0]), f"{path}.{key}") for key in _PLACEMENT_KEYS)
+
+    def frames(self, value: Any, names: list[str]) -> tuple:
+        """``frames``: a non-empty list of ``{name, link, xyz, rpy}``, each a frame named ``name`` (an
+        identifier, used once) placed in the DH frame of the row ``link``."""
+        if not isinstance(value, list) or not value:
+            raise SpecError(f"frames: expected a non-empty list of {{name, link, xyz, rpy}}, got {shown(value)}")
+        frames: list[tuple] = []
+        for index, item in enumerate(value):
+            path = f"frames[{index}]"
+            table = self.mapping(item, path, _FRAME_KEYS, ("name", "link"))
+            name = self.identifier(table["name"], f"{path}.name")
+            if name in [frame[0] for frame in frames]:
+                raise SpecError(f"{path}.name: frame name {name!r} is used twice")
+            link = table["link"]
+            if not isinstance(link, str) or link not in names:
+                close = difflib.get_close_matches(str(link), names, n=1)
+                hint = f" (did you mean {close[0]!r}?)" if close else ""
+                raise SpecError(f"{path}.link: expected the name of a link (a row of links), got {shown(link)}{hint}")
+            placement = tuple(self.vector(table.get(key, [0, 0, 0]), f"{path}.{key}") for key in _PLACEMENT_KEYS)
+            frames.append((name, names.index(link), placement))
+        return tuple(frames)
 
     def link_name(self, value: Any, path: str) -> str:
         if not isinstance(value, str) or not value:

@@ -107,7 +107,7 @@ def _kernel(dynamics: Dynamics, spec: KernelSpec, shared: bool) -> Kernel:
                           minus_friction=" - Fv qd - Fc sign(qd)" + offset.format("-") if friction else "",
                           rotors=" (rotors included)" if armature else "",
                           frame="world" if dynamics.chain.placed else "base",
-                          frames=" (of each frame of frame_names, one after another)" if dynamics.chain.frames else "")
+                          frames=" (of each frame of frame_names, one after another)" if len(dynamics.chain.tool_frames) > 1 else "")
     prefix = _temp_prefix(dynamics)
     renaming = {old: sympy.Symbol(f"{prefix}{k}", real=True) for k, (old, _) in enumerate(ordered)}
     temps = tuple((renaming[old], expr.xreplace(renaming)) for old, expr in ordered)

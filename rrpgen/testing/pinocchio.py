@@ -113,12 +113,13 @@ class PinocchioArm(Pinocchio):
     """A Pinocchio model of ``spec`` (a chain or a tree of DH rows, built here with numpy from the
     rows alone) with numpy-style accessors for each dynamics quantity; its world frame is
     Pinocchio's, with the spec's ``base`` placement (``self.base``) in the placement of each joint
-    that hangs from the base, and the spec's gravity in the world."""
+    that hangs from the base, and the spec's gravity in the world; each of the spec's ``frames`` is
+    an operational frame of that name (its placement after the row's DH link frame)."""
 
     def __init__(self, spec: RobotSpec):
         spec = spec.numeric()
         model = pin.Model()
-        ids = []
+        ids, bodies = [], []
         xyz, rpy = spec.base
         self.base = _se3(pin.rpy.rpyToMatrix(*(_f(v) for v in rpy)), [_f(v) for v in xyz])
         for index, link in enumerate(spec.links):
@@ -146,6 +147,10 @@ class PinocchioArm(Pinocchio):
             xx, yy, zz, xy, xz, yz = (_f(v) for v in link.inertia)
             inertia = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
             model.appendBodyToJoint(parent, pin.Inertia(_f(link.mass), np.array([_f(c) for c in link.com]), inertia), body)
+            bodies.append(body)
+        for name, index, (xyz, rpy) in spec.frames:
+            placement = bodies[index] * _se3(pin.rpy.rpyToMatrix(*(_f(v) for v in rpy)), [_f(v) for v in xyz])
+            model.addFrame(pin.Frame(name, ids[index], placement, pin.FrameType.OP_FRAME))
         model.gravity.linear = np.array([_f(g) for g in spec.gravity])
         self.model, self.data, self.n = model, model.createData(), spec.n
 

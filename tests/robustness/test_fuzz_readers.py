@@ -123,6 +123,9 @@ def spec_clean(data: bytes | str) -> RobotSpec | UrdfReference | None:
         assert float(link.viscous) >= 0 and float(link.armature) >= 0, link
         assert fc >= 0 and abs(offset) <= fc * (1 + 1e-12), link  # Fc+ >= 0 >= Fc-
     assert all(_finite(v) for part in (*numeric.base, *numeric.tool) for v in part), (numeric.base, numeric.tool)
+    assert len({name for name, _, _ in result.frames}) == len(result.frames), result.frames
+    for name, link, placement in numeric.frames:
+        assert 0 <= link < result.n and all(_finite(v) for part in placement for v in part), (name, link, placement)
     return result
 
 
@@ -403,6 +406,11 @@ SPEC_FROM_SCRATCH = st.fixed_dictionaries(
         "strict": st.one_of(st.booleans(), SCALAR),
         "base": st.one_of(PLACEMENT, JUNK),
         "tool": st.one_of(PLACEMENT, JUNK),
+        "frames": st.one_of(st.lists(st.one_of(st.fixed_dictionaries(
+            {"name": st.one_of(st.sampled_from(["tip", "camera", "q1", "2x"]), SCALAR),
+             "link": st.one_of(st.sampled_from(["q1", "q2", "j", "theta1", "base"]), SCALAR)},
+            optional={"xyz": st.one_of(VECTOR, JUNK), "rpy": st.one_of(VECTOR, JUNK), "bogus": JUNK}), JUNK),
+            max_size=3), JUNK),
     },
 ).flatmap(lambda doc: st.one_of(st.just(doc), st.dictionaries(KEY, JUNK, max_size=2).map(lambda extra: {**doc, **extra})))
 

@@ -1,0 +1,92 @@
+"""Named frames of a YAML spec (``frames:``): on a chain and on a tree, against Pinocchio's frame
+placements, LOCAL_WORLD_ALIGNED frame Jacobians and classical accelerations of a model built from
+the same rows (operational frames placed after each row's DH link frame); and the one-line errors
+of a wrong ``frames:``."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from support import assert_refused, random_arm
+
+import rrpgen
+from rrpgen.frontends.spec import parse_spec
+from rrpgen.testing import random_tree_arm
+from rrpgen.testing.pinocchio import PinocchioArm
+
+FRAMES = """frames:
+  - {name: flange, link: j4, xyz: [0.02, -0.1, 0.3], rpy: [0.3, -0.2, 1.1]}
+  - {name: elbow_camera, link: j2, xyz: [0.1, 0.05, 0], rpy: [0, 1.5707963267948966, 0]}
+  - {name: wrist, link: j3}
+"""
+
+
+def agree_with_pinocchio(text: str, tmp_path, names: tuple[str, ...]) -> None:
+    path = tmp_path / "arm.yaml"
+    path.write_text(text)
+    module, oracle = rrpgen.build(path), PinocchioArm(parse_spec(text))
+    assert module.frame_names == names
+    model, data = oracle.model, oracle.data
+    rng = np.random.default_rng(4)
+    for q, qd in zip(rng.uniform(-2.5, 2.5, (4, module.n)), rng.uniform(-2, 2, (4, module.n))):
+        T, J, a = module.forward_kinematics(q), module.jacobian(q), module.jacobian_dot_qd(q, qd)
+        pin.forwardKinematics(model, data, q, qd, np.zeros(module.n))
+        pin.updateFramePlacements(model, data)
+        for k, name in enumerate(names):
+            frame = model.getFrameId(name)
+            np.testing.assert_allclose(T[k], data.oMf[frame].homogeneous, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(J[k], pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED),
+                                       rtol=0, atol=1e-12)
+            np.testing.assert_allclose(a[k], pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED).vector,
+                                       rtol=0, atol=1e-11)
+
+
+@pytest.mark.parametrize("convention", ["modified", "standard"])
+def test_frames_on_a_chain_agree_with_pinocchio(convention, tmp_path):
+    """Three frames on a 4-joint chain, in the order given; the kinematics kernels get their
+    leading axis of frames."""
+    agree_with_pinocchio(FRAMES + random_arm(31, 4, convention), tmp_path, ("flange", "elbow_camera", "wrist"))
+
+
+@pytest.mark.slow
+def test_frames_on_a_tree_replace_its_leaves(tmp_path):
+    text = random_tree_arm(41, 5, "modified")
+    leaf = parse_spec(text).links[-1].name
+    frames = f"frames:\n  - {{name: tip, link: {leaf}, xyz: [0, 0, 0.2]}}\n  - {{name: inner, link: j2, rpy: [1, 2, 3]}}\n"
+    agree_with_pinocchio(frames + text, tmp_path, ("tip", "inner"))
+
+
+def test_one_frame_keeps_the_shapes_of_a_tool(tmp_path):
+    """A chain with one named frame has the shapes of a chain with a tool: (4, 4), (6, n), (6,)."""
+    path = tmp_path / "arm.yaml"
+    path.write_text("frames:\n  - {name: pen, link: j3, xyz: [0, 0, 0.1]}\n" + random_arm(32, 3, "standard"))
+    module = rrpgen.build(path)
+    assert not hasattr(module, "frame_names")  # one frame: a chain's module, as with a tool
+    q = np.array([0.1, 0.2, 0.3])
+    assert module.forward_kinematics(q).shape == (4, 4) and module.jacobian(q).shape == (6, 3)
+    tool = tmp_path / "tool.yaml"
+    tool.write_text("tool: {xyz: [0, 0, 0.1]}\n" + random_arm(32, 3, "standard"))
+    np.testing.assert_array_equal(module.forward_kinematics(q), rrpgen.build(tool).forward_kinematics(q))
+
+
+FRAME_ERRORS = {
+    "not a list": ("frames: {name: a, link: j1}\n", "frames: expected a non-empty list of {name, link, xyz, rpy}"),
+    "empty": ("frames: []\n", "frames: expected a non-empty list"),
+    "unknown link": ("frames:\n  - {name: a, link: j7}\n", "frames[0].link: expected the name of a link (a row of links), got 'j7'"),
+    "a close name": ("frames:\n  - {name: a, link: jj2}\n", "(did you mean 'j2'?)"),
+    "no link": ("frames:\n  - {name: a}\n", "frames[0]"),
+    "a name twice": ("frames:\n  - {name: a, link: j1}\n  - {name: a, link: j2}\n", "frames[1].name: frame name 'a' is used twice"),
+    "a bad name": ("frames:\n  - {name: 3a, link: j1}\n", "frames[0].name"),
+    "an unknown key": ("frames:\n  - {name: a, link: j1, quat: [0, 0, 0, 1]}\n", "frames[0]"),
+    "a short xyz": ("frames:\n  - {name: a, link: j1, xyz: [0, 1]}\n", "frames[0].xyz"),
+    "tool and frames": ("tool: {xyz: [0, 0, 1]}\nframes:\n  - {name: a, link: j1}\n", "tool: give the tool as one of frames"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(FRAME_ERRORS))
+def test_bad_frames_are_one_line(case, tmp_path, capsys):
+    extra, expected = FRAME_ERRORS[case]
+    path = tmp_path / "bad.yaml"
+    path.write_text(extra + random_arm(6, 3, "modified"))
+    assert_refused(capsys, path, expected)
