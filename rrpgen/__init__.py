@@ -28,7 +28,8 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
           name: str | None = None, strict: bool = False, regressor: bool = False,
           derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
           xacro_args: Mapping[str, str | float] | None = None,
-          package_paths: Sequence[str | Path] | str | Path = (), fast_math: bool = False) -> ModuleType:
+          package_paths: Sequence[str | Path] | str | Path = (), frames: Sequence[str] | None = None,
+          fast_math: bool = False) -> ModuleType:
     """Compile ``robot`` (a YAML spec, URDF, xacro or MJCF file, a ``Robot`` or a ``RobotSpec``) and
     return the generated module.
 
@@ -37,6 +38,8 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
     holds other joints at values (default 0; MJCF: qpos0); ``name`` names the module; ``strict`` refuses inertias that no rigid body has;
     for a xacro file (``pip install 'rrpgen[xacro]'``), ``xacro_args`` gives ``$(arg name)`` values
     and ``package_paths`` the folders searched for ``$(find pkg)``, before ``$ROS_PACKAGE_PATH``;
+    for a URDF, ``frames`` names the links whose frames the kinematics give (default: the tip, or a
+    tree's leaves);
     ``regressor`` adds ``regressor(q, qd, qdd)``, the Y of τ = Y π, and the base regressor;
     ``derivatives`` adds the derivatives of inverse and forward dynamics and ``mass_matrix_inverse``;
     ``terms`` adds ``terms(q, qd)``, M, C and g in one call;
@@ -57,7 +60,7 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
     from .packages import load_package
 
     choices = {"base": base, "tip": tip, "lock": lock, "name": name, "strict": strict, "xacro_args": xacro_args,
-               "package_paths": package_paths}
+               "package_paths": package_paths, "frames": frames}
     options = Options(method=method, regressor=regressor, derivatives=derivatives, terms=terms,
                       runtime=(runtime,) if isinstance(runtime, str) else tuple(runtime), fast_math=fast_math)
     result = compile_build(robot, options, force=force, **choices)
@@ -85,7 +88,8 @@ def build_casadi(robot: Robot | RobotSpec | str | Path, out: str | Path = "gener
                  name: str | None = None, strict: bool = False, regressor: bool = False,
                  derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
                  xacro_args: Mapping[str, str | float] | None = None,
-                 package_paths: Sequence[str | Path] | str | Path = ()) -> ModuleType:
+                 package_paths: Sequence[str | Path] | str | Path = (),
+                 frames: Sequence[str] | None = None) -> ModuleType:
     """Generate the CasADi package of ``robot`` into ``out/<name>_casadi/`` and return it imported.
 
     The options are those of ``build``.  The package needs only casadi: every kernel is a
@@ -98,7 +102,7 @@ def build_casadi(robot: Robot | RobotSpec | str | Path, out: str | Path = "gener
     """
     return _build_python("casadi", robot, out, method, base=base, tip=tip, lock=lock, name=name, strict=strict,
                          regressor=regressor, derivatives=derivatives, terms=terms, runtime=runtime,
-                         xacro_args=xacro_args, package_paths=package_paths)
+                         xacro_args=xacro_args, package_paths=package_paths, frames=frames)
 
 
 def build_jax(robot: Robot | RobotSpec | str | Path, out: str | Path = "generated", method: str = "newton_euler", *,
@@ -106,7 +110,8 @@ def build_jax(robot: Robot | RobotSpec | str | Path, out: str | Path = "generate
               name: str | None = None, strict: bool = False, regressor: bool = False,
               derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
               xacro_args: Mapping[str, str | float] | None = None,
-              package_paths: Sequence[str | Path] | str | Path = ()) -> ModuleType:
+              package_paths: Sequence[str | Path] | str | Path = (),
+              frames: Sequence[str] | None = None) -> ModuleType:
     """Generate the JAX package of ``robot`` into ``out/<name>_jax/`` and return it imported.
 
     The options are those of ``build``.  The package needs only jax: every kernel is a Python
@@ -117,7 +122,7 @@ def build_jax(robot: Robot | RobotSpec | str | Path, out: str | Path = "generate
     """
     return _build_python("jax", robot, out, method, base=base, tip=tip, lock=lock, name=name, strict=strict,
                          regressor=regressor, derivatives=derivatives, terms=terms, runtime=runtime,
-                         xacro_args=xacro_args, package_paths=package_paths)
+                         xacro_args=xacro_args, package_paths=package_paths, frames=frames)
 
 
 def build_torch(robot: Robot | RobotSpec | str | Path, out: str | Path = "generated", method: str = "newton_euler", *,
@@ -125,7 +130,8 @@ def build_torch(robot: Robot | RobotSpec | str | Path, out: str | Path = "genera
                 name: str | None = None, strict: bool = False, regressor: bool = False,
                 derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
                 xacro_args: Mapping[str, str | float] | None = None,
-                package_paths: Sequence[str | Path] | str | Path = ()) -> ModuleType:
+                package_paths: Sequence[str | Path] | str | Path = (),
+              frames: Sequence[str] | None = None) -> ModuleType:
     """Generate the PyTorch package of ``robot`` into ``out/<name>_torch/`` and return it imported.
 
     The options are those of ``build``.  The package needs only torch: every kernel is a Python
@@ -136,7 +142,7 @@ def build_torch(robot: Robot | RobotSpec | str | Path, out: str | Path = "genera
     """
     return _build_python("torch", robot, out, method, base=base, tip=tip, lock=lock, name=name, strict=strict,
                          regressor=regressor, derivatives=derivatives, terms=terms, runtime=runtime,
-                         xacro_args=xacro_args, package_paths=package_paths)
+                         xacro_args=xacro_args, package_paths=package_paths, frames=frames)
 
 
 def _build_python(target: str, robot: Robot | RobotSpec | str | Path, out: str | Path, method: str, *,

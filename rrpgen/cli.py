@@ -162,7 +162,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _names(text: str) -> tuple[str, ...]:
-    """``--runtime`` NAMES: comma-separated parameter names."""
+    """Comma-separated names (``--runtime``, ``--tips``, ``--frames``)."""
     names = tuple(name.strip() for name in text.split(","))
     if not all(names):
         raise argparse.ArgumentTypeError(f"expected comma-separated parameter names, got {text!r}")
@@ -177,6 +177,9 @@ def _frontend_options(parser: argparse.ArgumentParser) -> None:
                                                    "where several chains branch, the whole tree)")
     tips.add_argument("--tips", type=_names, metavar="LINK,LINK", dest="tip",
                       help="keep the branches of the tree that lead to these links, with a frame at each")
+    group.add_argument("--frames", type=_names, metavar="LINK,LINK",
+                       help="URDF: the links whose frames forward_kinematics and jacobian give (default: the tip, or "
+                            "each leaf of a tree)")
     group.add_argument("--lock", action="append", default=[], metavar="JOINT=VALUE",
                        help="hold a joint at VALUE (rad or m); joints off the chain are held at 0 "
                             "(MJCF: at qpos0) unless given")
@@ -210,7 +213,7 @@ def _choices(args: argparse.Namespace) -> dict:
                              "not a digit first")
         xacro_args[argument] = value
     return {"base": args.base, "tip": args.tip, "lock": lock, "name": args.name, "strict": args.strict,
-            "xacro_args": xacro_args, "package_paths": tuple(args.package_path)}
+            "xacro_args": xacro_args, "package_paths": tuple(args.package_path), "frames": args.frames}
 
 
 def _load(args: argparse.Namespace):

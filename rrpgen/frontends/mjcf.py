@@ -49,11 +49,11 @@ from .urdf import (
     MAX_BYTES,
     MAX_MAGNITUDE,
     UrdfChain,
-    _Element,
     _Inertial,
     _Joint,
     _Reader,
 )
+from .xml import Element
 
 ROTATION_ROUND_OFF = 1e-14
 """A rotation-matrix entry this close to 0, 1 or -1 is read as exactly that (6e-17 for cos 90°)."""
@@ -105,7 +105,7 @@ def parse_mjcf(data: bytes | str, source: str = "<mjcf>", *, path: str | Path | 
     model_name = model.names.split(b"\0", 1)[0].decode("utf-8", "replace")
     if model_name == "MuJoCo Model" and path is not None:  # the compiler's default: name it after the file
         model_name = Path(path).stem
-    read = reader.chain(_Element("mujoco", {"name": model_name}, 1), base, tip, lock, name, gravity, digest)
+    read = reader.chain(Element("mujoco", {"name": model_name}, 1), base, tip, lock, name, gravity, digest)
     return replace(read, chain=reader.finish(read.chain, base, tip),
                    warnings=(*read.warnings, *reader.left_out(read.chain)))
 
@@ -154,7 +154,7 @@ class _MjcfReader(_Reader):
     def where(self, line: int) -> str:
         return self.source  # a compiled model keeps no lines
 
-    def tree(self, robot: _Element) -> str:
+    def tree(self, robot: Element) -> str:
         return self.root
 
     def read_tree(self) -> str:

@@ -25,12 +25,12 @@ integer value is an integer; every other number stays the double it is written a
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import math
 import re
-import xml.parsers.expat
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
 
 import sympy
 from sympy import ImmutableMatrix as Matrix
@@ -38,7 +38,8 @@ from sympy import ImmutableMatrix as Matrix
 from ..errors import SpecError
 from ..model import Chain, Joint, axis_rotation, compose, inertia_matrix, rpy_rotation
 from .bodies import Body, angle, exact, merge, unit
-from .checks import capped, check_inertia, check_mass, printable, robot_identifier
+from .checks import capped, check_inertia, check_mass, robot_identifier
+from .xml import Element, read_xml
 
 MAX_BYTES = 16 * 2**20
 MAX_MAGNITUDE = 1e100
@@ -54,17 +55,6 @@ and read as 0 (published files carry entries of 1e-18 to 1e-35)."""
 AXIS_ROUND_OFF = 1e-9
 """An axis component within this fraction of the axis's length is round-off and read as 0, so
 that an axis ``0 -1 6.12e-17`` is exactly -e_y."""
-
-
-@dataclass
-class _Element:
-    tag: str
-    attributes: dict[str, str]
-    line: int
-    children: list[_Element] = field(default_factory=list)
-
-    def find(self, tag: str) -> _Element | None:
-        return next((child for child in self.children if child.tag == tag), None)
 
 
 @dataclass(frozen=True)
@@ -102,11 +92,13 @@ class UrdfChain:
 
 def parse_urdf(data: bytes | str, source: str = "<urdf>", *, base: str | None = None,
                tip: str | Sequence[str] | None = None, lock: dict[str, float] | None = None, name: str | None = None,
-               gravity: tuple[float, float, float] | None = None, strict: bool = False) -> UrdfChain:
+               gravity: tuple[float, float, float] | None = None, strict: bool = False,
+               frames: Sequence[str] | None = None) -> UrdfChain:
     """The model of the URDF text ``data``: the serial chain from ``base`` to ``tip``; without a
     ``tip``, the only chain below ``base`` or, where several chains branch, the whole tree of
     movable joints; with several tips (a sequence), the branches that lead to them, a frame at
-    each; ``SpecError`` if the file or the choices cannot give one."""
+    each; ``frames`` (links) replace those frames (the tip's, the leaves' or the tips');
+    ``SpecError`` if the file or the choices cannot give one."""
     tips = () if tip is None or isinstance(tip, str) else tuple(tip)
     tip = tips[0] if len(tips) == 1 else None if tips else tip
     tips = tips if len(tips) > 1 else ()
@@ -120,9 +112,15 @@ def parse_urdf(data: bytes | str, source: str = "<urdf>", *, base: str | None = 
     robot = reader.document(raw)
     gravity = tuple(float(g) for g in (gravity if gravity is not None else (0, 0, -9.81)))
     lock = {joint: float(value) for joint, value in (lock or {}).items()}
-    choices = repr((base, tip, sorted(lock.items()), name, gravity) + ((tuple(tips),) if tips else ()))
+    frames = tuple(frames or ())
+    choices = repr((base, tip, sorted(lock.items()), name, gravity) + ((tuple(tips),) if tips else ())
+                   + (("frames", frames) if frames else ()))
     digest = hashlib.sha256(raw + b"\0" + choices.encode()).hexdigest()
-    return reader.chain(robot, base, tip, lock, name, gravity, digest, tuple(tips))
+    read = reader.chain(robot, base, tip, lock, name, gravity, digest, tuple(tips))
+    if not frames:
+        return read
+    return replace(read, chain=reader.named_frames(read.chain, base, frames, lock),
+                   notes=(*read.notes, f"frames ({len(frames)}): {capped(list(frames))}"))
 
 
 class _Reader:
@@ -132,8 +130,9 @@ class _Reader:
     def __init__(self, source: str, strict: bool):
         self.source, self.strict = source, strict
         self.warnings: list[str] = []
+        self.root = ""  # the root link, once ``chain`` has found it
 
-    def error(self, element: _Element | None, message: str) -> SpecError:
+    def error(self, element: Element | None, message: str) -> SpecError:
         where = f", line {element.line}" if element is not None else ""
         return SpecError(f"{self.source}{where}: {message}")
 
@@ -143,45 +142,17 @@ class _Reader:
 
     # -- XML ------------------------------------------------------------------------------------
 
-    def document(self, raw: bytes) -> _Element:
-        """The element tree of ``raw``, refusing any DTD, then the checked ``<robot>`` root."""
-        parser = xml.parsers.expat.ParserCreate()
-        stack: list[_Element] = []
-        roots: list[_Element] = []
+    def document(self, raw: bytes) -> Element:
+        """The checked ``<robot>`` root element of ``raw`` (``read_xml``: any DTD refused)."""
+        return read_xml(raw, self.source, "robot", "a URDF")
 
-        def start(tag: str, attributes: dict[str, str]) -> None:
-            element = _Element(tag, attributes, parser.CurrentLineNumber)
-            (stack[-1].children if stack else roots).append(element)
-            stack.append(element)
-
-        def refuse_dtd(*_) -> None:
-            raise SpecError(f"{self.source}, line {parser.CurrentLineNumber}: a DOCTYPE (DTD, entities) is not "
-                            "accepted in a URDF")
-
-        parser.StartElementHandler = start
-        parser.EndElementHandler = lambda tag: stack.pop()
-        parser.StartDoctypeDeclHandler = refuse_dtd
-        parser.EntityDeclHandler = refuse_dtd
-        parser.ExternalEntityRefHandler = refuse_dtd
-        try:
-            parser.Parse(raw, True)
-        except xml.parsers.expat.ExpatError as error:
-            message = xml.parsers.expat.ErrorString(error.code)
-            raise SpecError(f"{self.source}, line {error.lineno}: malformed XML: {message}") from None
-        except (LookupError, ValueError) as error:  # an encoding the declaration names but Python lacks
-            raise SpecError(f"{self.source}: cannot read the XML ({printable(str(error))})") from None
-        if not roots or roots[0].tag != "robot":
-            raise SpecError(f"{self.source}: expected a <robot> root element, got "
-                            f"{'<' + roots[0].tag + '>' if roots else 'no element'}")
-        return roots[0]
-
-    def attribute(self, element: _Element, key: str, what: str) -> str:
+    def attribute(self, element: Element, key: str, what: str) -> str:
         value = element.attributes.get(key)
         if value is None or not value.strip():
             raise self.error(element, f"{what}: missing attribute {key}=")
         return value.strip()
 
-    def numbers(self, element: _Element | None, key: str, count: int, what: str, default: str) -> list[float]:
+    def numbers(self, element: Element | None, key: str, count: int, what: str, default: str) -> list[float]:
         text = default if element is None else element.attributes.get(key, default)
         parts = text.split()
         if len(parts) != count or not all(_NUMBER.match(p) for p in parts):
@@ -193,7 +164,7 @@ class _Reader:
                              f"{MAX_MAGNITUDE:g}, got {text!r}")
         return values
 
-    def origin(self, element: _Element, what: str) -> tuple[Matrix, Matrix]:
+    def origin(self, element: Element, what: str) -> tuple[Matrix, Matrix]:
         origin = element.find("origin")
         xyz = self.numbers(origin, "xyz", 3, what, "0 0 0")
         roll, pitch, yaw = (angle(v) for v in self.numbers(origin, "rpy", 3, what, "0 0 0"))
@@ -201,7 +172,7 @@ class _Reader:
 
     # -- elements -------------------------------------------------------------------------------
 
-    def link(self, element: _Element) -> tuple[str, Body | None, _Inertial | None]:
+    def link(self, element: Element) -> tuple[str, Body | None, _Inertial | None]:
         name = self.attribute(element, "name", "<link>")
         inertial = element.find("inertial")
         if inertial is None:
@@ -247,7 +218,7 @@ class _Reader:
             more = len(problems) - 1
             self.warnings.append(problems[0] + (f" (and {more} more link{'s' * (more > 1)} of the same body)" if more else ""))
 
-    def joint(self, element: _Element) -> _Joint:
+    def joint(self, element: Element) -> _Joint:
         name = self.attribute(element, "name", "<joint>")
         what = f"joint {name!r}"
         kind = self.attribute(element, "type", what)
@@ -285,11 +256,11 @@ class _Reader:
 
     # -- the chain ------------------------------------------------------------------------------
 
-    def chain(self, robot: _Element, base: str | None, tip: str | None, lock: dict[str, float],
+    def chain(self, robot: Element, base: str | None, tip: str | None, lock: dict[str, float],
               name: str | None, gravity: tuple[float, float, float], digest: str, tips: tuple[str, ...] = ()) -> UrdfChain:
         """The chain from ``base`` to ``tip`` (or the tree: see ``parse_urdf``) with the joints in
         ``lock`` held, and what was done."""
-        root = self.tree(robot)
+        self.root = root = self.tree(robot)
         base = base or root
         if base not in self.bodies:
             raise SpecError(f"{self.source}: base link {base!r} is not in the {self.FORMAT}")
@@ -386,6 +357,29 @@ class _Reader:
         chain = Chain(robot_name, tuple(joints), gravity, self.FORMAT, digest, parents=tuple(parents), frames=tuple(frames))
         return UrdfChain(chain, tuple(notes), tuple(self.warnings))
 
+    def named_frames(self, chain: Chain, base: str | None, frames: tuple[str, ...], lock: dict[str, float]) -> Chain:
+        """``chain`` with its frames of kinematics at the links ``frames``, each rigid with a body of
+        the chain (links of joints the model holds move with the body they hang from)."""
+        base = base or self.root
+        index = {self.joints[joint.name].child: k for k, joint in enumerate(chain.joints)}
+        values = self.held_values(base, set(chain.joint_names), lock)
+        placed = []
+        for position, link in enumerate(frames):
+            if link not in self.bodies:
+                close = difflib.get_close_matches(link, sorted(self.bodies), n=1)
+                hint = f" (did you mean {close[0]!r}?)" if close else ""
+                raise SpecError(f"{self.source}: frames[{position}]: link {link!r} is not in the {self.FORMAT}{hint}")
+            if link in frames[:position]:
+                raise SpecError(f"{self.source}: frames[{position}]: link {link!r} is named twice")
+            if link != base and link not in self.descendants(base):
+                raise SpecError(f"{self.source}: frames[{position}]: link {link!r} is not below the base link {base!r}")
+            owner, placement = self.placement(link, _IDENTITY, base, index, values)
+            if owner not in index:
+                raise SpecError(f"{self.source}: frames[{position}]: link {link!r} is fixed to the base {base!r}; "
+                                "a frame of kinematics must move with a joint of the model")
+            placed.append((link, index[owner], placement))
+        return replace(chain, frames=tuple(placed))
+
     def placement(self, link: str, frame: tuple[Matrix, Matrix], base: str, index: dict[str, int],
                   values: dict[str, float]) -> tuple[str, tuple[Matrix, Matrix]]:
         """The body ``link`` is rigid with (the child link of a model joint in ``index``, or ``base``)
@@ -414,7 +408,7 @@ class _Reader:
             values[joint.name] = multiplier * lock.get(leader, 0.0) + offset
         return dict(sorted(values.items()))
 
-    def tree(self, robot: _Element) -> str:
+    def tree(self, robot: Element) -> str:
         """Read every link and joint, check that they form a tree, and give its root link."""
         self.bodies: dict[str, Body | None] = {}
         self.inertials: dict[str, _Inertial] = {}

@@ -90,3 +90,78 @@ def test_bad_frames_are_one_line(case, tmp_path, capsys):
     path = tmp_path / "bad.yaml"
     path.write_text(extra + random_arm(6, 3, "modified"))
     assert_refused(capsys, path, expected)
+
+
+# ---------------------------------------------------------------------------------------------
+# URDF: --frames LINK,LINK (frames= in Python), against Pinocchio's own parser and its link frames.
+
+def urdf_frames_agree(path, frames: list[str], tip=None) -> None:
+    from rrpgen.testing.pinocchio import PinocchioUrdf
+
+    module = rrpgen.build(path, frames=frames, tip=tip)
+    assert module.frame_names == tuple(frames)
+    oracle = PinocchioUrdf(path.read_text())
+    model, data = oracle.model, oracle.data
+    rng = np.random.default_rng(6)
+    for q, qd in zip(rng.uniform(-2.5, 2.5, (3, module.n)), rng.uniform(-2, 2, (3, module.n))):
+        x = oracle.configuration(q)
+        T, J, a = module.forward_kinematics(q), module.jacobian(q), module.jacobian_dot_qd(q, qd)
+        pin.forwardKinematics(model, data, x, qd, np.zeros(module.n))
+        pin.updateFramePlacements(model, data)
+        for k, name in enumerate(frames):
+            frame = model.getFrameId(name)
+            np.testing.assert_allclose(T[k], data.oMf[frame].homogeneous, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(J[k], pin.computeFrameJacobian(model, data, x, frame, pin.LOCAL_WORLD_ALIGNED),
+                                       rtol=0, atol=1e-12)
+            np.testing.assert_allclose(a[k], pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED).vector,
+                                       rtol=0, atol=1e-11)
+
+
+def test_urdf_frames_on_a_tree_agree_with_pinocchio(tmp_path):
+    """Frames at inner links of a random tree, one behind a fixed joint, in the order given."""
+    from rrpgen.testing import random_tree_urdf
+
+    path = tmp_path / "tree.urdf"
+    path.write_text(random_tree_urdf(1, 6))
+    urdf_frames_agree(path, ["f4", "l1", "l5"])
+
+
+@pytest.mark.slow
+def test_urdf_frames_on_a_chain_agree_with_pinocchio():
+    from support import ROOT
+
+    urdf_frames_agree(ROOT / "examples" / "ur5.urdf", ["wrist_1_link", "tool0", "forearm_link"])
+
+
+URDF_FRAME_ERRORS = {
+    "unknown link": (["wrist1_link"], "frames[0]: link 'wrist1_link' is not in the URDF (did you mean 'wrist_1_link'?)"),
+    "on the base": (["base_link"], "frames[0]: link 'base_link' is fixed to the base 'world'"),
+    "a link twice": (["tool0", "tool0"], "frames[1]: link 'tool0' is named twice"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(URDF_FRAME_ERRORS))
+def test_bad_urdf_frames_are_one_line(case, tmp_path, capsys):
+    from support import ROOT
+
+    from rrpgen.cli import main
+
+    frames, expected = URDF_FRAME_ERRORS[case]
+    out = tmp_path / "out"
+    assert main(["build", str(ROOT / "examples" / "ur5.urdf"), "--frames", ",".join(frames), "-o", str(out)]) == 1
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and expected in lines[0], lines
+    assert not out.exists()
+
+
+def test_frames_choose_links_of_urdf_files_only(tmp_path, capsys):
+    """--frames names URDF links: refused for a YAML spec of DH rows and for MJCF in one line."""
+    from support import ROOT
+
+    from rrpgen.cli import main
+
+    for path, expected in ((ROOT / "examples" / "rrp.yaml", "frames (links) apply to URDF and xacro files; a spec of DH rows"),
+                           (ROOT / "examples" / "arm.xml", "frames apply to URDF and xacro files")):
+        assert main(["build", str(path), "--frames", "a,b", "-o", str(tmp_path / "out")]) == 1
+        lines = capsys.readouterr().err.strip().splitlines()
+        assert len(lines) == 1 and expected in lines[0], lines
