@@ -133,7 +133,7 @@ def _from_reference(reference: UrdfReference, path: Path, base, tip, lock, name,
     data = _read(target)
     locked = dict(reference.lock) | dict(lock or {})
     choices = (base or reference.base, tip or reference.tip, locked, name or reference.name, reference.gravity,
-               strict or reference.strict, frames)
+               strict or reference.strict, frames or reference.frames or None)
     if is_xacro(target):
         return _from_xacro(target, data, dict(reference.xacro_args) | dict(xacro[0]), xacro[1], *choices)
     _no_xacro(path, xacro, f"urdf: names an XML file, {reference.urdf!r}")

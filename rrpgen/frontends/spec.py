@@ -39,7 +39,7 @@ INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
 _TOP_KEYS = ("name", "convention", "gravity", "parameters", "runtime", "links", "strict", "tool", "frames", "base")
 _PLACEMENT_KEYS = ("xyz", "rpy")
 _FRAME_KEYS = ("name", "link", "xyz", "rpy")
-_URDF_KEYS = ("urdf", "name", "base", "tip", "lock", "gravity", "strict", "xacro_args")
+_URDF_KEYS = ("urdf", "name", "base", "tip", "lock", "gravity", "strict", "xacro_args", "frames")
 _LINK_KEYS = ("name", "parent", "joint", "gamma", "b", "placement", "a", "alpha", "d", "theta", "mass", "com", "inertia",
               "friction", "armature", "motor")
 _FRICTION_KEYS = ("viscous", "coulomb")
@@ -176,7 +176,8 @@ class RobotSpec:
 class UrdfReference:
     """A YAML spec that points at a URDF (or xacro) file: the path as written (relative to the
     spec), the choices that make a serial chain of it (``lock`` maps joint names to the values they
-    are held at) and, for a xacro file, the ``xacro_args`` it is expanded with, as (name, text)."""
+    are held at; ``frames`` the links of the frames of kinematics, empty for the default) and, for
+    a xacro file, the ``xacro_args`` it is expanded with, as (name, text)."""
 
     urdf: str
     name: str | None
@@ -187,6 +188,7 @@ class UrdfReference:
     strict: bool
     text_hash: str
     xacro_args: tuple[tuple[str, str], ...] = ()
+    frames: tuple[str, ...] = ()
 
 
 def load_spec(path: str | Path) -> RobotSpec | UrdfReference:
@@ -400,8 +402,12 @@ class _Validator:
         arguments = xacro_arguments(top.get("xacro_args"), "xacro_args")
         if arguments and not path.lower().endswith(".xacro"):
             raise SpecError(f"xacro_args: apply to a .xacro file; urdf: names {path!r}")
+        frames = top.get("frames", [])
+        if not isinstance(frames, list) or "frames" in top and not frames:
+            raise SpecError(f"frames: expected a non-empty list of URDF link names, got {shown(frames)}")
+        frames = tuple(self.link_name(item, f"frames[{k}]") for k, item in enumerate(frames))
         return UrdfReference(path, name, links.get("base"), links.get("tip"), locked, gravity,
-                             self.flag(top.get("strict", False), "strict"), self.text_hash, arguments)
+                             self.flag(top.get("strict", False), "strict"), self.text_hash, arguments, frames)
 
     def placement(self, value: Any, path: str) -> tuple[tuple[sympy.Expr, ...], tuple[sympy.Expr, ...]]:
         """A frame given as ``{xyz: [x, y, z], rpy: [roll, pitch, yaw]}`` (each defaults to zeros)."""

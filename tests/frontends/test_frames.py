@@ -133,6 +133,22 @@ def test_urdf_frames_on_a_chain_agree_with_pinocchio():
     urdf_frames_agree(ROOT / "examples" / "ur5.urdf", ["wrist_1_link", "tool0", "forearm_link"])
 
 
+def test_a_spec_that_points_at_a_urdf_records_its_frames(tmp_path):
+    """``frames: [A, B]`` in a YAML spec with ``urdf:``, as ``--frames A,B`` gives them."""
+    import shutil
+
+    from support import ROOT
+
+    shutil.copy(ROOT / "examples" / "ur5.urdf", tmp_path / "ur5.urdf")
+    spec = tmp_path / "ur5.yaml"
+    spec.write_text("urdf: ur5.urdf\nframes: [wrist_1_link, tool0]\n")
+    recorded = rrpgen.build(spec)
+    assert recorded.frame_names == ("wrist_1_link", "tool0")
+    given = rrpgen.build(ROOT / "examples" / "ur5.urdf", frames=["wrist_1_link", "tool0"])
+    q = np.linspace(-1, 1, 6)
+    np.testing.assert_array_equal(recorded.jacobian(q), given.jacobian(q))
+
+
 URDF_FRAME_ERRORS = {
     "unknown link": (["wrist1_link"], "frames[0]: link 'wrist1_link' is not in the URDF (did you mean 'wrist_1_link'?)"),
     "on the base": (["base_link"], "frames[0]: link 'base_link' is fixed to the base 'world'"),

@@ -108,6 +108,7 @@ def spec_clean(data: bytes | str) -> RobotSpec | UrdfReference | None:
         assert all(_finite(v) for _, v in result.lock), result.lock
         assert result.gravity is None or all(_finite(g) for g in result.gravity), result.gravity
         assert all(isinstance(name, str) and isinstance(text, str) for name, text in result.xacro_args), result.xacro_args
+        assert all(isinstance(link, str) and link for link in result.frames), result.frames
         return result
     assert 1 <= result.n <= 30
     assert len(set(result.joint_names)) == result.n, result.joint_names
@@ -435,6 +436,7 @@ URDF_REFERENCE = st.fixed_dictionaries(
         "convention": SCALAR,
         "xacro_args": st.one_of(st.dictionaries(st.one_of(st.sampled_from(["length", "prefix"]), KEY),
                                                 st.one_of(NUMBER, st.booleans(), SCALAR), max_size=3), JUNK),
+        "frames": st.one_of(st.lists(st.one_of(st.sampled_from(["tool0", "hand"]), SCALAR), max_size=3), JUNK),
     },
 )
 
