@@ -2,7 +2,8 @@
 Crocoddyl are tested on) is read, or refused with one line naming the file and what is wrong, never
 a traceback; and the arms and a quadruped built from them agree with Pinocchio's own reading of
 the same files.  ``RRPGEN_SWEEP=all`` builds every readable robot of at most 12 joints instead of
-the sample (minutes per tree)."""
+the sample, ``RRPGEN_SWEEP=large`` every one of more (minutes per robot: hands, humanoids, mobile
+manipulators on a fixed base)."""
 
 from __future__ import annotations
 
@@ -73,12 +74,15 @@ def _agree(module, oracle, seed: int = 0) -> None:
 
 
 def _built() -> list[str]:
-    if os.environ.get("RRPGEN_SWEEP") != "all":
+    """The robots to build: the sample, or by ``RRPGEN_SWEEP`` every readable one of at most 12
+    joints (``all``) or of more (``large``)."""
+    sweep = os.environ.get("RRPGEN_SWEEP")
+    if sweep not in ("all", "large"):
         return list(SAMPLE)
     names = []
     for name, path in URDFS.items():
         try:
-            if load_robot(path).n <= 12:
+            if (load_robot(path).n <= 12) == (sweep == "all"):
                 names.append(name)
         except RrpgenError:
             pass
