@@ -246,6 +246,7 @@ def test_c_example_runs_on_another_robot(arm6, tmp_path):
     assert "all checks passed" in result.stdout
 
 
+@pytest.mark.slow
 def test_the_machine_tuned_module_against_the_portable_library(tmp_path):
     """The extension is built for the building machine's instruction set (-march=native where the
     compiler takes it) with its SIMD batch on.  With contraction off in ISO C, the machine's

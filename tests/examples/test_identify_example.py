@@ -35,6 +35,7 @@ def noisy(tmp_path_factory):
     return result, out
 
 
+@pytest.mark.slow
 def test_noise_free_identification_recovers_beta():
     result = run("--noise", "0", "--no-plots")
     assert result.returncode == 0, result.stdout + result.stderr
@@ -61,6 +62,7 @@ def test_noisy_identification_predicts_validation_torques(noisy):
             assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow
 def test_a_missing_extra_is_named_in_one_line(tmp_path):
     """Without matplotlib the plots are refused in one line, not a traceback (the numbers still print)."""
     blocker = tmp_path / "matplotlib"

@@ -42,7 +42,7 @@ def agree_with_pinocchio(text: str, tmp_path, names: tuple[str, ...]) -> None:
                                        rtol=0, atol=1e-11)
 
 
-@pytest.mark.parametrize("convention", ["modified", "standard"])
+@pytest.mark.parametrize("convention", ["modified", pytest.param("standard", marks=pytest.mark.slow)])
 def test_frames_on_a_chain_agree_with_pinocchio(convention, tmp_path):
     """Three frames on a 4-joint chain, in the order given; the kinematics kernels get their
     leading axis of frames."""
@@ -57,6 +57,7 @@ def test_frames_on_a_tree_replace_its_leaves(tmp_path):
     agree_with_pinocchio(frames + text, tmp_path, ("tip", "inner"))
 
 
+@pytest.mark.slow
 def test_one_frame_keeps_the_shapes_of_a_tool(tmp_path):
     """A chain with one named frame has the shapes of a chain with a tool: (4, 4), (6, n), (6,)."""
     path = tmp_path / "arm.yaml"
@@ -133,6 +134,7 @@ def test_urdf_frames_on_a_chain_agree_with_pinocchio():
     urdf_frames_agree(ROOT / "examples" / "ur5.urdf", ["wrist_1_link", "tool0", "forearm_link"])
 
 
+@pytest.mark.slow
 def test_a_spec_that_points_at_a_urdf_records_its_frames(tmp_path):
     """``frames: [A, B]`` in a YAML spec with ``urdf:``, as ``--frames A,B`` gives them."""
     import shutil
