@@ -22,24 +22,30 @@ FRAMES = """frames:
 """
 
 
-def agree_with_pinocchio(text: str, tmp_path, names: tuple[str, ...]) -> None:
-    path = tmp_path / "arm.yaml"
-    path.write_text(text)
-    module, oracle = rrpgen.build(path), PinocchioArm(parse_spec(text))
+def frames_agree(module, oracle, names: tuple[str, ...], seed: int) -> None:
+    """``module``'s pose, Jacobian and J̇ q̇ of each frame of ``names`` against the frames of those
+    names in the Pinocchio model of ``oracle``, at a few random states."""
     assert module.frame_names == names
     model, data = oracle.model, oracle.data
-    rng = np.random.default_rng(4)
-    for q, qd in zip(rng.uniform(-2.5, 2.5, (4, module.n)), rng.uniform(-2, 2, (4, module.n))):
+    rng = np.random.default_rng(seed)
+    for q, qd in zip(rng.uniform(-2.5, 2.5, (3, module.n)), rng.uniform(-2, 2, (3, module.n))):
+        x = oracle.configuration(q)
         T, J, a = module.forward_kinematics(q), module.jacobian(q), module.jacobian_dot_qd(q, qd)
-        pin.forwardKinematics(model, data, q, qd, np.zeros(module.n))
+        pin.forwardKinematics(model, data, x, qd, np.zeros(module.n))
         pin.updateFramePlacements(model, data)
         for k, name in enumerate(names):
             frame = model.getFrameId(name)
             np.testing.assert_allclose(T[k], data.oMf[frame].homogeneous, rtol=0, atol=1e-12)
-            np.testing.assert_allclose(J[k], pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED),
+            np.testing.assert_allclose(J[k], pin.computeFrameJacobian(model, data, x, frame, pin.LOCAL_WORLD_ALIGNED),
                                        rtol=0, atol=1e-12)
             np.testing.assert_allclose(a[k], pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED).vector,
                                        rtol=0, atol=1e-11)
+
+
+def agree_with_pinocchio(text: str, tmp_path, names: tuple[str, ...]) -> None:
+    path = tmp_path / "arm.yaml"
+    path.write_text(text)
+    frames_agree(rrpgen.build(path), PinocchioArm(parse_spec(text)), names, 4)
 
 
 @pytest.mark.parametrize("convention", ["modified", pytest.param("standard", marks=pytest.mark.slow)])
@@ -96,26 +102,10 @@ def test_bad_frames_are_one_line(case, tmp_path, capsys):
 # ---------------------------------------------------------------------------------------------
 # URDF: --frames LINK,LINK (frames= in Python), against Pinocchio's own parser and its link frames.
 
-def urdf_frames_agree(path, frames: list[str], tip=None) -> None:
+def urdf_frames_agree(path, frames: list[str]) -> None:
     from rrpgen.testing.pinocchio import PinocchioUrdf
 
-    module = rrpgen.build(path, frames=frames, tip=tip)
-    assert module.frame_names == tuple(frames)
-    oracle = PinocchioUrdf(path.read_text())
-    model, data = oracle.model, oracle.data
-    rng = np.random.default_rng(6)
-    for q, qd in zip(rng.uniform(-2.5, 2.5, (3, module.n)), rng.uniform(-2, 2, (3, module.n))):
-        x = oracle.configuration(q)
-        T, J, a = module.forward_kinematics(q), module.jacobian(q), module.jacobian_dot_qd(q, qd)
-        pin.forwardKinematics(model, data, x, qd, np.zeros(module.n))
-        pin.updateFramePlacements(model, data)
-        for k, name in enumerate(frames):
-            frame = model.getFrameId(name)
-            np.testing.assert_allclose(T[k], data.oMf[frame].homogeneous, rtol=0, atol=1e-12)
-            np.testing.assert_allclose(J[k], pin.computeFrameJacobian(model, data, x, frame, pin.LOCAL_WORLD_ALIGNED),
-                                       rtol=0, atol=1e-12)
-            np.testing.assert_allclose(a[k], pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED).vector,
-                                       rtol=0, atol=1e-11)
+    frames_agree(rrpgen.build(path, frames=frames), PinocchioUrdf(path.read_text()), tuple(frames), 6)
 
 
 def test_urdf_frames_on_a_tree_agree_with_pinocchio(tmp_path):
