@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import ctypes
+import inspect
 import shlex
 import statistics
 import subprocess
@@ -79,13 +80,18 @@ double time_{kernel}(long calls, const double *state, double *out)
 """
 
 
+def state_arguments(function) -> list[str]:
+    """The names of ``function``'s state arguments (q, qd, ...): those before its keywords."""
+    return [p.name for p in inspect.signature(function).parameters.values() if p.kind is p.POSITIONAL_OR_KEYWORD]
+
+
 def harness(module, kernels: list[str], folder: Path) -> ctypes.CDLL:
     """The module's ``<name>.c`` and a timing loop per kernel, compiled as the extension is."""
     source = Path(module.__file__).parent
     name = source.name
     functions = []
     for kernel in kernels:
-        inputs = getattr(module, kernel).__text_signature__.split("*")[0].count(",") - 1
+        inputs = len(state_arguments(getattr(module, kernel)))
         functions.append(TIMED.format(kernel=kernel, n=module.n, symbol=f"{name}_{kernel}",
                                       arguments="".join(f"inputs[{i}], " for i in range(inputs))))
     (folder / "harness.c").write_text(HARNESS.format(name=name, functions="".join(functions)))
@@ -117,7 +123,7 @@ def measure(name: str, path: Path, rounds: int, number: int) -> list[list[str]]:
             times.setdefault(("", "floor"), []).append(best("len(q0)", {"q0": state.copy()}, number))
             for kernel in kernels:
                 function = getattr(module, kernel)
-                count = function.__text_signature__.split("*")[0].count(",") - 1
+                count = len(state_arguments(function))
                 names = {"f": function, "general": general[kernel], **{f"x{i}": state.copy() for i in range(count)}}
                 names["out"] = np.empty_like(function(*(names[f"x{i}"] for i in range(count))))
                 arguments = ", ".join(f"x{i}" for i in range(count))

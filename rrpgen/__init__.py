@@ -131,7 +131,7 @@ def build_torch(robot: Robot | RobotSpec | str | Path, out: str | Path = "genera
                 derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
                 xacro_args: Mapping[str, str | float] | None = None,
                 package_paths: Sequence[str | Path] | str | Path = (),
-              frames: Sequence[str] | None = None) -> ModuleType:
+                frames: Sequence[str] | None = None) -> ModuleType:
     """Generate the PyTorch package of ``robot`` into ``out/<name>_torch/`` and return it imported.
 
     The options are those of ``build``.  The package needs only torch: every kernel is a Python

@@ -165,7 +165,7 @@ def _names(text: str) -> tuple[str, ...]:
     """Comma-separated names (``--runtime``, ``--tips``, ``--frames``)."""
     names = tuple(name.strip() for name in text.split(","))
     if not all(names):
-        raise argparse.ArgumentTypeError(f"expected comma-separated parameter names, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected comma-separated names, got {text!r}")
     return names
 
 

@@ -73,20 +73,24 @@ static int is_result(PyObject *x, int ndim, const npy_intp *dims)
     return 1;
 }
 
-/* Whether x can take a result of shape dims[:ndim] as out= here: is_result, sharing no byte with
- * the inputs (the general path copies an input that out= overlaps). */
-static int is_out(PyObject *x, int ndim, const npy_intp *dims, PyObject *const *inputs, Py_ssize_t count)
+/* Whether the arrays x and y share a byte. */
+static int overlap(PyObject *x, PyObject *y)
 {
-    const char *start, *end;
+    const char *a = PyArray_BYTES((PyArrayObject *)x), *b = PyArray_BYTES((PyArrayObject *)y);
+    return a < b + PyArray_NBYTES((PyArrayObject *)y) && b < a + PyArray_NBYTES((PyArrayObject *)x);
+}
+
+/* Whether x can take a result of shape dims[:ndim] as out= here: is_result, sharing no byte with
+ * the count inputs nor params (if not NULL); the general path copies an input that out= overlaps. */
+static int is_out(PyObject *x, int ndim, const npy_intp *dims, PyObject *const *inputs, Py_ssize_t count,
+                  PyObject *params)
+{
     Py_ssize_t k;
-    if (!is_result(x, ndim, dims)) {
+    if (!is_result(x, ndim, dims) || (params != NULL && overlap(x, params))) {
         return 0;
     }
-    start = PyArray_BYTES((PyArrayObject *)x);
-    end = start + PyArray_NBYTES((PyArrayObject *)x);
     for (k = 0; k < count; ++k) {
-        const char *first = PyArray_BYTES((PyArrayObject *)inputs[k]);
-        if (first < end && start < first + PyArray_NBYTES((PyArrayObject *)inputs[k])) {
+        if (overlap(x, inputs[k])) {
             return 0;
         }
     }
@@ -149,7 +153,7 @@ static PyObject *fast_M(PyObject *self, PyObject *const *args, Py_ssize_t count,
     npy_intp dims[2] = { 3, 3 };
     PyObject *result;
     (void)self;
-    if (count != 1 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0])        || (out != NULL && !is_out(out, 2, dims, args, count))) {
+    if (count != 1 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0])        || (out != NULL && !is_out(out, 2, dims, args, count, NULL))) {
         return general_path(0, args, count, kwnames);
     }
     (void)params;
@@ -172,7 +176,7 @@ static PyObject *fast_C(PyObject *self, PyObject *const *args, Py_ssize_t count,
     npy_intp dims[2] = { 3, 3 };
     PyObject *result;
     (void)self;
-    if (count != 2 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0]) || !is_state(args[1])        || (out != NULL && !is_out(out, 2, dims, args, count))) {
+    if (count != 2 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0]) || !is_state(args[1])        || (out != NULL && !is_out(out, 2, dims, args, count, NULL))) {
         return general_path(1, args, count, kwnames);
     }
     (void)params;
@@ -195,7 +199,7 @@ static PyObject *fast_g(PyObject *self, PyObject *const *args, Py_ssize_t count,
     npy_intp dims[1] = { 3 };
     PyObject *result;
     (void)self;
-    if (count != 1 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0])        || (out != NULL && !is_out(out, 1, dims, args, count))) {
+    if (count != 1 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0])        || (out != NULL && !is_out(out, 1, dims, args, count, NULL))) {
         return general_path(2, args, count, kwnames);
     }
     (void)params;
@@ -218,7 +222,7 @@ static PyObject *fast_inverse_dynamics(PyObject *self, PyObject *const *args, Py
     npy_intp dims[1] = { 3 };
     PyObject *result;
     (void)self;
-    if (count != 3 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0]) || !is_state(args[1]) || !is_state(args[2])        || (out != NULL && !is_out(out, 1, dims, args, count))) {
+    if (count != 3 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0]) || !is_state(args[1]) || !is_state(args[2])        || (out != NULL && !is_out(out, 1, dims, args, count, NULL))) {
         return general_path(3, args, count, kwnames);
     }
     (void)params;
@@ -241,7 +245,7 @@ static PyObject *fast_forward_dynamics(PyObject *self, PyObject *const *args, Py
     npy_intp dims[1] = { 3 };
     PyObject *result;
     (void)self;
-    if (count != 3 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0]) || !is_state(args[1]) || !is_state(args[2])        || (out != NULL && !is_out(out, 1, dims, args, count))) {
+    if (count != 3 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0]) || !is_state(args[1]) || !is_state(args[2])        || (out != NULL && !is_out(out, 1, dims, args, count, NULL))) {
         return general_path(4, args, count, kwnames);
     }
     (void)params;
@@ -290,7 +294,7 @@ static PyObject *fast_forward_kinematics(PyObject *self, PyObject *const *args, 
     npy_intp dims[2] = { 4, 4 };
     PyObject *result;
     (void)self;
-    if (count != 1 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0])        || (out != NULL && !is_out(out, 2, dims, args, count))) {
+    if (count != 1 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0])        || (out != NULL && !is_out(out, 2, dims, args, count, NULL))) {
         return general_path(7, args, count, kwnames);
     }
     (void)params;
@@ -313,7 +317,7 @@ static PyObject *fast_link_poses(PyObject *self, PyObject *const *args, Py_ssize
     npy_intp dims[3] = { 4, 4, 4 };
     PyObject *result;
     (void)self;
-    if (count != 1 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0])        || (out != NULL && !is_out(out, 3, dims, args, count))) {
+    if (count != 1 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0])        || (out != NULL && !is_out(out, 3, dims, args, count, NULL))) {
         return general_path(8, args, count, kwnames);
     }
     (void)params;
@@ -336,7 +340,7 @@ static PyObject *fast_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t
     npy_intp dims[2] = { 6, 3 };
     PyObject *result;
     (void)self;
-    if (count != 1 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0])        || (out != NULL && !is_out(out, 2, dims, args, count))) {
+    if (count != 1 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0])        || (out != NULL && !is_out(out, 2, dims, args, count, NULL))) {
         return general_path(9, args, count, kwnames);
     }
     (void)params;
@@ -359,7 +363,7 @@ static PyObject *fast_jacobian_dot_qd(PyObject *self, PyObject *const *args, Py_
     npy_intp dims[1] = { 6 };
     PyObject *result;
     (void)self;
-    if (count != 2 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0]) || !is_state(args[1])        || (out != NULL && !is_out(out, 1, dims, args, count))) {
+    if (count != 2 || !keywords(args, count, kwnames, &out, &params) || !is_state(args[0]) || !is_state(args[1])        || (out != NULL && !is_out(out, 1, dims, args, count, NULL))) {
         return general_path(10, args, count, kwnames);
     }
     (void)params;

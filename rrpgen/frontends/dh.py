@@ -66,10 +66,11 @@ def chain_from_dh(spec: RobotSpec) -> Chain:
             rotation, offset = rotation * rot_z(link.theta), link.d
         joints.append(Joint(link.name, link.joint, rotation, translation, E_Z, offset, link.mass, com, inertia,
                             link.viscous, link.coulomb, link.armature, link_frame, link.coulomb_offset))
-    xyz, rpy = spec.tool
-    tool = compose(joints[-1].link_frame, (rpy_rotation(*rpy), Matrix(xyz)))
-    named = tuple((name, k, compose(joints[k].link_frame, (rpy_rotation(*rpy), Matrix(xyz))))
-                  for name, k, (xyz, rpy) in spec.frames)
+    def placed(k: int, xyz, rpy) -> tuple[Matrix, Matrix]:  # (xyz, rpy) in row k's DH frame, in its body frame
+        return compose(joints[k].link_frame, (rpy_rotation(*rpy), Matrix(xyz)))
+
+    tool = placed(len(joints) - 1, *spec.tool)
+    named = tuple((name, k, placed(k, *placement)) for name, k, placement in spec.frames)
     if parents == list(range(-1, len(parents) - 1)):
         return Chain(spec.name, tuple(joints), Matrix(spec.gravity), f"{spec.convention} DH", spec.text_hash,
                      spec.parameters, tool, frames=named, base=_placement(*spec.base))

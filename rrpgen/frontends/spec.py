@@ -403,7 +403,7 @@ class _Validator:
         if arguments and not path.lower().endswith(".xacro"):
             raise SpecError(f"xacro_args: apply to a .xacro file; urdf: names {path!r}")
         frames = top.get("frames", [])
-        if not isinstance(frames, list) or "frames" in top and not frames:
+        if not isinstance(frames, list) or ("frames" in top and not frames):
             raise SpecError(f"frames: expected a non-empty list of URDF link names, got {shown(frames)}")
         frames = tuple(self.link_name(item, f"frames[{k}]") for k, item in enumerate(frames))
         return UrdfReference(path, name, links.get("base"), links.get("tip"), locked, gravity,

@@ -80,6 +80,17 @@ def test_a_set_per_state_and_threads(tmp_path):
     np.testing.assert_array_equal(out, tau)
     shared = module.M(q, params=params[7], threads=2)
     assert_matches_single(shared[9], module.M(q[9], params=params[7]), what="M, shared params")
+    for name, inputs in (("M", (q[0],)), ("g", (q[0],)), ("inverse_dynamics", (q[0], qd[0], qdd[0]))):
+        function = getattr(module, name)
+        single = function(*inputs, params=params[0])
+        for start in range(len(module.parameter_names) - single.size + 1):  # out= over params: computed from a copy
+            buffer = params[0].copy()
+            out = buffer[start:start + single.size].reshape(single.shape)
+            assert function(*inputs, params=buffer, out=out) is out
+            np.testing.assert_array_equal(out, single, err_msg=f"{name}, out= at params[{start}:]")
+        clear = np.empty_like(single)
+        assert function(*inputs, params=params[0], out=clear) is clear  # the fast path
+        np.testing.assert_array_equal(clear, single)
 
 
 @pytest.mark.slow
@@ -135,7 +146,7 @@ def test_bad_runtime_names(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit:  # argparse's own usage error
         main(["build", str(spec), "--runtime", "m3,,l3"])
     assert exit.value.code == 2
-    assert "expected comma-separated parameter names, got 'm3,,l3'" in capsys.readouterr().err
+    assert "expected comma-separated names, got 'm3,,l3'" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
 
 

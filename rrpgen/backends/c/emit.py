@@ -148,6 +148,8 @@ calls libm's, which the compiler fuses into ``sincos``.  Measured on the Panda's
 AVX2: 54 ns for the table against 106 ns for libm; the two are even at 3 angles."""
 
 ANGLE_LANES = 4
+"""The table of angles is padded to a multiple of this many (AVX2's doubles a vector), so that its
+loop vectorizes without a remainder."""
 
 UNIT_PARTS = 4
 """Units per option group (at most, and no more than the group has kernels), of about equal size:
