@@ -83,6 +83,10 @@ _TOKEN = re.compile(
     r")"
 )
 _FUNCTION = re.compile(r"^void\s+(\w+)\s*\(([^)]*)\)\s*\{(.*?)^\}", re.S | re.M)
+_ANGLE_TABLE = re.compile(r"double angle\[\d+\], sine\[\d+\], cosine\[\d+\];.*?cosine\[k\] = cos\(angle\[k\]\);\s*\}\s*\}",
+                          re.S)
+"""A kernel's table of sines and cosines, computed together at its top; each ``sine[k]`` and
+``cosine[k]`` the body reads counts as the one sin or cos call it stands for."""
 
 
 def tokens(text: str) -> list[tuple[str, str]]:
@@ -126,7 +130,8 @@ def count_c_ops(c_source: str) -> dict[str, int]:
         if symbol.endswith("_batch"):
             continue
         body = re.sub(r"/\*.*?\*/", "", body, flags=re.S)
-        total = 0
+        body, tables = _ANGLE_TABLE.subn("", body)
+        total = len(set(re.findall(r"\b(?:sine|cosine)\[\d+\]", body))) if tables else 0
         for statement in body.split(";"):
             statement = statement.strip()
             if not statement or statement.startswith("(void)"):
