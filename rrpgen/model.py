@@ -34,7 +34,8 @@ class Joint:
     q̇ < 0), ``armature`` the reflected rotor inertia added to M's diagonal.  ``link_frame`` is the
     link's own frame (where the description gives its inertial data: DH frame i, the URDF link
     frame) as (R, p) in the body frame; the identity unless the front end's frames differ from the
-    body frames.
+    body frames.  ``follows`` makes it a mimic joint, (k, m): its variable is m times that of joint
+    k (a joint with a coordinate of its own), and it has no coordinate itself.
     """
 
     name: str
@@ -51,6 +52,7 @@ class Joint:
     armature: sympy.Expr = sympy.S.Zero
     link_frame: tuple[Matrix, Matrix] = (Matrix.eye(3), Matrix.zeros(3, 1))
     coulomb_offset: sympy.Expr = sympy.S.Zero
+    follows: tuple[int, sympy.Expr] | None = None
 
     @property
     def revolute(self) -> bool:
@@ -63,6 +65,25 @@ class Joint:
         if sympy.sympify(self.coulomb_offset).is_zero:
             return self.viscous * rate + self.coulomb * sign
         return self.viscous * rate + (self.coulomb + self.coulomb_offset * sign) * sign
+
+
+@dataclass(frozen=True)
+class Coordinates:
+    """The generalized coordinates in which the dynamics are given: one per joint but the mimic
+    joints.  ``names`` and the symbols of q, q̇ and q̈; ``revolute``: whether each is an angle;
+    ``parents``: the tree whose branch sparsity M has in these coordinates, as ``Chain.parents``
+    (empty: serial, M taken as dense)."""
+
+    names: tuple[str, ...]
+    q: tuple[sympy.Symbol, ...]
+    qd: tuple[sympy.Symbol, ...]
+    qdd: tuple[sympy.Symbol, ...]
+    revolute: tuple[bool, ...]
+    parents: tuple[int, ...] = ()
+
+    @property
+    def n(self) -> int:
+        return len(self.names)
 
 
 @dataclass(frozen=True)
@@ -123,6 +144,38 @@ class Chain:
     def subtree(self, i: int) -> tuple[int, ...]:
         """Body ``i`` and every body below it, in order."""
         return tuple(k for k in range(i, self.n) if i in self.ancestors(k))
+
+    @property
+    def coupled(self) -> bool:
+        """Whether some joint mimics another (``Joint.follows``)."""
+        return any(joint.follows is not None for joint in self.joints)
+
+    @cached_property
+    def coordinates(self) -> Coordinates:
+        """The coordinates of the dynamics: every joint's own, but a mimic joint's."""
+        own = [i for i, joint in enumerate(self.joints) if joint.follows is None]
+        return Coordinates(tuple(self.joints[i].name for i in own), *(tuple(symbols[i] for i in own) for symbols in self._symbols),
+                           tuple(self.joints[i].revolute for i in own), () if self.coupled else self.parents)
+
+    @cached_property
+    def coupling(self) -> tuple[tuple[sympy.Expr, ...], ...]:
+        """G, n × (number of coordinates): the joint variables are G q + the joints' offsets (row
+        i: joint i's share of each coordinate; the identity without mimic joints)."""
+        column = {i: k for k, i in enumerate(i for i, joint in enumerate(self.joints) if joint.follows is None)}
+        rows = []
+        for i, joint in enumerate(self.joints):
+            leader, multiplier = joint.follows or (i, sympy.S.One)
+            rows.append(tuple(multiplier if k == column[leader] else sympy.S.Zero for k in range(len(column))))
+        return tuple(rows)
+
+    def mimic_values(self) -> dict[sympy.Symbol, sympy.Expr]:
+        """Each mimic joint's q, q̇ and q̈ symbols as multiples of its driver's (empty without)."""
+        values = {}
+        for joint, *own in zip(self.joints, *self._symbols):
+            if joint.follows is not None:
+                leader, multiplier = joint.follows
+                values.update({symbol: multiplier * symbols[leader] for symbol, symbols in zip(own, self._symbols)})
+        return values
 
     @property
     def tool_frames(self) -> tuple[tuple[str, int, tuple[Matrix, Matrix]], ...]:

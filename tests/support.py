@@ -15,8 +15,8 @@ import numpy as np
 
 from rrpgen.testing import random_arm, relative_error
 
-__all__ = ["BATCH", "ROOT", "SIMD_TOLERANCE", "assert_matches_single", "assert_refused", "lanes", "random_arm", "relative_error",
-           "with_joint_terms"]
+__all__ = ["BATCH", "ROOT", "SIMD_TOLERANCE", "assert_matches_single", "assert_refused", "frames_agree", "lanes", "random_arm",
+           "relative_error", "with_joint_terms"]
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -39,6 +39,30 @@ def assert_matches_single(row, single, mass=None, what: str = "") -> None:
         difference, scale = mass @ difference.reshape(len(mass), -1), mass @ single.reshape(len(mass), -1)
     error = float(np.max(np.abs(difference), initial=0.0)) / max(1.0, float(np.max(np.abs(scale), initial=0.0)))
     assert error <= SIMD_TOLERANCE, f"{what}: {error:.2e} from the single call"
+
+
+def frames_agree(module, oracle, names: tuple[str, ...], seed: int) -> None:
+    """``module``'s pose, Jacobian and J̇ q̇ of each frame of ``names`` against the frames of those
+    names in the Pinocchio model of ``oracle`` (a ``rrpgen.testing.pinocchio`` model: with mimic
+    joints, J of the joints times G), at a few random states."""
+    import pinocchio as pin
+
+    assert module.frame_names == names
+    model, data = oracle.model, oracle.data
+    rng = np.random.default_rng(seed)
+    coupling = np.eye(module.n) if oracle.coupling is None else oracle.coupling
+    for q, qd in zip(rng.uniform(-2.5, 2.5, (3, module.n)), rng.uniform(-2, 2, (3, module.n))):
+        x = oracle.configuration(q)
+        T, J, a = module.forward_kinematics(q), module.jacobian(q), module.jacobian_dot_qd(q, qd)
+        pin.forwardKinematics(model, data, x, oracle.joints(qd), np.zeros(model.nv))
+        pin.updateFramePlacements(model, data)
+        for k, name in enumerate(names):
+            frame = model.getFrameId(name)
+            np.testing.assert_allclose(T[k], data.oMf[frame].homogeneous, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(J[k], pin.computeFrameJacobian(model, data, x, frame, pin.LOCAL_WORLD_ALIGNED) @ coupling,
+                                       rtol=0, atol=1e-12)
+            np.testing.assert_allclose(a[k], pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED).vector,
+                                       rtol=0, atol=1e-11)
 
 
 def assert_close(value, reference, tolerance=1e-10) -> None:

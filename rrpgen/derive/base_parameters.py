@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import sympy
 
-from ..model import Chain
+from ..model import Chain, Coordinates
 from .tape import Tape
 
 TOLERANCE = 1e-8
@@ -50,7 +50,7 @@ def find(chain: Chain, tape: Tape, Y: Sequence[Sequence[sympy.Expr]], names: Seq
          seed: int = 0) -> BaseParameters:
     """The base parameters of the regressor ``Y`` (n rows of p entries on ``tape``) whose columns
     are the π named ``names``."""
-    W = _stacked(chain, tape, Y, seed)
+    W = _stacked(chain.coordinates, tape, Y, seed)
     columns = _independent(W)
     dependent = [k for k in range(W.shape[1]) if k not in columns]
     kept = W[:, columns]
@@ -76,14 +76,14 @@ def _tidy(x: float) -> float:
     return x
 
 
-def _stacked(chain: Chain, tape: Tape, Y: Sequence[Sequence[sympy.Expr]], seed: int) -> np.ndarray:
+def _stacked(coordinates: Coordinates, tape: Tape, Y: Sequence[Sequence[sympy.Expr]], seed: int) -> np.ndarray:
     """Y at S random states stacked into an (S n) × p matrix, with S n ≥ 3 p rows."""
-    n, p = chain.n, len(Y[0])
+    n, p = coordinates.n, len(Y[0])
     states = -(-3 * p // n) + 8
     rng = np.random.default_rng(seed)
     inputs = {}
-    for joint, q, qd, qdd in zip(chain.joints, chain.q, chain.qd, chain.qdd):
-        inputs[q] = rng.uniform(-np.pi, np.pi, states) if joint.revolute else rng.uniform(-1, 1, states)
+    for revolute, q, qd, qdd in zip(coordinates.revolute, coordinates.q, coordinates.qd, coordinates.qdd):
+        inputs[q] = rng.uniform(-np.pi, np.pi, states) if revolute else rng.uniform(-1, 1, states)
         inputs[qd], inputs[qdd] = rng.normal(size=states), rng.normal(size=states)
     values = tape.evaluate([entry for row in Y for entry in row], inputs)
     return np.stack(values, axis=1).reshape(states, n, p).reshape(states * n, p)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import sympy
 
-from ..model import Chain
+from ..model import Coordinates
 from .linalg import solve_spd
 from .tape import Tape
 from .types import Rows, Vector
@@ -24,9 +24,9 @@ def jacobian_columns(tape: Tape, outputs: Vector, inputs: Vector) -> Rows:
     return tuple(tuple(column[i] for column in columns) for i in range(len(outputs)))
 
 
-def inverse_dynamics_derivatives(chain: Chain, tape: Tape, tau: Vector) -> tuple[Rows, Rows]:
+def inverse_dynamics_derivatives(coordinates: Coordinates, tape: Tape, tau: Vector) -> tuple[Rows, Rows]:
     """(∂τ/∂q, ∂τ/∂q̇), each n x n."""
-    return jacobian_columns(tape, tau, chain.q), jacobian_columns(tape, tau, chain.qd)
+    return jacobian_columns(tape, tau, coordinates.q), jacobian_columns(tape, tau, coordinates.qd)
 
 
 def mass_matrix_inverse(tape: Tape, M: Rows, parents: tuple[int, ...] = ()) -> Rows:
@@ -36,14 +36,14 @@ def mass_matrix_inverse(tape: Tape, M: Rows, parents: tuple[int, ...] = ()) -> R
     return tuple(tuple(columns[j][i] for j in range(n)) for i in range(n))
 
 
-def forward_dynamics_derivatives(chain: Chain, tape: Tape, M: Rows, dtau: tuple[Rows, Rows],
+def forward_dynamics_derivatives(coordinates: Coordinates, tape: Tape, M: Rows, dtau: tuple[Rows, Rows],
                                  qdd: Vector) -> tuple[Rows, Rows, Rows]:
     """(∂q̈/∂q, ∂q̈/∂q̇, M⁻¹) at q̈ = ``qdd`` (forward dynamics' solution), from ``dtau`` = (∂τ/∂q, ∂τ/∂q̇)."""
-    n = chain.n
-    at_solution = dict(zip(chain.qdd, qdd))
+    n = coordinates.n
+    at_solution = dict(zip(coordinates.qdd, qdd))
     results = []
     for matrix in dtau:
         flat = tape.substitute([entry for row in matrix for entry in row], at_solution)
-        columns = [solve_spd(tape, M, [-flat[i * n + j] for i in range(n)], chain.parents) for j in range(n)]
+        columns = [solve_spd(tape, M, [-flat[i * n + j] for i in range(n)], coordinates.parents) for j in range(n)]
         results.append(tuple(tuple(columns[j][i] for j in range(n)) for i in range(n)))
-    return results[0], results[1], mass_matrix_inverse(tape, M, chain.parents)
+    return results[0], results[1], mass_matrix_inverse(tape, M, coordinates.parents)

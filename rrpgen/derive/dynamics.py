@@ -28,6 +28,7 @@ from . import (
     newton_euler,
     regressor,
 )
+from .coupling import Coupling
 from .frames import frames
 from .linalg import solve_spd
 from .tape import Tape
@@ -58,20 +59,34 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     if any(v != 0 for v in chain.base[1]):  # the base's own height in the field, for every mass
         total = sum((joint.mass for joint in joints), sympy.S.Zero)
         potential = tape.let(potential - (chain.gravity.T * chain.base[1])[0] * total)
-    tau_in = tuple(sympy.Symbol(f"_tau{i}", real=True) for i in range(chain.n))
-    solution = solve_spd(tape, M, [tape.let(t - b) for t, b in zip(tau_in, bias)], chain.parents)
+    C, g = derived.C, derived.g
+    coupling = Coupling(chain, tape) if chain.coupled else None
+    if coupling:
+        M, C = (coupling.both(coupling.matrix(A), symmetric) for A, symmetric in ((M, True), (C, False)))
+        g, friction, tau, bias = (coupling.forces(coupling.substitute(v)) for v in (g, friction, tau, bias))
+        kinetic, potential = coupling.substitute([kinetic, potential])
+    coordinates = chain.coordinates
+    tau_in = tuple(sympy.Symbol(f"_tau{i}", real=True) for i in range(coordinates.n))
+    solution = solve_spd(tape, M, [tape.let(t - b) for t, b in zip(tau_in, bias)], coordinates.parents)
     names, values = regressor.inertial_parameters(chain)
     kin = frames(chain, tape)
     Y = regressor.regressor(chain, tape, kin) if with_regressor else None
+    if coupling and Y:
+        Y = coupling.rows(coupling.matrix(Y))
     base = base_parameters.find(chain, tape, Y, names) if with_regressor else None
     if with_derivatives:
-        dtau = derivatives.inverse_dynamics_derivatives(chain, tape, tau)
-        derived_derivatives = (*dtau, *derivatives.forward_dynamics_derivatives(chain, tape, M, dtau, solution))
+        dtau = derivatives.inverse_dynamics_derivatives(coordinates, tape, tau)
+        derived_derivatives = (*dtau, *derivatives.forward_dynamics_derivatives(coordinates, tape, M, dtau, solution))
     else:
         derived_derivatives = None
     poses = kinematics.body_poses(chain, tape, kin)
     tools = kinematics.tool_poses(chain, tape, poses)
+    tool_pose = tuple(entry for tool in tools for entry in kinematics.flat(tool))
+    link_poses = kinematics.link_poses(chain, tape, poses)
     J = kinematics.jacobians(chain, tape, poses, tools)
-    return Dynamics(chain, method, tape, tau_in, M, derived.C, derived.g, friction, tau, bias, tuple(solution),
-                    kinetic, potential, Y, base, derived_derivatives, names, values, tuple(entry for tool in tools for entry in kinematics.flat(tool)),
-                    kinematics.link_poses(chain, tape, poses), J, kinematics.jacobian_dot_qd(chain, tape, J))
+    if coupling:
+        tool_pose, link_poses = (tuple(coupling.substitute(v)) for v in (tool_pose, link_poses))
+        J = coupling.columns(coupling.matrix(J))
+    return Dynamics(chain, coordinates, method, tape, tau_in, M, C, g, friction, tau, bias, tuple(solution),
+                    kinetic, potential, Y, base, derived_derivatives, names, values, tool_pose,
+                    link_poses, J, kinematics.jacobian_dot_qd(coordinates, tape, J))

@@ -15,7 +15,7 @@ from __future__ import annotations
 import sympy
 from sympy import ImmutableMatrix as Matrix
 
-from ..model import Chain, compose
+from ..model import Chain, Coordinates, compose
 from .frames import Frames, column
 from .tape import Tape
 
@@ -73,10 +73,11 @@ def jacobians(chain: Chain, tape: Tape, poses: list[Pose], tools: list[Pose]) ->
     return tuple(rows)
 
 
-def jacobian_dot_qd(chain: Chain, tape: Tape, J) -> tuple[sympy.Expr, ...]:
+def jacobian_dot_qd(coordinates: Coordinates, tape: Tape, J) -> tuple[sympy.Expr, ...]:
     """J̇ q̇ = Σ_k ∂(J q̇)/∂q_k q̇_k (6 entries a tool frame), exactly, on the tape."""
-    velocity = [tape.let(sum((row[i] * chain.qd[i] for i in range(chain.n)), sympy.S.Zero)) for row in J]
-    return tuple(tape.derivative(velocity, dict(zip(chain.q, chain.qd))))
+    qd = coordinates.qd
+    velocity = [tape.let(sum((row[i] * qd[i] for i in range(coordinates.n)), sympy.S.Zero)) for row in J]
+    return tuple(tape.derivative(velocity, dict(zip(coordinates.q, qd))))
 
 
 def _recorded(tape: Tape, pose: Pose) -> Pose:

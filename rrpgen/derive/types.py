@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import sympy
 
-from ..model import Chain
+from ..model import Chain, Coordinates
 from .base_parameters import BaseParameters
 from .tape import Tape
 
@@ -27,10 +27,12 @@ class Dynamics:
     unless asked for) with τ = Y π for the inertial parameters π named ``parameter_names`` with
     values ``parameter_values``, and ``base`` its base parameters (None without the regressor);
     ``derivatives`` (None unless asked for) holds ∂τ/∂q, ∂τ/∂q̇, ∂q̈/∂q, ∂q̈/∂q̇ and M⁻¹.
-    All are expressions in q, q̇, q̈, ``tau_in`` and temps.
+    All are in the ``coordinates`` (the chain's joints but its mimic joints), expressions in their
+    q, q̇, q̈, ``tau_in`` and temps.
     """
 
     chain: Chain
+    coordinates: Coordinates
     method: str
     tape: Tape
     tau_in: Vector

@@ -36,11 +36,13 @@ class Robot:
 
     @property
     def n(self) -> int:
-        return self.chain.n
+        """The number of coordinates: of joints, but the mimic joints."""
+        return self.chain.coordinates.n
 
     @property
     def joint_names(self) -> tuple[str, ...]:
-        return self.chain.joint_names
+        """The names of the coordinates: the joints', but the mimic joints'."""
+        return self.chain.coordinates.names
 
     @property
     def key(self) -> str:

@@ -10,7 +10,8 @@ chain of movable joints, with the fixed links below its last joint while they do
 Fixed joints, and movable joints off the chain or named in ``lock`` (held at the given value,
 default 0; a mimic joint follows the joint it mimics), are merged into the body they hang from:
 masses, centres of mass and inertia tensors combined exactly.  Bodies rigidly attached to the base
-do not move and are dropped.
+do not move and are dropped.  A mimic joint moves with its driver (the joint it mimics, through mimics
+of mimics) as m·q_driver + offset, with no coordinate of its own (``Joint.follows``), or is held with it.
 
 As published files have them: the axis of a fixed joint is ignored (as URDF says); an inertia
 entry below ``INERTIA_FLOOR`` is round-off, read as 0; an axis component within ``AXIS_ROUND_OFF``
@@ -258,8 +259,7 @@ class _Reader:
 
     def chain(self, robot: Element, base: str | None, tip: str | None, lock: dict[str, float],
               name: str | None, gravity: tuple[float, float, float], digest: str, tips: tuple[str, ...] = ()) -> UrdfChain:
-        """The chain from ``base`` to ``tip`` (or the tree: see ``parse_urdf``) with the joints in
-        ``lock`` held, and what was done."""
+        """The chain from ``base`` to ``tip`` (or the tree: see ``parse_urdf``), ``lock`` held, and what was done."""
         self.root = root = self.tree(robot)
         base = base or root
         if base not in self.bodies:
@@ -279,7 +279,7 @@ class _Reader:
                 return self.tree_model(robot_name, base, lock, Matrix([exact(v) for v in gravity]), digest, tips or None)
             tip = tips[0] if tips else self.default_tip(base, lock)
         path = self.path(base, tip)
-        movable = [j for j in path if j.kind != "fixed" and j.name not in lock]
+        movable = self.driven([j for j in path if j.kind != "fixed" and j.name not in lock], lock)
         if not movable:
             raise SpecError(f"{self.source}: no movable joint between base {base!r} and tip {tip!r}")
         self.check_coordinates(movable)
@@ -289,9 +289,8 @@ class _Reader:
         if fixed:
             notes.append(f"fixed joint{'s' * (len(fixed) > 1)} merged on the chain ({len(fixed)}): " + capped(fixed))
         self.check_body([link for link, _ in self.rigid(base, {j.name for j in movable}, values)], moves=False)
-        model_joints, tool = self.model_joints(path, movable, values)
-        chain = Chain(robot_name, tuple(model_joints), Matrix([exact(v) for v in gravity]), self.FORMAT, digest,
-                      tool=tool)
+        model_joints, tool = self.model_joints(path, movable, values, lock)
+        chain = Chain(robot_name, tuple(model_joints), Matrix([exact(v) for v in gravity]), self.FORMAT, digest, tool=tool)
         return UrdfChain(chain, tuple(notes), tuple(self.warnings))
 
     def chain_ends(self, base: str, lock: dict[str, float], tips: tuple[str, ...]) -> dict[tuple[str, ...], list[str]]:
@@ -324,7 +323,8 @@ class _Reader:
         ``tips``), in Pinocchio's joint order (depth first, the joints below each link by name), with
         a frame at each leaf link (or at each of ``tips``)."""
         ends = tips or tuple(sorted(link for link in self.descendants(base) if not self.children[link]))
-        wanted = {j.name for end in ends for j in self.path(base, end) if j.kind != "fixed" and j.name not in lock}
+        wanted = {j.name for j in self.driven([j for end in ends for j in self.path(base, end)
+                                                if j.kind != "fixed" and j.name not in lock], lock)}
         order: list[_Joint] = []
         stack = [base]
         while stack:
@@ -345,8 +345,7 @@ class _Reader:
             links = self.rigid(joint.child, moving, values)
             self.check_body([link for link, _ in links], moves=True)
             body = merge([self.transform_body(link, frame) for link, frame in links])
-            joints.append(Joint(joint.name, joint.kind, placement[0], placement[1], joint.axis, sympy.S.Zero,
-                                body.mass, body.com, body.inertia, joint.viscous, joint.coulomb))
+            joints.append(self.model_joint(joint, placement, body, [j.name for j in order], lock))
         frames = []
         for end in ends:
             owner, placement = self.placement(end, _IDENTITY, base, index, values)
@@ -391,22 +390,51 @@ class _Reader:
         return link, frame
 
     def held_values(self, base: str, moving: set[str], lock: dict[str, float]) -> dict[str, float]:
-        """Every movable joint below ``base`` that does not move in the model, with the value it is
-        held at (its ``lock`` value, 0, or a mimic's of its held leader)."""
+        """Every movable joint below ``base`` that the model does not move, with its ``held_value``."""
         values: dict[str, float] = {}
         for link in sorted(self.descendants(base) - {base}):
             joint = self.parents[link]
             if joint.kind == "fixed" or joint.name in moving:
                 continue
-            if joint.name in lock or joint.mimic is None:
-                values[joint.name] = lock.get(joint.name, 0.0)
-                continue
-            leader, multiplier, offset = joint.mimic
-            if leader in moving:
-                raise SpecError(f"{self.where(joint.line)}: joint {joint.name!r} mimics the moving joint "
-                                f"{leader!r}; coupled joints are not supported: lock {joint.name!r} with --lock")
-            values[joint.name] = multiplier * lock.get(leader, 0.0) + offset
+            values[joint.name] = self.held_value(joint, moving, lock, "its link to --tips (tips= in Python)")
         return dict(sorted(values.items()))
+
+    def held_value(self, joint: _Joint, moving: set[str], lock: dict[str, float], remedy: str) -> float:
+        """The value of a movable joint the model does not move: its ``lock`` value, 0, or a mimic
+        joint's of its held driver; an error if its driver moves (``remedy`` says what to do)."""
+        driver, multiplier, offset = self.driver(joint, lock)
+        if driver in moving:
+            raise SpecError(f"{self.where(joint.line)}: joint {joint.name!r} mimics {driver!r}, which the model moves, "
+                            f"but is not in the model itself: add {remedy}, or hold it with --lock (lock= in Python)")
+        return multiplier * lock.get(driver, 0.0) + offset
+
+    def driver(self, joint: _Joint, lock: dict[str, float]) -> tuple[str, float, float]:
+        """The joint whose variable moves ``joint`` (itself, unless it is a mimic joint not in ``lock``;
+        mimics of mimics followed) and m, o with joint = m·driver + o."""
+        multiplier, offset, seen = 1.0, 0.0, [joint.name]
+        while joint.mimic is not None and joint.name not in lock:
+            leader, m, o = joint.mimic
+            multiplier, offset = multiplier * m, offset + multiplier * o
+            if leader in seen:
+                raise SpecError(f"{self.where(joint.line)}: the mimic joints {capped(seen)} mimic one another in a "
+                                "cycle; a mimic joint must lead to a joint that moves on its own")
+            seen.append(leader)
+            joint = self.joints[leader]
+        return joint.name, multiplier, offset
+
+    def driven(self, candidates: list[_Joint], lock: dict[str, float]) -> list[_Joint]:
+        """The ``candidates`` the model moves: those with a variable of their own, and the mimic joints
+        whose drivers are among them (another is held by its driver)."""
+        own = {joint.name for joint in candidates if self.driver(joint, lock)[0] == joint.name}
+        return [joint for joint in candidates if self.driver(joint, lock)[0] in own]
+
+    def model_joint(self, joint: _Joint, placement: tuple[Matrix, Matrix], body: Body, order: list[str],
+                    lock: dict[str, float]) -> Joint:
+        """The model joint of ``joint`` (one of ``order``, the model's joints) moving ``body``."""
+        driver, multiplier, offset = self.driver(joint, lock)
+        follows = None if driver == joint.name else (order.index(driver), exact(multiplier))
+        return Joint(joint.name, joint.kind, placement[0], placement[1], joint.axis, exact(offset) if follows else sympy.S.Zero,
+                     body.mass, body.com, body.inertia, joint.viscous, joint.coulomb, follows=follows)
 
     def tree(self, robot: Element) -> str:
         """Read every link and joint, check that they form a tree, and give its root link."""
@@ -469,7 +497,7 @@ class _Reader:
                          f"cycle through the links {capped(sorted(loop))}; a URDF is a tree")
 
     def check_coordinates(self, movable: list[_Joint]) -> None:
-        """The chain joints name the coordinates: plain names, no rate of one another, no mimic."""
+        """The chain joints name the coordinates: plain names, no rate of one another."""
         names = {joint.name for joint in movable}
         for joint in movable:
             if not _JOINT_NAME.match(joint.name):
@@ -479,10 +507,6 @@ class _Reader:
                 if rate in names:
                     raise SpecError(f"{self.where(joint.line)}: joint names {joint.name!r} and {rate!r} "
                                     "clash (the second is the rate of the first)")
-            if joint.mimic:
-                raise SpecError(f"{self.where(joint.line)}: joint {joint.name!r} in the model mimics "
-                                f"{joint.mimic[0]!r}; coupled joints are not supported: hold it with --lock "
-                                "(lock= in Python) or choose a chain with --tip")
 
     def descendants(self, link: str) -> set[str]:
         found, stack = set(), [link]
@@ -518,28 +542,20 @@ class _Reader:
             link = joint.parent
         return joints[::-1]
 
-
     def locked_values(self, path: list[_Joint], movable: list[_Joint], lock: dict[str, float]) -> dict[str, float]:
-        """Every movable joint that is not a chain joint, with the value it is held at."""
+        """Every movable joint that is not a chain joint, with its ``held_value``."""
         chain_names = {j.name for j in movable}
         below = set().union(*(self.descendants(j.child) for j in movable))
         held = sorted(j.name for link in below for j in self.children[link] if j.kind != "fixed" and j.name not in chain_names)
-        held += [j.name for j in path if j.name in lock]
+        held += [j.name for j in path if j.kind != "fixed" and j.name not in chain_names]
         values: dict[str, float] = {}
         for joint_name in held:
-            joint = self.joints[joint_name]
-            if joint_name in lock or joint.mimic is None:
-                values[joint_name] = lock.get(joint_name, 0.0)
-                continue
-            leader, multiplier, offset = joint.mimic
-            if leader in chain_names:
-                raise SpecError(f"{self.where(joint.line)}: joint {joint_name!r} mimics the chain joint "
-                                f"{leader!r}; coupled joints are not supported: lock {joint_name!r} with --lock")
-            values[joint_name] = multiplier * lock.get(leader, 0.0) + offset
+            values[joint_name] = self.held_value(self.joints[joint_name], chain_names, lock,
+                                                 "its branch (build the tree: no --tip, or --tips with its link)")
         return values
 
-    def model_joints(self, path: list[_Joint], movable: list[_Joint],
-                     values: dict[str, float]) -> tuple[list[Joint], tuple[Matrix, Matrix]]:
+    def model_joints(self, path: list[_Joint], movable: list[_Joint], values: dict[str, float],
+                     lock: dict[str, float]) -> tuple[list[Joint], tuple[Matrix, Matrix]]:
         """One model joint per chain joint, with its placement and the merged body it moves; and the
         tip link's frame in the last body frame (the tool frame)."""
         placement = _IDENTITY
@@ -550,16 +566,14 @@ class _Reader:
                 body_links = self.rigid(joint.child, {j.name for j in movable}, values)
                 self.check_body([link for link, _ in body_links], moves=True)
                 body = merge([(self.transform_body(link, frame)) for link, frame in body_links])
-                result.append(Joint(joint.name, joint.kind, placement[0], placement[1], joint.axis, sympy.S.Zero,
-                                    body.mass, body.com, body.inertia, joint.viscous, joint.coulomb))
+                result.append(self.model_joint(joint, placement, body, [j.name for j in movable], lock))
                 placement = _IDENTITY
             else:
                 placement = compose(placement, self.held(joint, values))
         return result, placement
 
     def rigid(self, link: str, moving: set[str], values: dict[str, float]) -> list[tuple[str, tuple[Matrix, Matrix]]]:
-        """The links moving rigidly with ``link`` (fixed and held joints, not the ``moving`` ones)
-        and their frames in its frame."""
+        """The links rigid with ``link`` (through fixed and held joints) and their frames in its frame."""
         found, stack = [], [(link, _IDENTITY)]
         while stack:
             current, frame = stack.pop()

@@ -72,9 +72,9 @@ def optimize(dynamics: Dynamics, shared: bool = True, terms: bool = False,
     """Kernels for every public function (``terms`` only if asked for, the regressor and the
     derivatives where the dynamics has them); ``shared=False`` skips the final ``sympy.cse`` pass.
     ``tick(done, total)`` is called after each kernel."""
-    chain = dynamics.chain
+    chain, coordinates = dynamics.chain, dynamics.coordinates
     input_names: dict[sympy.Symbol, str] = {}
-    for array, symbols in (("q", chain.q), ("qd", chain.qd), ("qdd", chain.qdd), ("tau", dynamics.tau_in)):
+    for array, symbols in (("q", coordinates.q), ("qd", coordinates.qd), ("qdd", coordinates.qdd), ("tau", dynamics.tau_in)):
         input_names.update({symbol: f"{array}[{i}]" for i, symbol in enumerate(symbols)})
     input_names.update({symbol: f"params[{i}]" for i, (symbol, _) in enumerate(chain.parameters)})
     defaults = dict(chain.parameters)
@@ -87,7 +87,7 @@ def optimize(dynamics: Dynamics, shared: bool = True, terms: bool = False,
             tick(len(kernels), len(specs))
     kernels = tuple(kernels)
     base = dynamics.base
-    return Kernels(chain.name, chain.n, tuple(j.name for j in chain.joints), dynamics.method, kernels, input_names,
+    return Kernels(chain.name, coordinates.n, coordinates.names, dynamics.method, kernels, input_names,
                    dynamics.parameter_names, tuple(float(v.xreplace(defaults)) for v in dynamics.parameter_values),
                    base.names if base else (), base.map if base else (),
                    tuple(symbol.name for symbol, _ in chain.parameters), tuple(float(v) for _, v in chain.parameters),

@@ -47,12 +47,14 @@ def relative_error(value, reference) -> float:
     return float(np.max(np.abs(value - reference)) / max(1.0, float(np.max(np.abs(reference)))))
 
 
-def random_tree_urdf(seed: int, n: int) -> str:
+def random_tree_urdf(seed: int, n: int, mimic: int = 0) -> str:
     """URDF of a random tree of ``n`` movable joints (revolute, continuous, prismatic) on a fixed
     base: each joint hangs from a random earlier body or the base, through a fixed link now and
     then (massless or not), with random axes, placements and full inertia tensors, and damping on
-    some joints; every leaf link is a frame."""
+    some joints; every leaf link is a frame.  The last ``mimic`` joints mimic a random earlier one
+    (a mimic joint too, now and then) with a random multiplier and offset."""
     rng = np.random.default_rng(seed)
+    coupling = np.random.default_rng([seed, n, mimic])
     lines = ['<robot name="tree">', '<link name="base"/>']
     ends = ["base"]
 
@@ -81,6 +83,10 @@ def random_tree_urdf(seed: int, n: int) -> str:
         axis = axis / np.linalg.norm(axis)
         limit = '<limit lower="-3" upper="3" effort="1" velocity="1"/>' if kind != "continuous" else ""
         damping = f'<dynamics damping="{rng.uniform(0, 0.5):.3f}"/>' if rng.random() < 0.3 else ""
+        if i >= max(n - mimic, 1):
+            multiplier, offset = coupling.uniform(-2, 2), coupling.uniform(-0.5, 0.5)
+            damping += (f'<mimic joint="j{int(coupling.integers(i))}" multiplier="{multiplier:.4f}" '
+                        f'offset="{offset:.4f}"/>')
         lines.append(f'<link name="l{i}">{inertial()}</link>')
         lines.append(f'<joint name="j{i}" type="{kind}"><parent link="{parent}"/><child link="l{i}"/>{origin()}'
                      f'<axis xyz="{" ".join(f"{v:.6f}" for v in axis)}"/>{limit}{damping}</joint>')

@@ -8,6 +8,8 @@ alone, with joints off the chain locked by ``pinocchio.buildReducedModel``.
 
 from __future__ import annotations
 
+from xml.etree import ElementTree
+
 import numpy as np
 import pinocchio as pin
 
@@ -34,11 +36,16 @@ def _se3(rotation: np.ndarray, translation) -> pin.SE3:
 
 class Pinocchio:
     """Numpy-style accessors for each dynamics quantity of a Pinocchio model with one
-    coordinate per joint (continuous joints, nq = 2 in Pinocchio, take (cos q, sin q))."""
+    coordinate per joint (continuous joints, nq = 2 in Pinocchio, take (cos q, sin q)); where mimic
+    joints couple the joints (``coupling`` G and ``offsets`` o: the joint variables are G q + o),
+    in the independent coordinates q: M = GᵀM G, g = Gᵀg, τ = Gᵀτ at the joints' G q̈, ..."""
+
+    coupling: np.ndarray | None = None
+    offsets: np.ndarray | None = None
 
     def configuration(self, q) -> np.ndarray:
-        q = np.asarray(q, float)
-        if self.model.nq == self.n:
+        q = self.joints(q, self.offsets)
+        if self.model.nq == self.model.nv:
             return q
         result = np.empty(self.model.nq)
         for joint in self.model.joints[1:]:
@@ -46,27 +53,41 @@ class Pinocchio:
             result[joint.idx_q:joint.idx_q + joint.nq] = [np.cos(angle), np.sin(angle)] if joint.nq == 2 else [angle]
         return result
 
+    def joints(self, v, offsets=None) -> np.ndarray:
+        """The joints' variables (or rates) of the coordinates' ``v``: G v (+ ``offsets``)."""
+        v = np.asarray(v, float)
+        if self.coupling is None:
+            return v
+        return self.coupling @ v + (0 if offsets is None else offsets)
+
+    def forces(self, f) -> np.ndarray:
+        """Gᵀ f: joint forces as generalized forces."""
+        return f if self.coupling is None else self.coupling.T @ f
+
     def M(self, q):
         M = pin.crba(self.model, self.data, self.configuration(q)).copy()
-        return np.triu(M) + np.triu(M, 1).T
+        M = np.triu(M) + np.triu(M, 1).T
+        return M if self.coupling is None else self.coupling.T @ M @ self.coupling
 
     def g(self, q):
-        return pin.computeGeneralizedGravity(self.model, self.data, self.configuration(q)).copy()
+        return self.forces(pin.computeGeneralizedGravity(self.model, self.data, self.configuration(q)).copy())
 
     def bias(self, q, qd):
-        return pin.nonLinearEffects(self.model, self.data, self.configuration(q), np.asarray(qd, float)).copy()
+        return self.forces(pin.nonLinearEffects(self.model, self.data, self.configuration(q), self.joints(qd)).copy())
 
     def Cqd(self, q, qd):
         return self.bias(q, qd) - self.g(q)
 
     def tau(self, q, qd, qdd):
-        return pin.rnea(self.model, self.data, self.configuration(q), *(np.asarray(v, float) for v in (qd, qdd))).copy()
+        return self.forces(pin.rnea(self.model, self.data, self.configuration(q), self.joints(qd), self.joints(qdd)).copy())
 
     def qdd(self, q, qd, tau):
-        return pin.aba(self.model, self.data, self.configuration(q), *(np.asarray(v, float) for v in (qd, tau))).copy()
+        if self.coupling is None:
+            return pin.aba(self.model, self.data, self.configuration(q), *(np.asarray(v, float) for v in (qd, tau))).copy()
+        return np.linalg.solve(self.M(q), np.asarray(tau, float) - self.bias(q, qd))
 
     def kinetic(self, q, qd):
-        return float(pin.computeKineticEnergy(self.model, self.data, self.configuration(q), np.asarray(qd, float)))
+        return float(pin.computeKineticEnergy(self.model, self.data, self.configuration(q), self.joints(qd)))
 
     def potential(self, q):
         return float(pin.computePotentialEnergy(self.model, self.data, self.configuration(q)))
@@ -77,15 +98,17 @@ class Pinocchio:
 
 
 class PinocchioUrdf(Pinocchio):
-    """Pinocchio's own reading of a URDF text, with the joints in ``lock`` held at their values.
+    """Pinocchio's own reading of a URDF text, with the joints in ``lock`` held at their values
+    (a mimic joint of a held joint is to be held too); a joint that mimics one of the model moves
+    with it (its ``<mimic>`` read here, the coupling applied to Pinocchio's uncoupled model).
 
     Pinocchio's RNEA and ABA leave out the joint friction it reads from ``<dynamics damping
     friction>`` (``model.damping``, ``model.friction``); ``tau`` and ``qdd`` add it as
     damping q̇ + friction sign(q̇)."""
 
     def friction(self, qd):
-        qd = np.asarray(qd, float)
-        return self.model.damping * qd + self.model.friction * np.sign(qd)
+        qd = self.joints(qd)
+        return self.forces(self.model.damping * qd + self.model.friction * np.sign(qd))
 
     def tau(self, q, qd, qdd):
         return super().tau(q, qd, qdd) + self.friction(qd)
@@ -105,8 +128,23 @@ class PinocchioUrdf(Pinocchio):
                 ids.append(model.getJointId(name))
             model = pin.buildReducedModel(model, ids, reference)
         self.model, self.data = model, model.createData()
-        self.n = model.nv
-        self.joint_names = tuple(model.names[1:])
+        names = list(model.names[1:])
+        mimic = {element.get("name"): element.find("mimic") for element in ElementTree.fromstring(text).findall("joint")}
+        drivers = {}
+        for name in names:
+            multiplier, offset, driver = 1.0, 0.0, name
+            while mimic.get(driver) is not None and mimic[driver].get("joint") in names:
+                element = mimic[driver]
+                offset += multiplier * float(element.get("offset", 0))
+                multiplier *= float(element.get("multiplier", 1))
+                driver = element.get("joint")
+            drivers[name] = (driver, multiplier, offset)
+        own = [name for name in names if drivers[name][0] == name]
+        if len(own) < len(names):
+            self.coupling = np.array([[drivers[name][1] * (drivers[name][0] == column) for column in own] for name in names])
+            self.offsets = np.array([drivers[name][2] for name in names])
+        self.n = len(own)
+        self.joint_names = tuple(own)
 
 
 class PinocchioArm(Pinocchio):

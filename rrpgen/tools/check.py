@@ -34,10 +34,11 @@ def check(robot: Robot, states: int = 50, seed: int = 0) -> list[Finding]:
     """Derive ``robot`` both ways and check agreement and the structural properties."""
     chain = robot.numeric()
     fast, paper = derive(chain, "newton_euler"), derive(chain, "lagrange")
-    n = chain.n
+    coordinates = fast.coordinates
+    n = coordinates.n
     rng = np.random.default_rng(seed)
-    inputs = {s: rng.uniform(-np.pi, np.pi, states) for s in chain.q}
-    inputs |= {s: rng.uniform(-2, 2, states) for s in (*chain.qd, *chain.qdd, *fast.tau_in, *paper.tau_in)}
+    inputs = {s: rng.uniform(-np.pi, np.pi, states) for s in coordinates.q}
+    inputs |= {s: rng.uniform(-2, 2, states) for s in (*coordinates.qd, *coordinates.qdd, *fast.tau_in, *paper.tau_in)}
     where = f"{states} random states"
 
     def values(dynamics: Dynamics, exprs) -> np.ndarray:
@@ -66,8 +67,8 @@ def check(robot: Robot, states: int = 50, seed: int = 0) -> list[Finding]:
     findings.append(Finding("M symmetric", asymmetry, asymmetry == 0.0, where))
     findings.append(Finding("M positive definite (smallest eigenvalue)", smallest, smallest > 0, where))
 
-    qd = np.stack([inputs[s] for s in chain.qd])
-    rate = values(fast, fast.tape.derivative(flat(fast.M), {q: v for q, v in zip(chain.q, chain.qd)}))
+    qd = np.stack([inputs[s] for s in coordinates.qd])
+    rate = values(fast, fast.tape.derivative(flat(fast.M), dict(zip(coordinates.q, coordinates.qd))))
     skew = (rate - 2 * C).T.reshape(states, n, n)
     findings.append(_compare("dM/dt - 2C skew-symmetric", skew + skew.transpose(0, 2, 1), 0 * skew, where + ", dM/dt exact"))
 
@@ -80,28 +81,32 @@ def check(robot: Robot, states: int = 50, seed: int = 0) -> list[Finding]:
         findings.append(_compare("tau - (M qdd + C qd + g) = Ia qdd + Fv qd + Fc sign(qd)" + offset,
                                  _joint_terms(fast, inputs, M, coriolis, g),
                                  _friction_and_armature(chain, inputs), where))
-    gradient = values(fast, [fast.tape.derivative([fast.potential], {q: 1})[0] for q in chain.q])
+    gradient = values(fast, [fast.tape.derivative([fast.potential], {q: 1})[0] for q in coordinates.q])
     findings.append(_compare("g = dP/dq", g, gradient, where + ", dP/dq exact"))
     findings.append(_compare("forward dynamics inverts inverse dynamics",
-                             _forward_of_inverse(fast, inputs, chain), np.stack([inputs[s] for s in chain.qdd]), where))
+                             _forward_of_inverse(fast, inputs), np.stack([inputs[s] for s in coordinates.qdd]), where))
     return findings
 
 
 def _joint_terms(dynamics: Dynamics, inputs: dict, M: np.ndarray, coriolis: np.ndarray, g: np.ndarray) -> np.ndarray:
     """τ minus the rigid-body terms M q̈ + C q̇ + g, with M's armature taken out again."""
-    chain = dynamics.chain
-    n = chain.n
-    qdd = np.stack([inputs[s] for s in chain.qdd])
-    armature = np.array([float(j.armature) for j in chain.joints])
-    rigid = M.reshape(n, n, -1) - np.diag(armature)[:, :, None]
+    chain, n = dynamics.chain, dynamics.coordinates.n
+    qdd = np.stack([inputs[s] for s in dynamics.coordinates.qdd])
+    G = np.array(chain.coupling, dtype=float)
+    armature = G.T @ np.diag([float(j.armature) for j in chain.joints]) @ G
+    rigid = M.reshape(n, n, -1) - armature[:, :, None]
     tau = np.stack(dynamics.tape.evaluate(list(dynamics.tau), inputs))
     return tau - np.einsum("ijs,js->is", rigid, qdd) - coriolis - g
 
 
 def _friction_and_armature(chain, inputs: dict) -> np.ndarray:
-    """Ia q̈ + Fv q̇ + Fc sign(q̇) + Fco sign(q̇)² from the joints' coefficients, with numpy."""
-    return np.stack([float(j.armature) * inputs[a] + float(j.viscous) * inputs[v] + float(j.coulomb) * np.sign(inputs[v])
-                     + float(j.coulomb_offset) * np.sign(inputs[v]) ** 2 for j, v, a in zip(chain.joints, chain.qd, chain.qdd)])
+    """Gᵀ(Ia q̈ + Fv q̇ + Fc sign(q̇) + Fco sign(q̇)²) from the joints' coefficients at the joints'
+    rates and accelerations G q̇, G q̈, with numpy."""
+    G = np.array(chain.coupling, dtype=float)
+    coordinates = chain.coordinates
+    rates, accelerations = (G @ np.stack([inputs[s] for s in symbols]) for symbols in (coordinates.qd, coordinates.qdd))
+    return G.T @ np.stack([float(j.armature) * a + float(j.viscous) * v + float(j.coulomb) * np.sign(v)
+                           + float(j.coulomb_offset) * np.sign(v) ** 2 for j, v, a in zip(chain.joints, rates, accelerations)])
 
 
 def _compare(name: str, value: np.ndarray, reference: np.ndarray, how: str) -> Finding:
@@ -110,7 +115,7 @@ def _compare(name: str, value: np.ndarray, reference: np.ndarray, how: str) -> F
     return Finding(name, deviation, deviation <= TOLERANCE, how)
 
 
-def _forward_of_inverse(dynamics: Dynamics, inputs: dict, chain) -> np.ndarray:
+def _forward_of_inverse(dynamics: Dynamics, inputs: dict) -> np.ndarray:
     tau = dynamics.tape.evaluate(list(dynamics.tau), inputs)
     replaced = dict(inputs) | dict(zip(dynamics.tau_in, tau))
     return np.stack(dynamics.tape.evaluate(list(dynamics.qdd), replaced))
@@ -118,8 +123,11 @@ def _forward_of_inverse(dynamics: Dynamics, inputs: dict, chain) -> np.ndarray:
 
 def _symbolic_difference(fast: Dynamics, paper: Dynamics) -> float | None:
     """The largest coefficient left in (Newton-Euler - Lagrange-Euler) for M and g, once expanded and
-    reduced modulo sin² + cos² = 1; None when the expressions are too big to compare this way."""
+    reduced modulo sin² + cos² = 1; None when the expressions are too big to compare this way (or
+    a mimic joint's angle is a multiple of its driver's)."""
     chain = fast.chain
+    if chain.coupled:
+        return None
     sines = [sympy.Symbol(f"_s{i}") for i in range(chain.n)]
     cosines = [sympy.Symbol(f"_c{i}") for i in range(chain.n)]
     trig = {f(q): v for q, s, c in zip(chain.q, sines, cosines) for f, v in ((sympy.sin, s), (sympy.cos, c))}

@@ -26,7 +26,7 @@ from ..frontends.robot import Robot
 from ..frontends.spec import RobotSpec
 from ..kernels.catalogue import result_shape
 from ..kernels.optimize import program
-from ..model import Chain, homogeneous
+from ..model import Chain, Coordinates, homogeneous
 
 Expr = sympy.Expr
 Temps = tuple[tuple[sympy.Symbol, Expr], ...]
@@ -122,9 +122,11 @@ def model(robot: Robot | RobotSpec, tau: bool = False, method: str = "lagrange",
         transforms = tuple(Matrix(dh_transform(link, spec.convention, q)).applyfunc(sympy.simplify)
                            for link, q in zip(spec.links, chain.q))
     else:
-        transforms = tuple(homogeneous(*chain.motion(i)).applyfunc(sympy.simplify) for i in range(chain.n))
+        mimic = chain.mimic_values()
+        transforms = tuple(homogeneous(*chain.motion(i)).xreplace(mimic).applyfunc(sympy.simplify) for i in range(chain.n))
     masses = frozenset().union(*(sympy.sympify(joint.mass).free_symbols for joint in chain.joints))
-    rates = frozenset(chain.qd + chain.qdd)
+    coordinates = dynamics.coordinates
+    rates = frozenset(coordinates.qd + coordinates.qdd)
     deadline = time.perf_counter() + time_budget
     keys = ("M", "C", "g", "tau") if tau else ("M", "C", "g")
     simplified: dict[str, list[Expr]] = {}
@@ -132,9 +134,9 @@ def model(robot: Robot | RobotSpec, tau: bool = False, method: str = "lagrange",
     for key in keys:
         entries = _entries(dynamics, key)
         if key == "C" and "M" in simplified:
-            done = _tidy_each(_christoffel(simplified["M"], chain), masses, rates, deadline)
+            done = _tidy_each(_christoffel(simplified["M"], coordinates), masses, rates, deadline)
         elif key == "tau" and simplified.keys() >= {"M", "C", "g"}:
-            done = _tidy_each(_inverse_dynamics(simplified, chain), masses, rates, deadline)
+            done = _tidy_each(_inverse_dynamics(simplified, dynamics), masses, rates, deadline)
         else:
             done = _tidy_all(dynamics.tape, entries, masses, rates, size_budget, deadline)
         if done is None:
@@ -147,12 +149,12 @@ def model(robot: Robot | RobotSpec, tau: bool = False, method: str = "lagrange",
     quantities = []
     for key in keys:
         if key in simplified:
-            quantities.append(Quantity(key, _shape(key, simplified[key], chain.n), True))
+            quantities.append(Quantity(key, _shape(key, simplified[key], coordinates.n), True))
         else:
             size = len(pending[key])
-            quantities.append(Quantity(key, _shape(key, reduced[:size], chain.n), False))
+            quantities.append(Quantity(key, _shape(key, reduced[:size], coordinates.n), False))
             reduced = reduced[size:]
-    return Model(robot, spec, chain, chain.q, chain.qd, chain.qdd, transforms, tuple(quantities), temps)
+    return Model(robot, spec, chain, coordinates.q, coordinates.qd, coordinates.qdd, transforms, tuple(quantities), temps)
 
 
 def _entries(dynamics: Dynamics, key: str) -> list[Expr]:
@@ -190,9 +192,9 @@ def _tidy_each(exprs: list[Expr], masses: frozenset, rates: frozenset, deadline:
     return [result[expr] for expr in exprs]
 
 
-def _christoffel(M: list[Expr], chain: Chain) -> list[Expr]:
+def _christoffel(M: list[Expr], coordinates: Coordinates) -> list[Expr]:
     """C (row-major) from the entries of M: C_ij = Σ_k ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j - ∂M_jk/∂q_i) q̇_k."""
-    n, q, qd = chain.n, chain.q, chain.qd
+    n, q, qd = coordinates.n, coordinates.q, coordinates.qd
     slope = [[[sympy.diff(M[i * n + j], q[k]) for k in range(n)] for j in range(n)] for i in range(n)]
     return [
         sum(((slope[i][j][k] + slope[i][k][j] - slope[j][k][i]) * qd[k] for k in range(n)), sympy.S.Zero) / 2
@@ -200,14 +202,12 @@ def _christoffel(M: list[Expr], chain: Chain) -> list[Expr]:
     ]
 
 
-def _inverse_dynamics(simplified: dict[str, list[Expr]], chain: Chain) -> list[Expr]:
-    """τ = M q̈ + C q̇ + g from the entries of M, C and g."""
-    n, M, C, g = chain.n, simplified["M"], simplified["C"], simplified["g"]
-    friction = [j.friction(rate) for j, rate in zip(chain.joints, chain.qd)]
-    return [
-        sum((M[i * n + j] * chain.qdd[j] + C[i * n + j] * chain.qd[j] for j in range(n)), g[i] + friction[i])
-        for i in range(n)
-    ]
+def _inverse_dynamics(simplified: dict[str, list[Expr]], dynamics: Dynamics) -> list[Expr]:
+    """τ = M q̈ + C q̇ + g + the friction, from the entries of M, C and g."""
+    coordinates, M, C, g = dynamics.coordinates, simplified["M"], simplified["C"], simplified["g"]
+    n, qd, qdd = coordinates.n, coordinates.qd, coordinates.qdd
+    friction = [dynamics.tape.inline(f) for f in dynamics.friction]
+    return [sum((M[i * n + j] * qdd[j] + C[i * n + j] * qd[j] for j in range(n)), g[i] + friction[i]) for i in range(n)]
 
 
 def tidy(expr: Expr, masses: Iterable[sympy.Symbol] = (), rates: Iterable[sympy.Symbol] = ()) -> Expr:

@@ -47,7 +47,7 @@ _RAIL = (0, (2, 1))  # the dashes of a prismatic joint's axis
 class Scene:
     """A robot's geometry at one configuration, in the base frame (metres).
 
-    ``q``: the configuration; ``frames``: the base frame and every link frame, (n + 1, 4, 4), as
+    ``joint_names``: every joint's (mimic joints too); ``q``: the configuration (the coordinates); ``frames``: the base frame and every link frame, (n + 1, 4, 4), as
     ``link_poses(q)``;
     ``tools``: the tool frames (k, 4, 4), as ``forward_kinematics(q)`` (one for a chain), named
     ``tool_names`` and carried by the bodies ``tool_bodies``; ``parents``: each joint's parent body
@@ -128,7 +128,8 @@ def scene(robot: Robot | RobotSpec | str | Path, q: Sequence[float] | np.ndarray
     links = link_poses(chain, tape, poses)
     tools = [entry for pose in tool_poses(chain, tape, poses) for entry in flat(pose)]
     bodies = [entry for rotation, origin in poses for entry in (*rotation, *origin)]
-    numbers = tape.evaluate([*links, *tools, *bodies], dict(zip(chain.q, values)))
+    joint_values = np.array(chain.coupling, dtype=float) @ values  # a mimic joint's is its driver's times the multiplier
+    numbers = tape.evaluate([*links, *tools, *bodies], dict(zip(chain.q, joint_values)))
     numbers = np.array([float(value) for value in numbers])
     n, k = chain.n, len(chain.tool_frames)
     link_frames = numbers[:16 * (n + 1)].reshape(n + 1, 4, 4)
@@ -140,7 +141,7 @@ def scene(robot: Robot | RobotSpec | str | Path, q: Sequence[float] | np.ndarray
     coms = np.array([rotation @ np.array(joint.com, dtype=float).reshape(3) + origin
                      for rotation, origin, joint in zip(rotations, origins, chain.joints)])
     masses = np.array([float(joint.mass) for joint in chain.joints])
-    return Scene(robot.name, robot.joint_names, tuple(joint.revolute for joint in chain.joints), values,
+    return Scene(robot.name, chain.joint_names, tuple(joint.revolute for joint in chain.joints), values,
                  link_frames, tool_frames, tuple(name for name, _, _ in chain.tool_frames),
                  tuple(body for _, body, _ in chain.tool_frames), chain.parent, origins, axes, coms.reshape(n, 3), masses)
 

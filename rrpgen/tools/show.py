@@ -76,7 +76,7 @@ def _index(i: int, j: int | None, n: int) -> str:
 
 def _cells(model: Model, quantity: Quantity) -> list[tuple[str, Expr]]:
     """(subscript, expression) for each entry shown: the upper triangle of a symmetric matrix."""
-    value, n = quantity.value, model.chain.n
+    value, n = quantity.value, len(model.q)
     if value.cols == 1:
         return [(_index(i, None, n), value[i, 0]) for i in range(n)]
     return [(_index(i, j, n), value[i, j]) for i in range(n) for j in range(n) if j >= i or not quantity.symmetric]
@@ -167,7 +167,8 @@ class _Writer:
 
     def summary(self) -> str:
         chain = self.model.chain
-        joints = ", ".join(f"{joint.name} ({joint.kind})" for joint in chain.joints)
+        joints = ", ".join(f"{joint.name} ({joint.kind}" + (f", {joint.follows[1]} × {chain.joints[joint.follows[0]].name}"
+                                                             if joint.follows else "") + ")" for joint in chain.joints)
         return f"{chain.name}: {chain.n} joint{'s' * (chain.n != 1)}, {joints}; {chain.source}"
 
     def notes(self, quantity: Quantity) -> str:

@@ -6,9 +6,8 @@ of a wrong ``frames:``."""
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 import pytest
-from support import assert_refused, random_arm
+from support import assert_refused, frames_agree, random_arm
 
 import rrpgen
 from rrpgen.frontends.spec import parse_spec
@@ -20,26 +19,6 @@ FRAMES = """frames:
   - {name: elbow_camera, link: j2, xyz: [0.1, 0.05, 0], rpy: [0, 1.5707963267948966, 0]}
   - {name: wrist, link: j3}
 """
-
-
-def frames_agree(module, oracle, names: tuple[str, ...], seed: int) -> None:
-    """``module``'s pose, Jacobian and J̇ q̇ of each frame of ``names`` against the frames of those
-    names in the Pinocchio model of ``oracle``, at a few random states."""
-    assert module.frame_names == names
-    model, data = oracle.model, oracle.data
-    rng = np.random.default_rng(seed)
-    for q, qd in zip(rng.uniform(-2.5, 2.5, (3, module.n)), rng.uniform(-2, 2, (3, module.n))):
-        x = oracle.configuration(q)
-        T, J, a = module.forward_kinematics(q), module.jacobian(q), module.jacobian_dot_qd(q, qd)
-        pin.forwardKinematics(model, data, x, qd, np.zeros(module.n))
-        pin.updateFramePlacements(model, data)
-        for k, name in enumerate(names):
-            frame = model.getFrameId(name)
-            np.testing.assert_allclose(T[k], data.oMf[frame].homogeneous, rtol=0, atol=1e-12)
-            np.testing.assert_allclose(J[k], pin.computeFrameJacobian(model, data, x, frame, pin.LOCAL_WORLD_ALIGNED),
-                                       rtol=0, atol=1e-12)
-            np.testing.assert_allclose(a[k], pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED).vector,
-                                       rtol=0, atol=1e-11)
 
 
 def agree_with_pinocchio(text: str, tmp_path, names: tuple[str, ...]) -> None:

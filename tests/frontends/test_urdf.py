@@ -242,15 +242,14 @@ def test_bad_urdf_is_one_line_and_writes_nothing(case, tmp_path, capsys):
 
 
 CHOICES = {
-    "a tree with a mimic joint": ({}, "line 229: joint 'panda_finger_joint2' in the model mimics 'panda_finger_joint1'; "
-                                      "coupled joints are not supported: hold it with --lock"),
     "unknown tip": ({"tip": "gripper"}, "tip link 'gripper' is not in the URDF"),
     "unknown base": ({"base": "table"}, "base link 'table' is not in the URDF"),
     "tip not below base": ({"base": "panda_link5", "tip": "panda_link3"}, "the tip link 'panda_link3' is not below the base link 'panda_link5'"),
     "lock unknown": ({"tip": "panda_hand", "lock": {"finger": 0.0}}, "cannot lock joint 'finger': no such joint"),
     "only locked joints": ({"tip": "panda_link1", "lock": {"panda_joint1": 0.0}}, "no movable joint between base 'world' and tip 'panda_link1'"),
     "lock fixed": ({"tip": "panda_hand", "lock": {"panda_joint8": 0.0}}, "cannot lock joint 'panda_joint8': it is fixed already"),
-    "mimic of a chain joint": ({"tip": "panda_rightfinger"}, "joint 'panda_finger_joint2' in the model mimics 'panda_finger_joint1'"),
+    "mimic off the chain": ({"tip": "panda_leftfinger"}, "line 229: joint 'panda_finger_joint2' mimics 'panda_finger_joint1', "
+                            "which the model moves, but is not in the model itself: add its branch (build the tree"),
 }
 
 

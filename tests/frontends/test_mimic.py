@@ -1,0 +1,152 @@
+"""Mimic joints as coupled coordinates: a joint with ``<mimic joint= multiplier= offset=>`` moves as
+multiplier·q_driver + offset and has no coordinate of its own.  Against Pinocchio's reading of the
+same URDF with the coupling G applied to its uncoupled model (M = GᵀMG, τ = Gᵀτ(G q̈), J G ...),
+which itself agrees with Pinocchio's own mimic joints where its algorithms take them; and the
+structural properties (Ṁ − 2C skew, g = ∂P/∂q) on the coupled dynamics."""
+
+from __future__ import annotations
+
+from xml.etree import ElementTree
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from support import ROOT, assert_close, frames_agree
+
+import rrpgen
+from rrpgen.errors import SpecError
+from rrpgen.frontends.robot import load_robot
+from rrpgen.frontends.urdf import parse_urdf
+from rrpgen.testing import random_tree_urdf
+from rrpgen.testing.pinocchio import PinocchioUrdf
+from rrpgen.tools.check import check
+
+EXAMPLES = ROOT / "examples"
+
+
+@pytest.fixture(scope="module")
+def tree(tmp_path_factory):
+    """A random tree of 7 joints, the last 3 mimic joints (one of them of a mimic joint), with the
+    regressor and the derivatives; and its oracle."""
+    path = tmp_path_factory.mktemp("mimic") / "tree.urdf"
+    path.write_text(random_tree_urdf(3, 7, mimic=3))
+    return rrpgen.build(path, regressor=True, derivatives=True), PinocchioUrdf(path.read_text()), path
+
+
+def test_the_tree_reads_with_the_coordinates_pinocchio_has():
+    robot = load_robot(EXAMPLES / "panda.urdf")
+    assert robot.n == 8 and robot.chain.n == 9
+    assert robot.joint_names == PinocchioUrdf((EXAMPLES / "panda.urdf").read_text()).joint_names
+    assert robot.joint_names == tuple(pin.buildModelFromUrdf(str(EXAMPLES / "panda.urdf"), mimic=True).names[1:9])
+    follower = robot.chain.joints[8]
+    assert follower.name == "panda_finger_joint2" and follower.follows == (7, 1)
+
+
+def test_the_oracle_is_pinocchios_own_mimic_model():
+    """Where Pinocchio's algorithms take its mimic joints (CRBA, RNEA), they give the oracle's numbers."""
+    text = (EXAMPLES / "panda.urdf").read_text()
+    oracle = PinocchioUrdf(text)
+    model = pin.buildModelFromUrdf(str(EXAMPLES / "panda.urdf"), mimic=True)
+    data = model.createData()
+    rng = np.random.default_rng(5)
+    for q, qd, qdd in rng.uniform(-1, 1, (3, 3, 8)):
+        M = pin.crba(model, data, q)
+        assert_close(np.triu(M) + np.triu(M, 1).T, oracle.M(q), 1e-14)
+        assert_close(pin.rnea(model, data, q, qd, qdd), oracle.tau(q, qd, qdd) - oracle.friction(qd), 1e-14)
+
+
+def test_a_random_tree_with_mimic_joints_agrees_with_pinocchio(tree):
+    module, oracle, _ = tree
+    assert module.n == 4 and module.joint_names == oracle.joint_names
+    rng = np.random.default_rng(7)
+    for q, qd, qdd in rng.uniform(-1.5, 1.5, (4, 3, module.n)):
+        assert_close(module.M(q), oracle.M(q))
+        assert_close(module.g(q), oracle.g(q))
+        assert_close(module.C(q, qd) @ qd, oracle.Cqd(q, qd))
+        assert_close(module.C(q, qd), oracle.christoffel(q, qd), 1e-7)
+        tau = oracle.tau(q, qd, qdd)
+        assert_close(module.inverse_dynamics(q, qd, qdd), tau)
+        assert_close(module.forward_dynamics(q, qd, tau), qdd, 1e-9)
+        assert_close(module.kinetic_energy(q, qd), oracle.kinetic(q, qd))
+        assert_close(module.potential_energy(q), oracle.potential(q))
+        assert_close(module.regressor(q, qd, qdd) @ module.inertial_parameters, tau)
+
+
+def test_its_frames_agree_with_pinocchio(tree):
+    module, oracle, _ = tree
+    frames_agree(module, oracle, module.frame_names, 8)
+
+
+def test_its_derivatives_agree_with_pinocchio(tree):
+    """∂τ/∂q = Gᵀ (∂τ/∂q_joints) G, from Pinocchio's RNEA derivatives of the uncoupled model."""
+    module, oracle, _ = tree
+    G, model, data = oracle.coupling, oracle.model, oracle.data
+    damping = G.T @ np.diag(model.damping) @ G
+    rng = np.random.default_rng(9)
+    for q, qd, qdd in rng.uniform(-1.5, 1.5, (3, 3, module.n)):
+        dq, dv, _ = pin.computeRNEADerivatives(model, data, oracle.configuration(q), G @ qd, G @ qdd)
+        dtau_dq, dtau_dqd = module.inverse_dynamics_derivatives(q, qd, qdd)
+        assert_close(dtau_dq, G.T @ dq @ G)
+        assert_close(dtau_dqd, G.T @ dv @ G + damping)
+        Minv = np.linalg.inv(oracle.M(q))
+        tau = oracle.tau(q, qd, qdd)
+        dqdd_dq, dqdd_dqd, dqdd_dtau = module.forward_dynamics_derivatives(q, qd, tau)
+        assert_close(dqdd_dtau, Minv, 1e-9)
+        assert_close(dqdd_dq, -Minv @ dtau_dq, 1e-9)
+        assert_close(dqdd_dqd, -Minv @ dtau_dqd, 1e-9)
+
+
+def test_its_properties_hold(tree):
+    """M symmetric positive definite, Ṁ − 2C skew, C q̇ the bias, g = ∂P/∂q, τ − (M q̈ + C q̇ + g)
+    the joints' friction: ``rrpgen check`` on the coupled dynamics."""
+    robot = load_robot(tree[2])
+    findings = check(robot, states=20)
+    assert all(finding.ok for finding in findings), [f for f in findings if not f.ok]
+    assert any("skew" in finding.name for finding in findings)
+
+
+def test_a_held_driver_holds_its_mimic_joints(tmp_path):
+    """A driver in ``lock`` holds its mimic joints (and theirs) at multiplier·value + offset, as
+    Pinocchio with all of them locked."""
+    text = random_tree_urdf(3, 7, mimic=3)
+    path = tmp_path / "tree.urdf"
+    path.write_text(text)
+    mimic = {joint.get("name"): joint.find("mimic") for joint in ElementTree.fromstring(text).findall("joint")}
+    assert mimic["j4"].get("joint") == "j1" and mimic["j5"].get("joint") == "j4"
+    held = {"j1": 0.4}
+    for name in ("j4", "j5"):
+        element = mimic[name]
+        held[name] = float(element.get("multiplier")) * held[element.get("joint")] + float(element.get("offset"))
+    robot = load_robot(path, lock={"j1": 0.4})
+    assert [j.name for j in robot.chain.joints] == ["j0", "j3", "j6", "j2"] and robot.n == 3
+    module, oracle = rrpgen.build(path, lock={"j1": 0.4}), PinocchioUrdf(text, held)
+    rng = np.random.default_rng(4)
+    for q, qd, qdd in rng.uniform(-1.5, 1.5, (2, 3, module.n)):
+        assert_close(module.M(q), oracle.M(q))
+        assert_close(module.inverse_dynamics(q, qd, qdd), oracle.tau(q, qd, qdd))
+
+
+@pytest.mark.slow
+def test_the_panda_with_its_coupled_fingers_agrees_with_pinocchio():
+    module, oracle = rrpgen.build(EXAMPLES / "panda.urdf"), PinocchioUrdf((EXAMPLES / "panda.urdf").read_text())
+    assert module.frame_names == ("panda_hand_tcp", "panda_leftfinger", "panda_rightfinger")
+    rng = np.random.default_rng(6)
+    for q, qd, qdd in rng.uniform(-1, 1, (3, 3, 8)):
+        assert_close(module.M(q), oracle.M(q))
+        assert_close(module.C(q, qd) @ qd, oracle.Cqd(q, qd))
+        assert_close(module.g(q), oracle.g(q))
+        tau = oracle.tau(q, qd, qdd)
+        assert_close(module.inverse_dynamics(q, qd, qdd), tau)
+        np.testing.assert_allclose(oracle.M(q) @ (module.forward_dynamics(q, qd, tau) - qdd), 0, atol=1e-12)
+    frames_agree(module, oracle, module.frame_names, 6)
+
+
+def _mimic(text: str, joint: str, leader: str) -> str:
+    """``text`` with joint ``joint`` (of ``random_tree_urdf``) mimicking ``leader``."""
+    return text.replace(f'<child link="l{joint[1:]}"/>', f'<child link="l{joint[1:]}"/><mimic joint="{leader}"/>', 1)
+
+
+def test_a_cycle_of_mimic_joints_is_one_line():
+    text = _mimic(_mimic(random_tree_urdf(2, 4), "j2", "j3"), "j3", "j2")
+    with pytest.raises(SpecError, match=r"tree.urdf, line \d+: the mimic joints j2, j3 mimic one another in a cycle"):
+        parse_urdf(text, "tree.urdf")
