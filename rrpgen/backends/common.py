@@ -100,6 +100,7 @@ def context(kernels: Kernels, text_hash: str, literal: Callable[[float], str]) -
     return {
         "name": kernels.name,
         "n": kernels.n,
+        "bodies": kernels.bodies,
         "joint_names": kernels.joint_names,
         "frame_names": kernels.frame_names,
         "method": kernels.method,

@@ -18,15 +18,17 @@ RESULT_KINDS = ("matrix", "vector", "scalar", "pose", "poses", "jacobian", "twis
 """The kinds of result a kernel has; ``result_shape`` gives each one's array shape."""
 
 
-def result_shape(kind: str, n: int, parameters: int, base_parameters: int, frames: int = 1) -> tuple[int, ...]:
-    """The array shape of one result of ``kind`` for a robot of ``n`` joints with ``parameters``
-    inertial and ``base_parameters`` base parameters and ``frames`` tool frames: (n, n), (n,), (),
-    (4, 4), (n + 1, 4, 4), (6, n), (6,), (n, p) or (n, r); the pose, Jacobian and twist of a
-    robot with several frames have a leading axis of frames, (k, 4, 4), (k, 6, n), (k, 6)."""
+def result_shape(kind: str, n: int, parameters: int, base_parameters: int, frames: int = 1,
+                 bodies: int | None = None) -> tuple[int, ...]:
+    """The array shape of one result of ``kind`` for a robot of ``n`` coordinates and ``bodies``
+    bodies (default n; more with mimic joints), ``parameters`` inertial and ``base_parameters``
+    base parameters and ``frames`` tool frames: (n, n), (n,), (), (4, 4), (bodies + 1, 4, 4),
+    (6, n), (6,), (n, p) or (n, r); the pose, Jacobian and twist of a robot with several frames
+    have a leading axis of frames, (k, 4, 4), (k, 6, n), (k, 6)."""
     per_frame = {"pose": (4, 4), "jacobian": (6, n), "twist": (6,)}
     if kind in per_frame:
         return per_frame[kind] if frames == 1 else (frames, *per_frame[kind])
-    return {"matrix": (n, n), "vector": (n,), "scalar": (), "poses": (n + 1, 4, 4),
+    return {"matrix": (n, n), "vector": (n,), "scalar": (), "poses": ((n if bodies is None else bodies) + 1, 4, 4),
             "regressor": (n, parameters), "base_regressor": (n, base_parameters)}[kind]
 
 
@@ -73,7 +75,7 @@ KERNEL_SPECS = (
     KernelSpec("forward_kinematics", ("q",), "T", "pose", "Pose of the tool frame{frames} in the {frame} frame, 4x4 row-major.",
                lambda d: list(d.tool_pose)),
     KernelSpec("link_poses", ("q",), "T", "poses",
-               "Poses of the base frame and of every link frame in the {frame} frame, (n + 1) 4x4, row-major.",
+               "Poses of the base frame and of every link frame in the {frame} frame, (n + 1) 4x4{bodies}, row-major.",
                lambda d: list(d.link_poses)),
     KernelSpec("jacobian", ("q",), "J", "jacobian",
                "Geometric Jacobian of the tool frame{frames}, 6 x n row-major: rows linear velocity of the tool origin, "

@@ -7,6 +7,7 @@ renumbered ``x0, x1, ...`` in a dependency order, and operation counts before an
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -44,12 +45,14 @@ class Kernel:
 
 @dataclass(frozen=True)
 class Kernels:
-    """All kernels of one robot and the C name of each input symbol (``q[0]``, ``qd[2]``,
-    ``params[1]``...); ``runtime_names``/``runtime_values`` the parameters every kernel takes in
-    ``params`` and their spec values; ``parameter_values`` the inertial parameters π at those."""
+    """All kernels of one robot of ``n`` coordinates and ``bodies`` bodies (more than n with mimic
+    joints), and the C name of each input symbol (``q[0]``, ``qd[2]``, ``params[1]``...);
+    ``runtime_names``/``runtime_values`` the parameters every kernel takes in ``params`` and their
+    spec values; ``parameter_values`` the inertial parameters π at those."""
 
     name: str
     n: int
+    bodies: int
     joint_names: tuple[str, ...]
     method: str
     kernels: tuple[Kernel, ...]
@@ -62,9 +65,16 @@ class Kernels:
     runtime_values: tuple[float, ...] = ()
     frame_names: tuple[str, ...] = ("tool",)
 
+    def __post_init__(self) -> None:
+        for kernel in self.kernels:
+            kinds = kernel.shape if isinstance(kernel.shape, tuple) else (kernel.shape,)
+            if sum(math.prod(self.shape(kind)) for kind in kinds) != len(kernel.results):
+                raise ValueError(f"kernel {kernel.name}: {len(kernel.results)} results for the shape of {kernel.shape}")
+
     def shape(self, kind: str) -> tuple[int, ...]:
         """The array shape of one result of a kernel of ``kind`` (see ``catalogue.result_shape``)."""
-        return result_shape(kind, self.n, len(self.parameter_names), len(self.base_parameter_names), len(self.frame_names))
+        return result_shape(kind, self.n, len(self.parameter_names), len(self.base_parameter_names), len(self.frame_names),
+                            self.bodies)
 
 
 def optimize(dynamics: Dynamics, shared: bool = True, terms: bool = False,
@@ -87,7 +97,7 @@ def optimize(dynamics: Dynamics, shared: bool = True, terms: bool = False,
             tick(len(kernels), len(specs))
     kernels = tuple(kernels)
     base = dynamics.base
-    return Kernels(chain.name, coordinates.n, coordinates.names, dynamics.method, kernels, input_names,
+    return Kernels(chain.name, coordinates.n, chain.n, coordinates.names, dynamics.method, kernels, input_names,
                    dynamics.parameter_names, tuple(float(v.xreplace(defaults)) for v in dynamics.parameter_values),
                    base.names if base else (), base.map if base else (),
                    tuple(symbol.name for symbol, _ in chain.parameters), tuple(float(v) for _, v in chain.parameters),
@@ -107,7 +117,8 @@ def _kernel(dynamics: Dynamics, spec: KernelSpec, shared: bool) -> Kernel:
                           minus_friction=" - Fv qd - Fc sign(qd)" + offset.format("-") if friction else "",
                           rotors=" (rotors included)" if armature else "",
                           frame="world" if dynamics.chain.placed else "base",
-                          frames=" (of each frame of frame_names, one after another)" if len(dynamics.chain.tool_frames) > 1 else "")
+                          frames=" (of each frame of frame_names, one after another)" if len(dynamics.chain.tool_frames) > 1 else "",
+                          bodies=f" (n = {len(joints)} bodies, the mimic joints' too)" if dynamics.chain.coupled else "")
     prefix = _temp_prefix(dynamics)
     renaming = {old: sympy.Symbol(f"{prefix}{k}", real=True) for k, (old, _) in enumerate(ordered)}
     temps = tuple((renaming[old], expr.xreplace(renaming)) for old, expr in ordered)

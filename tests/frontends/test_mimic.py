@@ -6,6 +6,8 @@ structural properties (Ṁ − 2C skew, g = ∂P/∂q) on the coupled dynamics."
 
 from __future__ import annotations
 
+import importlib
+import sys
 from xml.etree import ElementTree
 
 import numpy as np
@@ -14,6 +16,7 @@ import pytest
 from support import ROOT, assert_close, frames_agree
 
 import rrpgen
+from rrpgen.compiler import build_casadi
 from rrpgen.errors import SpecError
 from rrpgen.frontends.robot import load_robot
 from rrpgen.frontends.urdf import parse_urdf
@@ -73,8 +76,31 @@ def test_a_random_tree_with_mimic_joints_agrees_with_pinocchio(tree):
 
 
 def test_its_frames_agree_with_pinocchio(tree):
+    """The frames of kinematics, and the link poses: one per body, the mimic joints' too."""
     module, oracle, _ = tree
     frames_agree(module, oracle, module.frame_names, 8)
+    q = np.random.default_rng(2).uniform(-1.5, 1.5, module.n)
+    poses = module.link_poses(q)
+    assert poses.shape == (oracle.model.njoints, 4, 4)
+    pin.forwardKinematics(oracle.model, oracle.data, oracle.configuration(q))
+    for k, placement in enumerate(oracle.data.oMi[1:], start=1):  # a URDF joint frame is its child link's frame
+        assert_close(poses[k], placement.homogeneous, 1e-14)
+
+
+def test_the_python_back_ends_give_the_same_numbers(tree, tmp_path):
+    pytest.importorskip("casadi")
+    module, _, path = tree
+    package = build_casadi(path, tmp_path).package
+    sys.path.insert(0, str(tmp_path))
+    try:
+        sys.modules.pop(package.name, None)  # another test's robot of the same name
+        casadi_module = importlib.import_module(package.name)
+    finally:
+        sys.path.remove(str(tmp_path))
+    q, qd, qdd = np.random.default_rng(3).uniform(-1, 1, (3, module.n))
+    assert_close(np.array(casadi_module.M(q)), module.M(q), 1e-14)
+    assert_close(np.array(casadi_module.inverse_dynamics(q, qd, qdd)).ravel(), module.inverse_dynamics(q, qd, qdd), 1e-14)
+    assert_close(np.array(casadi_module.link_poses(q)).reshape(-1, 4, 4), module.link_poses(q), 1e-14)
 
 
 def test_its_derivatives_agree_with_pinocchio(tree):

@@ -109,8 +109,6 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
         entries = tuple(tuple(results[start + r * columns: start + (r + 1) * columns]) for r in range(rows))
         outputs.append(Output(name, rows, columns, entries))
         start += rows * columns
-    if start != len(results):
-        raise ValueError(f"kernel {kernel.name}: {len(results)} results for outputs of {start} entries")
     return Function(
         name=kernel.name,
         inputs=(*kernel.inputs, *("params",) * bool(kernels.runtime_names)),
@@ -123,7 +121,7 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
 
 def _shape(kernels: Kernels, kind: str) -> tuple[int, int]:
     """The matrix (rows, columns) of one result of ``kind``: a scalar 1 x 1, a vector a column, a
-    stack of poses (n + 1) 4 x 4 blocks one above another."""
+    stack of poses (bodies + 1) 4 x 4 blocks one above another."""
     shape = kernels.shape(kind)
     if len(shape) < 2:
         return (shape[0] if shape else 1), 1
