@@ -14,6 +14,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from types import ModuleType
 
+from . import _sympy_cache  # noqa: F401  (first: it sizes sympy's cache before sympy is imported)
 from ._version import __version__
 from .errors import BuildError, RrpgenError, SpecError, UsageError
 from .frontends.robot import Robot, load_robot

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import pytest
 
+import rrpgen  # noqa: F401  (before any test module imports sympy: rrpgen sizes sympy's cache)
+
 TESTS = Path(__file__).parent
 ROOT = TESTS.parent
 sys.path.insert(0, str(TESTS))

@@ -6,6 +6,7 @@ generated package's preamble and constants come from."""
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import textwrap
@@ -15,7 +16,7 @@ from pathlib import Path
 
 import jinja2
 import sympy
-from sympy.printing.precedence import precedence
+from sympy.printing.precedence import PRECEDENCE
 
 from .._version import __version__
 from ..arithmetic import split_mul
@@ -58,9 +59,23 @@ class ArithmeticPrinting:
             return f"1.0/{self.sqrt}({self._print(base)})"
         return f"{self.power}({self._print(base)}, {self._print(exponent)})"
 
+    def _handle_UnevaluatedExpr(self, expr: sympy.Expr) -> sympy.Expr:
+        return expr  # kernel expressions are real and hold no re(...) for the code printer to unwrap
+
+    def _print_Add(self, expr: sympy.Add, order=None) -> str:
+        """The terms in sympy's order (``ordered_terms``), each with its sign; no term of a kernel's
+        sum binds more loosely than + (no term is parenthesized)."""
+        text = ""
+        for term in ordered_terms(expr):
+            printed = self._print(term)
+            negative = printed.startswith("-")
+            sign = "-" if negative else "+"
+            text += (f" {sign} " if text else "-" * negative) + (printed[1:] if negative else printed)
+        return text
+
     def _print_Mul(self, expr: sympy.Mul) -> str:
         coefficient, numerator, denominator = split_mul(expr)
-        mul = precedence(expr)
+        mul = PRECEDENCE["Mul"]  # a factor that binds more loosely (a sum) is parenthesized; the sign is the coefficient's
         factors = [self.parenthesize(f, mul) for f in numerator]
         if abs(coefficient) != 1 or not factors:
             factors.insert(0, self.literal(abs(float(coefficient))))
@@ -69,6 +84,13 @@ class ArithmeticPrinting:
             below = "*".join(self.parenthesize(f, mul) for f in denominator)
             text += f"/{below}" if len(denominator) == 1 and not denominator[0].is_Pow else f"/({below})"
         return f"-{text}" if coefficient < 0 else text
+
+
+@functools.lru_cache(maxsize=1 << 16)
+def ordered_terms(expr: sympy.Add) -> tuple[sympy.Expr, ...]:
+    """The terms of ``expr`` in the order sympy's printers write them (``as_ordered_terms``),
+    computed once for all the printers of a kernel (its scalar and SIMD forms)."""
+    return tuple(expr.as_ordered_terms())
 
 
 def template_root() -> Path:

@@ -61,16 +61,27 @@ def test_every_published_urdf_is_read_or_refused_in_one_line(name):
     assert robot.n == oracle.n
 
 
+INERTIAL_SHARE = 1e-3
+"""Where the inertial forces M q̈ are less than this share of τ (the Allegro hand: friction of
+10 N m on fingers of grams), τ holds q̈ only in its last digits, and forward dynamics is compared
+by its residual: M q̈ against M q̈_ref = τ - b (the backward error), relative to |τ|."""
+
+
 def _agree(module, oracle, seed: int = 0) -> None:
     rng = np.random.default_rng(seed)
     for _ in range(3):
         q, qd, qdd = rng.uniform(-1.2, 1.2, (3, module.n))
-        assert_close(module.M(q), oracle.M(q))
+        M = oracle.M(q)
+        assert_close(module.M(q), M)
         assert_close(module.g(q), oracle.g(q))
         assert_close(module.C(q, qd) @ qd, oracle.Cqd(q, qd))
         tau = oracle.tau(q, qd, qdd)
         assert_close(module.inverse_dynamics(q, qd, qdd), tau)
-        assert_close(module.forward_dynamics(q, qd, tau), qdd)
+        if np.abs(M @ qdd).max() < INERTIAL_SHARE * np.abs(tau).max():
+            residual = M @ (module.forward_dynamics(q, qd, tau) - qdd)
+            assert np.abs(residual).max() <= 1e-10 * max(1.0, np.abs(tau).max())
+        else:
+            assert_close(module.forward_dynamics(q, qd, tau), qdd)
 
 
 def _built() -> list[str]:
