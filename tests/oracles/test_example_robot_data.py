@@ -61,10 +61,11 @@ def test_every_published_urdf_is_read_or_refused_in_one_line(name):
     assert robot.n == oracle.n
 
 
-INERTIAL_SHARE = 1e-3
-"""Where the inertial forces M q̈ are less than this share of τ (the Allegro hand: friction of
-10 N m on fingers of grams), τ holds q̈ only in its last digits, and forward dynamics is compared
-by its residual: M q̈ against M q̈_ref = τ - b (the backward error), relative to |τ|."""
+AMPLIFICATION = 1e5
+"""How much τ's round-off may grow in the q̈ it determines: cond(M) |τ| / |M q̈|.  Beyond it (iCub:
+cond(M) = 3e7; the Allegro hand: friction of 10 N m on fingers of grams) no solver of
+M q̈ = τ - b recovers q̈ to 1e-10, and forward dynamics is compared by its residual M q̈ against
+M q̈_ref = τ - b (the backward error), relative to |τ|."""
 
 
 def _agree(module, oracle, seed: int = 0) -> None:
@@ -77,7 +78,7 @@ def _agree(module, oracle, seed: int = 0) -> None:
         assert_close(module.C(q, qd) @ qd, oracle.Cqd(q, qd))
         tau = oracle.tau(q, qd, qdd)
         assert_close(module.inverse_dynamics(q, qd, qdd), tau)
-        if np.abs(M @ qdd).max() < INERTIAL_SHARE * np.abs(tau).max():
+        if np.linalg.cond(M) * np.abs(tau).max() > AMPLIFICATION * np.abs(M @ qdd).max():
             residual = M @ (module.forward_dynamics(q, qd, tau) - qdd)
             assert np.abs(residual).max() <= 1e-10 * max(1.0, np.abs(tau).max())
         else:
