@@ -26,23 +26,25 @@ class Tape:
     def __init__(self) -> None:
         self.statements: list[tuple[sympy.Symbol, Expr]] = []
         self.definitions: dict[sympy.Symbol, Expr] = {}
-        self._symbol_of: dict[Expr, sympy.Symbol] = {}
+        self._symbol_of: dict[tuple, sympy.Symbol] = {}
 
     def let(self, expr: Expr) -> Expr:
-        """A temp (or atom) equal to ``expr``; composite expressions are recorded once."""
+        """A temp (or atom) equal to ``expr``; composite expressions are recorded once, and the
+        negation of a recorded one is its temp negated."""
         expr = sympy.sympify(expr)
         if _is_free(expr):
             return expr
-        existing = self._symbol_of.get(expr)
+        key, negated_key = _signatures(expr)
+        existing = self._symbol_of.get(key)
         if existing is not None:
             return existing
-        negated = self._symbol_of.get(-expr)
+        negated = self._symbol_of.get(negated_key)
         if negated is not None:
             return -negated
         symbol = sympy.Symbol(f"_t{len(self.statements)}", real=True)
         self.statements.append((symbol, expr))
         self.definitions[symbol] = expr
-        self._symbol_of[expr] = symbol
+        self._symbol_of[key] = symbol
         return symbol
 
     def derivative(self, exprs: Sequence[Expr], seeds: Mapping[sympy.Symbol, Expr]) -> list[Expr]:
@@ -115,6 +117,17 @@ class Tape:
             values[symbol] = evaluate_expression(self.definitions[symbol], values)
         shape = np.broadcast_shapes(*(np.shape(v) for v in values.values())) if values else ()
         return [np.broadcast_to(evaluate_expression(sympy.sympify(e), values), shape) for e in exprs]
+
+
+def _signatures(expr: Expr) -> tuple[tuple, tuple]:
+    """Keys of ``expr`` and of ``-expr`` that name each expression once, without building
+    ``-expr`` (sympy's negation of a sum rebuilds it term by term): a sum by its terms as
+    (coefficient, rest) pairs, anything else as coefficient × rest."""
+    if expr.is_Add:
+        terms = [term.as_coeff_Mul() for term in expr.args]
+        return ("+", frozenset(terms)), ("+", frozenset((-c, rest) for c, rest in terms))
+    coefficient, rest = expr.as_coeff_Mul()
+    return ("*", coefficient, rest), ("*", -coefficient, rest)
 
 
 def _is_free(expr: Expr) -> bool:
