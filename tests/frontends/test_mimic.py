@@ -131,6 +131,41 @@ def test_its_properties_hold(tree):
     assert any("skew" in finding.name for finding in findings)
 
 
+def _chain(mimic: str) -> str:
+    """A URDF chain of three joints, the second with ``mimic`` (a <mimic> element or nothing)."""
+    link = ('<link name="{0}"><inertial><origin xyz="0.1 0.02 -0.05" rpy="0.3 0.1 0"/><mass value="{1}"/>'
+            '<inertia ixx="0.03" iyy="0.02" izz="0.025" ixy="0.001" ixz="-0.002" iyz="0.0015"/></inertial></link>')
+    joint = ('<joint name="{0}" type="{1}"><parent link="{2}"/><child link="{3}"/><origin xyz="0.1 0 0.3" rpy="0.4 0 0.2"/>'
+             '<axis xyz="{4}"/><limit lower="-2" upper="2" effort="1" velocity="1"/>{5}</joint>')
+    return ('<robot name="coupled"><link name="base"/>' + link.format("a", 2.0) + link.format("b", 1.5) + link.format("c", 0.8)
+            + joint.format("j1", "revolute", "base", "a", "0 0 1", "") + joint.format("j2", "revolute", "a", "b", "0 1 0", mimic)
+            + joint.format("j3", "prismatic", "b", "c", "1 0 0", "") + "</robot>")
+
+
+def test_a_chain_with_a_mimic_joint_agrees_with_pinocchio(tmp_path):
+    """A mimic joint inside a serial chain (built as a chain): its driver's column gains its share."""
+    text = _chain('<mimic joint="j1" multiplier="-0.5" offset="0.3"/>')
+    path = tmp_path / "coupled.urdf"
+    path.write_text(text)
+    robot = load_robot(path)
+    assert robot.joint_names == ("j1", "j3") and robot.chain.serial and robot.chain.joints[1].follows == (0, -0.5)
+    module, oracle = rrpgen.build(path), PinocchioUrdf(text)
+    rng = np.random.default_rng(11)
+    for q, qd, qdd in rng.uniform(-1.5, 1.5, (3, 3, 2)):
+        assert_close(module.M(q), oracle.M(q))
+        assert_close(module.C(q, qd), oracle.christoffel(q, qd), 1e-7)
+        assert_close(module.g(q), oracle.g(q))
+        assert_close(module.inverse_dynamics(q, qd, qdd), oracle.tau(q, qd, qdd))
+        assert_close(module.forward_dynamics(q, qd, oracle.tau(q, qd, qdd)), qdd)
+        assert_close(module.forward_kinematics(q), oracle_pose(oracle, q, "c"))
+
+
+def oracle_pose(oracle, q, link: str) -> np.ndarray:
+    """The pose of ``link`` in Pinocchio's model of ``oracle`` at the coordinates ``q``."""
+    pin.framesForwardKinematics(oracle.model, oracle.data, oracle.configuration(q))
+    return oracle.data.oMf[oracle.model.getFrameId(link)].homogeneous
+
+
 def test_a_held_driver_holds_its_mimic_joints(tmp_path):
     """A driver in ``lock`` holds its mimic joints (and theirs) at multiplier·value + offset, as
     Pinocchio with all of them locked."""
