@@ -32,7 +32,7 @@ class Coupling:
         """``exprs`` with every mimic joint's variables written as its leader's."""
         return self.tape.substitute(list(exprs), self.values)
 
-    def matrix(self, matrix: Rows) -> Rows:
+    def substitute_rows(self, matrix: Rows) -> Rows:
         """``matrix`` with every mimic joint's variables written as its leader's."""
         width = len(matrix[0]) if matrix else 0
         flat = self.substitute([entry for row in matrix for entry in row])

@@ -62,7 +62,7 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     C, g = derived.C, derived.g
     coupling = Coupling(chain, tape) if chain.coupled else None
     if coupling:
-        M, C = (coupling.both(coupling.matrix(A), symmetric) for A, symmetric in ((M, True), (C, False)))
+        M, C = (coupling.both(coupling.substitute_rows(A), symmetric) for A, symmetric in ((M, True), (C, False)))
         g, friction, tau, bias = (coupling.forces(coupling.substitute(v)) for v in (g, friction, tau, bias))
         kinetic, potential = coupling.substitute([kinetic, potential])
     coordinates = chain.coordinates
@@ -72,7 +72,7 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     kin = frames(chain, tape)
     Y = regressor.regressor(chain, tape, kin) if with_regressor else None
     if coupling and Y:
-        Y = coupling.rows(coupling.matrix(Y))
+        Y = coupling.rows(coupling.substitute_rows(Y))
     base = base_parameters.find(chain, tape, Y, names) if with_regressor else None
     if with_derivatives:
         dtau = derivatives.inverse_dynamics_derivatives(coordinates, tape, tau)
@@ -86,7 +86,7 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     J = kinematics.jacobians(chain, tape, poses, tools)
     if coupling:
         tool_pose, link_poses = (tuple(coupling.substitute(v)) for v in (tool_pose, link_poses))
-        J = coupling.columns(coupling.matrix(J))
+        J = coupling.columns(coupling.substitute_rows(J))
     return Dynamics(chain, coordinates, method, tape, tau_in, M, C, g, friction, tau, bias, tuple(solution),
                     kinetic, potential, Y, base, derived_derivatives, names, values, tool_pose,
                     link_poses, J, kinematics.jacobian_dot_qd(coordinates, tape, J))
