@@ -10,17 +10,18 @@ the description names: its ``<include>`` files (relative to the file's folder) a
 Bodies are the links.  A body with hinge or slide joints is a run of model joints, one per MuJoCo
 joint, in MuJoCo's order: each model frame sits at its hinge's anchor (``jnt_pos``) with the body's
 orientation, so every placement between them is a pure translation and frames stay exact.  A body
-without a joint is welded to its parent.  The chain is chosen, and what is off it merged, by the
-URDF reader's rules (``base``, ``tip``, ``lock``; see ``urdf``): a joint off the chain, or locked,
+without a joint is welded to its parent.  The chain or tree is chosen, and what is off it merged, by
+the URDF reader's rules (``base``, ``tip``, ``lock``; see ``urdf``): a joint off the model, or locked,
 is held at its ``lock`` value, default its reference position ``qpos0`` (the joint's ``ref``, 0
 unless the file sets it: the pose the file draws).  The coordinates are MuJoCo's ``qpos``: a joint
 moves by q - qpos0.
 
 ``damping`` is the viscous friction, ``armature`` the armature; gravity is ``<option gravity>``
 (in the base body's frame, as it is at the held values, when the base is not the world).  Ball and
-free joints are refused; ``frictionloss`` (a constraint in MuJoCo), ``stiffness``, ``gravcomp``,
-fluid forces, tendons, equality constraints and actuators are not part of the model: one warning
-line each.
+free joints are refused; an active joint equality that is linear (``polycoef`` a0, a1) makes its
+first joint a mimic joint of its second, as a URDF ``<mimic>``; ``frictionloss`` (a constraint in
+MuJoCo), ``stiffness``, ``gravcomp``, fluid forces, tendons, other equality constraints and
+actuators are not part of the model: one warning line each.
 
 Exactness: a rotation entry within ``ROTATION_ROUND_OFF`` of 0 or ±1 (a quarter turn, a
 diagonalized inertia's frame) is that integer, an axis component within ``AXIS_ROUND_OFF`` of the
@@ -32,6 +33,7 @@ from __future__ import annotations
 
 import hashlib
 import re
+from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 
@@ -59,9 +61,10 @@ ROTATION_ROUND_OFF = 1e-14
 """A rotation-matrix entry this close to 0, 1 or -1 is read as exactly that (6e-17 for cos 90°)."""
 _ROOT_TAG = re.compile(rb"\s*(?:<\?.*?\?>\s*|<!--.*?-->\s*)*<([A-Za-z_][\w.:-]*)", re.S)
 _FREE, _BALL, _SLIDE, _HINGE = range(4)
+_JOINT_EQUALITY = 2  # mjEQ_JOINT
 _COMPILED = ("body_parentid", "body_jntadr", "body_jntnum", "body_pos", "body_quat", "body_mass", "body_ipos", "body_iquat",
              "body_inertia", "jnt_type", "jnt_pos", "jnt_axis", "jnt_qposadr", "jnt_dofadr", "qpos0", "dof_armature",
-             "dof_damping", "gravity")
+             "dof_damping", "gravity", "eq_type", "eq_obj1id", "eq_obj2id", "eq_data", "eq_active0")
 """The arrays of an ``MjModel`` that the model is made of."""
 _IDENTITY = (Matrix.eye(3), Matrix.zeros(3, 1))
 
@@ -73,12 +76,17 @@ def root_tag(data: bytes) -> str | None:
 
 
 def parse_mjcf(data: bytes | str, source: str = "<mjcf>", *, path: str | Path | None = None, base: str | None = None,
-               tip: str | None = None, lock: dict[str, float] | None = None, name: str | None = None,
+               tip: str | Sequence[str] | None = None, lock: dict[str, float] | None = None, name: str | None = None,
                gravity: tuple[float, float, float] | None = None, strict: bool = False) -> UrdfChain:
-    """The serial chain from ``base`` to ``tip`` (bodies) of the MJCF text ``data``; MuJoCo compiles
-    the file at ``path`` when given (so that its includes resolve), else ``data``.  ``lock`` holds
-    joints at qpos values; ``gravity`` (base frame) replaces the file's.  ``SpecError`` if the file or
-    the choices cannot give one."""
+    """The model of the MJCF text ``data``, chosen by the URDF reader's rules (``parse_urdf``): the
+    serial chain from ``base`` to ``tip`` (bodies), or without a tip, the only chain or, where
+    several branch, the whole tree; several tips keep the branches that lead to them.  MuJoCo
+    compiles the file at ``path`` when given (so that its includes resolve), else ``data``.
+    ``lock`` holds joints at qpos values; ``gravity`` (base frame) replaces the file's.
+    ``SpecError`` if the file or the choices cannot give one."""
+    tips = () if tip is None or isinstance(tip, str) else tuple(tip)
+    tip = tips[0] if len(tips) == 1 else None if tips else tip
+    tips = tips if len(tips) > 1 else ()
     try:
         raw = data.encode("utf-8") if isinstance(data, str) else data
     except UnicodeEncodeError as error:
@@ -91,21 +99,18 @@ def parse_mjcf(data: bytes | str, source: str = "<mjcf>", *, path: str | Path | 
     reader = _MjcfReader(source, strict, model)
     reader.warnings += compiler_warnings
     lock = {joint: float(value) for joint, value in (lock or {}).items()}
-    digest = hashlib.sha256(b"\0".join([raw, repr((base, tip, sorted(lock.items()), name, gravity)).encode(),
-                                        *reader.compiled()])).hexdigest()
+    choices = (base, tip, sorted(lock.items()), name, gravity) + ((tips,) if tips else ())
+    digest = hashlib.sha256(b"\0".join([raw, repr(choices).encode(), *reader.compiled()])).hexdigest()
     base = base or reader.root
-    if base in reader.bodies:  # else the chain names the unknown base
-        ends = reader.chain_ends(base, lock, ()) if not tip else {}
-        if len(ends) > 1:
-            raise reader.several_chains(base, ends, "choose one with --tip BODY (tip= in Python); MJCF trees are "
-                                                    "not read yet")
-        tip = tip or reader.default_tip(base, lock)
+    if base in reader.bodies and all(end in reader.bodies for end in tips):  # else the chain names what is unknown
+        if not tip and len(reader.chain_ends(base, lock, tips)) <= 1:
+            tip = tips[0] if tips else reader.default_tip(base, lock)
         gravity = gravity if gravity is not None else reader.base_gravity(base, lock)
     gravity = tuple(float(g) for g in (gravity if gravity is not None else model.opt.gravity))
     model_name = model.names.split(b"\0", 1)[0].decode("utf-8", "replace")
     if model_name == "MuJoCo Model" and path is not None:  # the compiler's default: name it after the file
         model_name = Path(path).stem
-    read = reader.chain(Element("mujoco", {"name": model_name}, 1), base, tip, lock, name, gravity, digest)
+    read = reader.chain(Element("mujoco", {"name": model_name}, 1), base, tip, lock, name, gravity, digest, tips)
     return replace(read, chain=reader.finish(read.chain, base, tip),
                    warnings=(*read.warnings, *reader.left_out(read.chain)))
 
@@ -204,12 +209,27 @@ class _MjcfReader(_Reader):
                 what = f"{self.source}: body {body_names[b]!r}"
                 entries = tuple(float(body.inertia[i, j]) for i, j in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)))
                 self.inertials[body_names[b]] = _Inertial(float(body.mass), entries, f"{what} mass", f"{what} inertia")
+        self.couplings = self.read_couplings(joint_names)
         self.children = {link: [] for link in self.bodies}
         self.parents = {}
         for joint in self.joints.values():
             self.children[joint.parent].append(joint)
             self.parents[joint.child] = joint
         return body_names[0]
+
+    def read_couplings(self, joint_names: list[str]) -> int:
+        """Make each active joint equality that is linear, joint1 - qpos0₁ = a0 + a1 (joint2 - qpos0₂),
+        a mimic joint of joint2 (in qpos: multiplier a1, offset qpos0₁ + a0 - a1 qpos0₂); give their count."""
+        m, count = self.model, 0
+        for i in range(m.neq):
+            a = m.eq_data[i][:5]
+            if m.eq_type[i] != _JOINT_EQUALITY or not m.eq_active0[i] or m.eq_obj2id[i] < 0 or np.any(a[2:] != 0):
+                continue
+            follower, leader = joint_names[m.eq_obj1id[i]], joint_names[m.eq_obj2id[i]]
+            offset = self.reference[follower] + a[0] - a[1] * self.reference[leader]
+            self.joints[follower] = replace(self.joints[follower], mimic=(leader, float(a[1]), float(offset)))
+            count += 1
+        return count
 
     def check_type(self, kind: int, joint: str, body: str) -> None:
         """Refuse a ball or free joint."""
@@ -222,9 +242,9 @@ class _MjcfReader(_Reader):
             damping: float) -> None:
         self.joints[name] = _Joint(name, kind, parent, child, origin, axis, exact(damping), sympy.S.Zero, None, 0)
 
-    def locked_values(self, path: list[_Joint], movable: list[_Joint], lock: dict[str, float]) -> dict[str, float]:
-        """Every movable joint that is not a chain joint, with the qpos it is held at (default qpos0)."""
-        return {joint: lock.get(joint, self.reference[joint]) for joint in super().locked_values(path, movable, lock)}
+    def rest(self, joint: str) -> float:
+        """A held joint that ``lock`` does not name is at its reference position qpos0."""
+        return self.reference[joint]
 
     def held(self, joint: _Joint, values: dict[str, float]) -> tuple[Matrix, Matrix]:
         """The motion of a welded or held joint: by its held qpos less qpos0."""
@@ -240,17 +260,21 @@ class _MjcfReader(_Reader):
             rotation = rotation * joint.origin[0] * self.held(joint, lock)[0]
         return tuple(np.array(rotation.tolist(), float).T @ np.array(self.model.opt.gravity, float))
 
-    def finish(self, chain: Chain, base: str, tip: str) -> Chain:
-        """The chain with what the URDF rules leave out: the offsets (-qpos0), the armature, the MuJoCo
-        body frames as link frames, and the base and tool frames at the base and tip bodies' origins."""
+    def finish(self, chain: Chain, base: str, tip: str | None) -> Chain:
+        """The chain or tree with what the URDF rules leave out: the offsets (-qpos0), the armature,
+        the MuJoCo body frames as link frames, and the base frame and the tool frame (a chain's, at
+        ``tip``) or the frames (a tree's) at the bodies' origins."""
         m = self.model
         joints = []
-        for joint in chain.joints:
+        for i, joint in enumerate(chain.joints):
             dof = m.jnt_dofadr[self.joint_ids[joint.name]]
-            joints.append(replace(joint, offset=-exact(self.reference[joint.name]), armature=exact(m.dof_armature[dof]),
-                                  link_frame=(Matrix.eye(3), -self.anchor[self.joints[joint.name].child])))
-        joints[0] = replace(joints[0], translation=Matrix(joints[0].translation + self.anchor[base]))
-        return replace(chain, joints=tuple(joints), tool=compose(chain.tool, (Matrix.eye(3), -self.anchor[tip])))
+            on_base = self.anchor[base] if chain.parent[i] < 0 else Matrix.zeros(3, 1)
+            joints.append(replace(joint, offset=joint.offset - exact(self.reference[joint.name]), armature=exact(m.dof_armature[dof]),
+                                  link_frame=(Matrix.eye(3), -self.anchor[self.joints[joint.name].child]),
+                                  translation=Matrix(joint.translation + on_base)))
+        frames = tuple((link, body, compose(frame, (Matrix.eye(3), -self.anchor[link]))) for link, body, frame in chain.frames)
+        tool = compose(chain.tool, (Matrix.eye(3), -self.anchor[tip])) if tip else chain.tool
+        return replace(chain, joints=tuple(joints), tool=tool, frames=frames)
 
     def left_out(self, chain: Chain) -> list[str]:
         """One warning line per kind of MuJoCo force that the model leaves out."""
@@ -269,7 +293,7 @@ class _MjcfReader(_Reader):
             warnings.append(f"{self.source}: gravcomp left out: g(q) is the full gravity load")
         if m.opt.density != 0 or m.opt.viscosity != 0:
             warnings.append(f"{self.source}: fluid forces (option density, viscosity) left out")
-        for count, what in ((m.ntendon, "tendon"), (m.neq, "equality constraint"), (m.nu, "actuator")):
+        for count, what in ((m.ntendon, "tendon"), (m.neq - self.couplings, "equality constraint"), (m.nu, "actuator")):
             if count:
                 warnings.append(f"{self.source}: {count} {what}{'s' * (count > 1)} not part of the model"
                                 + (" (τ is the joint force, not the controls)" if what == "actuator" else ""))

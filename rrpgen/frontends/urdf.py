@@ -134,8 +134,7 @@ class _Reader:
         self.root = ""  # the root link, once ``chain`` has found it
 
     def error(self, element: Element | None, message: str) -> SpecError:
-        where = f", line {element.line}" if element is not None else ""
-        return SpecError(f"{self.source}{where}: {message}")
+        return SpecError(f"{self.source}{f', line {element.line}' if element is not None else ''}: {message}")
 
     def where(self, line: int) -> str:
         """The file and ``line``, to start a message."""
@@ -391,13 +390,9 @@ class _Reader:
 
     def held_values(self, base: str, moving: set[str], lock: dict[str, float]) -> dict[str, float]:
         """Every movable joint below ``base`` that the model does not move, with its ``held_value``."""
-        values: dict[str, float] = {}
-        for link in sorted(self.descendants(base) - {base}):
-            joint = self.parents[link]
-            if joint.kind == "fixed" or joint.name in moving:
-                continue
-            values[joint.name] = self.held_value(joint, moving, lock, "its link to --tips (tips= in Python)")
-        return dict(sorted(values.items()))
+        held = sorted((self.parents[link] for link in self.descendants(base) - {base}), key=lambda joint: joint.name)
+        return {joint.name: self.held_value(joint, moving, lock, "its link to --tips (tips= in Python)")
+                for joint in held if joint.kind != "fixed" and joint.name not in moving}
 
     def held_value(self, joint: _Joint, moving: set[str], lock: dict[str, float], remedy: str) -> float:
         """The value of a movable joint the model does not move: its ``lock`` value, 0, or a mimic
@@ -406,7 +401,11 @@ class _Reader:
         if driver in moving:
             raise SpecError(f"{self.where(joint.line)}: joint {joint.name!r} mimics {driver!r}, which the model moves, "
                             f"but is not in the model itself: add {remedy}, or hold it with --lock (lock= in Python)")
-        return multiplier * lock.get(driver, 0.0) + offset
+        return multiplier * lock.get(driver, self.rest(driver)) + offset
+
+    def rest(self, joint: str) -> float:
+        """The value of a held joint that ``lock`` does not name: 0 (the pose the file draws)."""
+        return 0.0
 
     def driver(self, joint: _Joint, lock: dict[str, float]) -> tuple[str, float, float]:
         """The joint whose variable moves ``joint`` (itself, unless it is a mimic joint not in ``lock``;

@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 from support import ROOT, assert_refused
 
 import rrpgen
+from rrpgen.testing import random_tree_urdf
 from rrpgen.compiler import generate
 from rrpgen.frontends.mjcf import parse_mjcf, root_tag
 from rrpgen.frontends.robot import load_robot
@@ -228,9 +229,10 @@ def test_mujocos_export_of_the_seed_arm_builds_to_the_same_kernels(tmp_path):
 @pytest.mark.parametrize("robot, urdf_choices, mjcf_choices, left_out", [
     ("ur5", {}, {}, []),
     # MuJoCo fuses the hand into link 7 (the tip bodies and tool frames differ) and writes the mimic
-    # as an equality constraint, which the model leaves out: hold both fingers
+    # as a joint equality, a mimic joint again: the whole tree with its coupled fingers, or the arm
+    ("panda", {}, {}, []),
     ("panda", {"tip": "panda_hand", "lock": {"panda_finger_joint1": 0.03}},
-     {"lock": {"panda_finger_joint1": 0.03, "panda_finger_joint2": 0.03}}, ["1 equality constraint not part of the model"]),
+     {"lock": {"panda_finger_joint1": 0.03, "panda_finger_joint2": 0.03}}, []),
 ])
 def test_mujocos_export_of_a_urdf_agrees_with_the_urdf(robot, urdf_choices, mjcf_choices, left_out, tmp_path):
     path = exported(EXAMPLES / f"{robot}.urdf", tmp_path)
@@ -248,6 +250,46 @@ def test_mujocos_export_of_a_urdf_agrees_with_the_urdf(robot, urdf_choices, mjcf
         assert_close(mjcf.g(q), urdf.g(q), "g")
         assert_close(mjcf.inverse_dynamics(q, qd, zero) - mjcf.g(q), urdf.inverse_dynamics(q, qd, zero) - urdf.g(q), "C qd")
         assert_close(mjcf.inverse_dynamics(q, qd, qdd), urdf.inverse_dynamics(q, qd, qdd), "tau")
+
+
+def test_an_mjcf_tree_agrees_with_mujoco(tmp_path):
+    """MuJoCo's export of a random URDF tree (fixed links fused, continuous joints as hinges) builds
+    as its whole tree, in MuJoCo's joint order, a frame at each leaf body, and equals MuJoCo."""
+    urdf = tmp_path / "tree.urdf"
+    urdf.write_text(random_tree_urdf(5, 6))
+    path = exported(urdf, tmp_path)
+    module, reference = rrpgen.build(path), MuJoCo(path.read_text())
+    assert module.n == reference.model.nv == 6 and len(module.frame_names) > 1
+    for q, qd, qdd, tau in states(reference.model):
+        assert_close(module.M(q), reference.M(q), "M")
+        assert_close(module.g(q), reference.rne(q, 0 * qd), "g")
+        assert_close(module.C(q, qd) @ qd, reference.rne(q, qd) - reference.rne(q, 0 * qd), "C qd")
+        assert_close(module.inverse_dynamics(q, qd, qdd), reference.tau(q, qd, qdd), "inverse dynamics")
+        assert_close(module.forward_dynamics(q, qd, tau), reference.qdd(q, qd, tau), "forward dynamics")
+    q = reference.model.qpos0 + 0.4
+    reference.set(q)
+    poses = module.forward_kinematics(q)
+    for k, body in enumerate(module.frame_names):
+        index = mujoco.mj_name2id(reference.model, mujoco.mjtObj.mjOBJ_BODY, body)
+        assert_close(poses[k][:3, :3], reference.data.xmat[index].reshape(3, 3), f"{body} rotation")
+        assert_close(poses[k][:3, 3], reference.data.xpos[index], f"{body} position")
+
+
+def test_a_joint_equality_is_a_mimic_joint(tmp_path):
+    """The test arm as its tree (the two fingers branch) with finger_right - qpos0 = 0.004 - (finger_left
+    - qpos0): six coordinates, against MuJoCo's uncoupled dynamics carried into them by G."""
+    path = tmp_path / "arm.xml"
+    coupling = '<equality><joint joint1="finger_right" joint2="finger_left" polycoef="0.004 -1 0 0 0"/></equality>'
+    path.write_text(arm().replace("</mujoco>", coupling + "</mujoco>"))
+    module, reference = rrpgen.build(path), MuJoCo(arm())
+    assert module.joint_names == (*CHAIN, "finger_left") and reference.model.nv == 7
+    G = np.vstack([np.eye(6), -np.eye(6)[5]])
+    rng = np.random.default_rng(8)
+    for _ in range(4):
+        q, qd, qdd = reference.model.qpos0[:6] + rng.uniform(-1.5, 1.5, 6), rng.uniform(-2, 2, 6), rng.uniform(-3, 3, 6)
+        joints = np.append(q, FINGER_REF + 0.004 - (q[5] - FINGER_REF))
+        assert_close(module.M(q), G.T @ reference.M(joints) @ G, "M")
+        assert_close(module.inverse_dynamics(q, qd, qdd), G.T @ reference.tau(joints, G @ qd, G @ qdd), "inverse dynamics")
 
 
 @pytest.mark.slow
@@ -338,7 +380,6 @@ REFUSED = [
     (lambda t: t.replace("<geom/>", '<geom type="nonsense"/>'), "invalid keyword: 'nonsense'; Element 'geom', line 33"),
     (lambda t: t.replace("0.002 0.003 0.004", "0.002 0.003 0.009"), "inertia must satisfy A + B >= C"),
     (lambda t: t.replace('<mujoco model="test arm">', '<mujoco model="test arm"'), "XML parse error"),
-    (lambda t: t, "2 chains of movable joints end below 'world', at finger_left, finger_right; choose one with --tip"),
 ]
 
 
