@@ -294,7 +294,9 @@ class ProgressBar:
 
 def _summary(result: Result, target: Path, timings: bool = False) -> str:
     spec = result.robot
-    lines = [f"{spec.name}: {spec.n} joint{'s' * (spec.n != 1)} ({', '.join(spec.joint_names)}), {spec.chain.source}"]
+    mimic = spec.chain.n - spec.n
+    coupled = f" and {mimic} mimic joint{'s' * (mimic > 1)}" if mimic else ""
+    lines = [f"{spec.name}: {spec.n} joint{'s' * (spec.n != 1)} ({', '.join(spec.joint_names)}){coupled}, {spec.chain.source}"]
     lines += [f"  {note}" for note in spec.notes]
     if result.cached:
         lines.append(f"  served from the cache ({result.package.parent})")

@@ -151,7 +151,9 @@ def _symbolic_difference(fast: Dynamics, paper: Dynamics) -> float | None:
 def report(robot: Robot, findings: list[Finding]) -> str:
     """The findings as a table, one line per property."""
     width = max(len(f.name) for f in findings)
-    lines = [f"{robot.name}: {robot.n} joints, {robot.chain.source}; tolerance {TOLERANCE:g} relative",
+    mimic = robot.chain.n - robot.n
+    coupled = f" and {mimic} mimic joint{'s' * (mimic > 1)}" if mimic else ""
+    lines = [f"{robot.name}: {robot.n} joints{coupled}, {robot.chain.source}; tolerance {TOLERANCE:g} relative",
              f"  {'property':<{width}}  {'worst deviation':>15}  result  how"]
     for f in findings:
         lines.append(f"  {f.name:<{width}}  {f.deviation:>15.3e}  {'ok' if f.ok else 'FAILED':<6}  {f.how}")
