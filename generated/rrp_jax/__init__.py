@@ -74,6 +74,16 @@ def _array(dtype, shape: tuple, entries: list):
     return jnp.stack([jnp.asarray(entry, dtype) for entry in entries]).reshape(shape)
 
 
+def _vector(dtype, shape: tuple, entries: list):
+    """The array ``_array`` makes, written entry by entry: XLA then computes each entry in a loop of
+    its own, where a stack fuses them all into one loop that computes the temporaries they share
+    once per entry (the Panda's inverse dynamics: about 100 times slower on a CPU)."""
+    result = jnp.zeros((len(entries),), dtype)
+    for k, entry in enumerate(entries):
+        result = result.at[k].set(jnp.asarray(entry, dtype))
+    return result.reshape(shape)
+
+
 def M(q):
     """Joint-space mass matrix M(q), row-major."""
     dtype, (q,) = _inputs(("q",), q)
@@ -237,7 +247,7 @@ def g(q):
     x4 = jnp.cos(q_1)
     x5 = 9.81*x4
     x6 = 1.5*x5
-    return _array(dtype, (3,), [  # g
+    return _vector(dtype, (3,), [  # g
         0.0, x3, x6,
     ])
 
@@ -321,7 +331,7 @@ def inverse_dynamics(q, qd, qdd):
     x70 = -q_2*x50
     x71 = -x69 + x70
     x72 = x66 + x71
-    return _array(dtype, (3,), [  # tau
+    return _vector(dtype, (3,), [  # tau
         x64, x72, x59,
     ])
 
@@ -422,7 +432,7 @@ def forward_dynamics(q, qd, tau):
     x87 = x75*x86
     x88 = x72*x85 - x73*x87
     x89 = x54*x61 - x65*x88 - x68*x87
-    return _array(dtype, (3,), [  # qdd
+    return _vector(dtype, (3,), [  # qdd
         x89, x88, x87,
     ])
 
@@ -619,6 +629,6 @@ def jacobian_dot_qd(q, qd):
     x36 = qd_2*x18 + qd_1*x35
     x37 = qd_1*x12
     x38 = -qd_1*x5
-    return _array(dtype, (6,), [  # a
+    return _vector(dtype, (6,), [  # a
         x21, x26, x36, x37, x38, 0.0,
     ])

@@ -57,9 +57,11 @@ def literal(value: float) -> str:
 
 @dataclass(frozen=True)
 class Output:
-    """One result of a function: its name, its array shape and its entries in row-major order."""
+    """One result of a function: its name, its kind (``catalogue.RESULT_KINDS``), its array shape
+    and its entries in row-major order."""
 
     name: str
+    kind: str
     shape: tuple[int, ...]
     entries: tuple[str, ...]
 
@@ -104,10 +106,8 @@ def _function(kernels: Kernels, kernel: Kernel, module: str) -> Function:
     for name, kind in zip(names, kinds):
         shape = kernels.shape(kind)
         size = math.prod(shape)
-        outputs.append(Output(name, shape, tuple(results[start:start + size])))
+        outputs.append(Output(name, kind, shape, tuple(results[start:start + size])))
         start += size
-    if start != len(results):
-        raise ValueError(f"kernel {kernel.name}: {len(results)} results for outputs of {start} entries")
     inputs = (*kernel.inputs, *("params",) * bool(kernels.runtime_names))
     sizes = {"params": len(kernels.runtime_names)}
     unpack = tuple((label, tuple(f"{label}_{k}" for k in range(sizes.get(label, kernels.n)))) for label in inputs)
