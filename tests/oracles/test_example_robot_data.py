@@ -78,7 +78,9 @@ def _agree(module, oracle, seed: int = 0) -> None:
         assert_close(module.C(q, qd) @ qd, oracle.Cqd(q, qd))
         tau = oracle.tau(q, qd, qdd)
         assert_close(module.inverse_dynamics(q, qd, qdd), tau)
-        if np.linalg.cond(M) * np.abs(tau).max() > AMPLIFICATION * np.abs(M @ qdd).max():
+        if np.any(np.diag(M) == 0):  # joints that move no mass (Romeo's hands): no forward dynamics, as rrpgen warns
+            assert not np.all(np.isfinite(module.forward_dynamics(q, qd, tau)))
+        elif np.linalg.cond(M) * np.abs(tau).max() > AMPLIFICATION * np.abs(M @ qdd).max():
             residual = M @ (module.forward_dynamics(q, qd, tau) - qdd)
             assert np.abs(residual).max() <= 1e-10 * max(1.0, np.abs(tau).max())
         else:
