@@ -58,6 +58,7 @@ def test_the_oracle_is_pinocchios_own_mimic_model():
         assert_close(pin.rnea(model, data, q, qd, qdd), oracle.tau(q, qd, qdd) - oracle.friction(qd), 1e-14)
 
 
+@pytest.mark.slow
 def test_a_random_tree_with_mimic_joints_agrees_with_pinocchio(tree):
     module, oracle, _ = tree
     assert module.n == 4 and module.joint_names == oracle.joint_names
@@ -75,6 +76,7 @@ def test_a_random_tree_with_mimic_joints_agrees_with_pinocchio(tree):
         assert_close(module.regressor(q, qd, qdd) @ module.inertial_parameters, tau)
 
 
+@pytest.mark.slow
 def test_its_frames_agree_with_pinocchio(tree):
     """The frames of kinematics, and the link poses: one per body, the mimic joints' too."""
     module, oracle, _ = tree
@@ -87,6 +89,7 @@ def test_its_frames_agree_with_pinocchio(tree):
         assert_close(poses[k], placement.homogeneous, 1e-14)
 
 
+@pytest.mark.slow
 def test_the_python_back_ends_give_the_same_numbers(tree, tmp_path):
     pytest.importorskip("casadi")
     module, _, path = tree
@@ -103,6 +106,7 @@ def test_the_python_back_ends_give_the_same_numbers(tree, tmp_path):
     assert_close(np.array(casadi_module.link_poses(q)).reshape(-1, 4, 4), module.link_poses(q), 1e-14)
 
 
+@pytest.mark.slow
 def test_its_derivatives_agree_with_pinocchio(tree):
     """∂τ/∂q = Gᵀ (∂τ/∂q_joints) G, from Pinocchio's RNEA derivatives of the uncoupled model."""
     module, oracle, _ = tree
@@ -122,6 +126,7 @@ def test_its_derivatives_agree_with_pinocchio(tree):
         assert_close(dqdd_dqd, -Minv @ dtau_dqd, 1e-9)
 
 
+@pytest.mark.slow
 def test_its_properties_hold(tree):
     """M symmetric positive definite, Ṁ − 2C skew, C q̇ the bias, g = ∂P/∂q, τ − (M q̈ + C q̇ + g)
     the joints' friction: ``rrpgen check`` on the coupled dynamics."""

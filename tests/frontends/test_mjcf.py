@@ -275,6 +275,7 @@ def test_an_mjcf_tree_agrees_with_mujoco(tmp_path):
         assert_close(poses[k][:3, 3], reference.data.xpos[index], f"{body} position")
 
 
+@pytest.mark.slow
 def test_a_joint_equality_is_a_mimic_joint(tmp_path):
     """The test arm as its tree (the two fingers branch) with finger_right - qpos0 = 0.004 - (finger_left
     - qpos0): six coordinates, against MuJoCo's uncoupled dynamics carried into them by G."""
