@@ -156,6 +156,16 @@ def states(mujoco_model, count: int = 6, seed: int = 3):
              rng.uniform(-5, 5, n)) for _ in range(count)]
 
 
+def agrees_with_mujoco(module, reference: MuJoCo) -> None:
+    """M, g, C q̇, τ and q̈ of ``module`` against MuJoCo's at random states."""
+    for q, qd, qdd, tau in states(reference.model):
+        assert_close(module.M(q), reference.M(q), "M")
+        assert_close(module.g(q), reference.rne(q, 0 * qd), "g")
+        assert_close(module.C(q, qd) @ qd, reference.rne(q, qd) - reference.rne(q, 0 * qd), "C qd")
+        assert_close(module.inverse_dynamics(q, qd, qdd), reference.tau(q, qd, qdd), "inverse dynamics")
+        assert_close(module.forward_dynamics(q, qd, tau), reference.qdd(q, qd, tau), "forward dynamics")
+
+
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
     path = tmp_path_factory.mktemp("mjcf") / "arm.xml"
@@ -166,12 +176,7 @@ def built(tmp_path_factory):
 def test_the_arm_agrees_with_mujoco(built):
     module, reference = built
     assert module.joint_names == CHAIN and reference.model.nv == len(CHAIN)
-    for q, qd, qdd, tau in states(reference.model):
-        assert_close(module.M(q), reference.M(q), "M")
-        assert_close(module.g(q), reference.rne(q, 0 * qd), "g")
-        assert_close(module.C(q, qd) @ qd, reference.rne(q, qd) - reference.rne(q, 0 * qd), "C qd")
-        assert_close(module.inverse_dynamics(q, qd, qdd), reference.tau(q, qd, qdd), "inverse dynamics")
-        assert_close(module.forward_dynamics(q, qd, tau), reference.qdd(q, qd, tau), "forward dynamics")
+    agrees_with_mujoco(module, reference)
 
 
 def test_held_joints_default_to_their_reference_position(tmp_path):
@@ -260,12 +265,7 @@ def test_an_mjcf_tree_agrees_with_mujoco(tmp_path):
     path = exported(urdf, tmp_path)
     module, reference = rrpgen.build(path), MuJoCo(path.read_text())
     assert module.n == reference.model.nv == 6 and len(module.frame_names) > 1
-    for q, qd, qdd, tau in states(reference.model):
-        assert_close(module.M(q), reference.M(q), "M")
-        assert_close(module.g(q), reference.rne(q, 0 * qd), "g")
-        assert_close(module.C(q, qd) @ qd, reference.rne(q, qd) - reference.rne(q, 0 * qd), "C qd")
-        assert_close(module.inverse_dynamics(q, qd, qdd), reference.tau(q, qd, qdd), "inverse dynamics")
-        assert_close(module.forward_dynamics(q, qd, tau), reference.qdd(q, qd, tau), "forward dynamics")
+    agrees_with_mujoco(module, reference)
     q = reference.model.qpos0 + 0.4
     reference.set(q)
     poses = module.forward_kinematics(q)
