@@ -801,8 +801,10 @@ MEMORY_SCRIPT = textwrap.dedent(r"""
         # read far out of bounds; the result's allocation must fail first.
         attempt(f"{name} lie", lambda: f(*[as_strided(q, (huge, 3), (24, 8))] * k))
         attempt(f"{name} lie threads", lambda: f(*[as_strided(q, (huge, 3), (24, 8))] * k, threads=2))
-    states = np.full((2**23, 3), 0.25)  # 192 MiB of real states
-    resource.setrlimit(resource.RLIMIT_AS, (vm() + 400 * 2**20, resource.RLIM_INFINITY))
+    states = np.full((2**24, 3), 0.25)  # 384 MiB of real states
+    # 576 MiB more: a result of 3 doubles a state (384 MiB) fits with 192 MiB to spare, one of 6 (768 MiB)
+    # is 192 MiB too large, so neither outcome hangs on what else the process maps meanwhile
+    resource.setrlimit(resource.RLIMIT_AS, (vm() + 576 * 2**20, resource.RLIM_INFINITY))
     for name, (inputs, shape) in functions.items():
         f = getattr(rrp, name)
         key = f"{name} real"
@@ -822,14 +824,14 @@ def test_batches_too_large_for_memory_raise_memory_error_before_any_c(rrp):
     package = Path(rrp.__file__).parent
     done = subprocess.run([sys.executable, "-c", MEMORY_SCRIPT, str(package.parent), json.dumps(FUNCTIONS)],
                           capture_output=True, text=True, timeout=120,
-                          env=dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1"), cwd=package.parent)
+                          env=dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MALLOC_ARENA_MAX="1"), cwd=package.parent)
     assert done.returncode == 0, f"the child died (rc {done.returncode}): {done.stderr[-2000:]}"
     outcome = json.loads(done.stdout.strip().splitlines()[-1])
     for name, (_, shape) in FUNCTIONS.items():
         for case in ("broadcast", "broadcast threads", "lie", "lie threads"):
             assert outcome[f"{name} {case}"].endswith("/MemoryError"), (name, case, outcome[f"{name} {case}"])
-        # results of more than n doubles a state ((2**23, 6) and up: 384 MiB and more, with the
-        # inputs) do not fit in 400 MiB; vectors and energies do
+        # results of more than n doubles a state ((2**24, 6) and up: 768 MiB and more) do not fit in
+        # 576 MiB; vectors and energies do
         expected = "/MemoryError" if int(np.prod(shape)) > N else "right"
         assert outcome[f"{name} real"].endswith(expected), (name, outcome[f"{name} real"])
 
