@@ -30,7 +30,7 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
           derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
           xacro_args: Mapping[str, str | float] | None = None,
           package_paths: Sequence[str | Path] | str | Path = (), frames: Sequence[str] | None = None,
-          fast_math: bool = False) -> ModuleType:
+          fast_math: bool = False, optimize: int | None = None) -> ModuleType:
     """Compile ``robot`` (a YAML spec, URDF, xacro or MJCF file, a ``Robot`` or a ``RobotSpec``) and
     return the generated module.
 
@@ -46,7 +46,9 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
     ``terms`` adds ``terms(q, qd)``, M, C and g in one call;
     ``runtime`` names spec parameters (or ``"all"``) that the functions take in ``params=``;
     ``fast_math`` lets the C compiler contract multiplies and adds into FMAs (faster; results within
-    1e-13 relative of the default build's, no longer bit for bit).
+    1e-13 relative of the default build's, no longer bit for bit); ``optimize`` is the C compiler's
+    optimisation level, 0 to 3 (default ``$RRPGEN_OPTIMIZE``, else 2; ``0`` compiles about four times
+    faster, runs several times slower, gives the same results bit for bit).
     Front-end warnings (and a mass matrix found singular) are issued as ``RuntimeWarning``.
     A module built from a file, and its functions, pickle as the file's content and these options
     (``rrpgen.remote``; a xacro file as the URDF it expanded to): another process (a Dask worker)
@@ -63,7 +65,8 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
     choices = {"base": base, "tip": tip, "lock": lock, "name": name, "strict": strict, "xacro_args": xacro_args,
                "package_paths": package_paths, "frames": frames}
     options = Options(method=method, regressor=regressor, derivatives=derivatives, terms=terms,
-                      runtime=(runtime,) if isinstance(runtime, str) else tuple(runtime), fast_math=fast_math)
+                      runtime=(runtime,) if isinstance(runtime, str) else tuple(runtime), fast_math=fast_math,
+                      optimize=optimize)
     result = compile_build(robot, options, force=force, **choices)
     try:
         module = load_package(result.package, result.key)
@@ -80,7 +83,8 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
         from .remote import describe
 
         module._bind(describe(Path(robot), {"method": method, **choices, "regressor": regressor, "derivatives": derivatives,
-                                            "terms": terms, "runtime": options.runtime, "fast_math": fast_math}, build))
+                                            "terms": terms, "runtime": options.runtime, "fast_math": fast_math,
+                                            "optimize": options.optimize}, build))
     return module
 
 

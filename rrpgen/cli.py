@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 from ._version import __version__
+from .backends.c.build import OPTIMIZATION_LEVELS
 from .compiler import Options, Result
 from .compiler import build as compile_build
 from .compiler import build_python
@@ -104,6 +105,10 @@ def _parser() -> argparse.ArgumentParser:
     build.add_argument("--fast-math", action="store_true",
                        help="let the C compiler contract multiplies and adds into FMAs: faster, results within 1e-13 "
                             "relative of the default build's instead of the portable C's bit for bit (C target only)")
+    build.add_argument("-O", "--optimize", type=int, choices=OPTIMIZATION_LEVELS, metavar="LEVEL",
+                       help="the C compiler's optimisation level, 0 to 3 (default $RRPGEN_OPTIMIZE, else 2): -O0 "
+                            "compiles about four times faster and runs several times slower, with the same results "
+                            "bit for bit (C target only)")
     build.set_defaults(run=_build)
 
     show = commands.add_parser(
@@ -225,10 +230,11 @@ def _load(args: argparse.Namespace):
 def _build(args: argparse.Namespace) -> int:
     progress = ProgressBar(sys.stderr) if sys.stderr.isatty() and not args.quiet else None
     options = Options(method=args.method, regressor=args.regressor, derivatives=args.derivatives, terms=args.terms,
-                      runtime=args.runtime, fast_math=args.fast_math)
+                      runtime=args.runtime, fast_math=args.fast_math, optimize=args.optimize)
     python = args.target != "c"
-    if python and args.fast_math:
-        raise UsageError(f"--fast-math sets how the C target is compiled; --target {args.target} compiles nothing")
+    for flag, given in (("--fast-math", args.fast_math), ("--optimize", args.optimize is not None)):
+        if python and given:
+            raise UsageError(f"{flag} sets how the C target is compiled; --target {args.target} compiles nothing")
     try:
         if python:  # generated straight into OUT: no compiler, no cache
             result = build_python(args.target, _load(args), Path(args.out), options, progress=progress)

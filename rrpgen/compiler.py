@@ -40,8 +40,11 @@ class Options:
     """How to compile: the derivation method, whether to run the final CSE pass, whether to add
     the inertial-parameter regressor, the derivatives of the dynamics and ``terms``, the
     parameters to take at run time besides the spec's ``runtime`` list (``("all",)`` for every one),
-    and (the C back end) whether to let the compiler contract multiplies and adds into FMAs
-    (``fast_math``: faster, no longer the portable C's results bit for bit)."""
+    and, for the C back end, whether to let the compiler contract multiplies and adds into FMAs
+    (``fast_math``: faster, no longer the portable C's results bit for bit) and the optimisation
+    level (``optimize``, 0 to 3: ``-O0`` compiles about four times faster than the default ``-O2``
+    and runs several times slower, with the same results bit for bit; ``None``: ``$RRPGEN_OPTIMIZE``,
+    else 2)."""
 
     method: str = "newton_euler"
     cse: bool = True
@@ -50,10 +53,15 @@ class Options:
     terms: bool = False
     runtime: tuple[str, ...] = ()
     fast_math: bool = False
+    optimize: int | None = None
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
             raise UsageError(f"unknown method {self.method!r}; expected one of {', '.join(METHODS)}")
+        if self.optimize is not None and (self.optimize not in c_build.OPTIMIZATION_LEVELS
+                                          or isinstance(self.optimize, bool)):
+            raise UsageError(f"optimize is {self.optimize!r}; expected one of "
+                             f"{', '.join(map(str, c_build.OPTIMIZATION_LEVELS))}")
 
 
 @dataclass
@@ -115,7 +123,7 @@ def _kernels(robot: Robot, runtime: tuple[str, ...], options: Options, progress:
     """The kernels of ``robot`` with the ``runtime`` parameters (as ``Robot.runtime_parameters`` gave
     them); derived once per process for the same robot and options (the C module, then the CasADi,
     JAX or PyTorch package of it, share one derivation), the last ``KEPT_KERNELS`` kept."""
-    key = (robot.key, robot.name, runtime, replace(options, fast_math=False))  # the kernels do not depend on it
+    key = (robot.key, robot.name, runtime, replace(options, fast_math=False, optimize=None))  # nor on how C compiles
     if key in _derived:
         _derived.move_to_end(key)
         timings.append(("derived earlier in this process", 0.0))
@@ -179,9 +187,11 @@ def build(robot: Robot | RobotSpec | str | Path, options: Options = Options(), p
     timings: list[tuple[str, float]] = []
     robot = _read(robot, choices, timings)
     runtime = robot.runtime_parameters(options.runtime)
+    optimize = c_build.default_optimization() if options.optimize is None else options.optimize
+    flags = c_build.compile_flags(optimize, options.fast_math)
     key = cache.cache_key(robot.key, options.method, str(options.cse), str(options.regressor), str(options.derivatives),
                           str(options.terms), ",".join(runtime), __version__, sympy.__version__, _fingerprint(),
-                          *c_build.toolchain(), *c_build.FAST_MATH_FLAGS * options.fast_math)
+                          *c_build.toolchain(), *flags)
     required = c_build.required_files(robot.name)
     lookup = cache.Lookup(None) if force else cache.cached_package(robot.name, key, required)
     if lookup.package:
@@ -192,9 +202,8 @@ def build(robot: Robot | RobotSpec | str | Path, options: Options = Options(), p
         progress("build", 0, 0)
     start = time.perf_counter()
     counts: list[tuple[int, int]] = []
-    package, fallback = cache.store(robot.name, key, functools.partial(c_build.compile_package, sources, counts, progress,
-                                                                      options.fast_math),
-                                    replace=force or lookup.damage is not None, required=required)
+    package, fallback = cache.store(robot.name, key,
+                                    functools.partial(c_build.compile_package, sources, counts, progress, flags), replace=force or lookup.damage is not None, required=required)
     timings.append(("build", time.perf_counter() - start))
     cache_notes = tuple(note for note in (lookup.damage, fallback) if note)
     return Result(robot, package, key, False, timings, kernels, cache_notes, counts[-1] if counts else None)

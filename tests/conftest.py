@@ -1,7 +1,13 @@
-"""Shared fixtures: a private build cache and the golden-file switch (helpers: ``support``)."""
+"""Shared fixtures: a private build cache and the golden-file switch (helpers: ``support``).
+
+The suite compiles its robots at ``-O0`` (``$RRPGEN_OPTIMIZE``, unless set already): four times
+quicker to compile, the same results bit for bit as the default ``-O2``, which
+``backends/test_build.py::test_every_optimization_level_gives_the_same_bits`` shows on every
+kind of kernel.  Tests that time nothing but run many states name ``optimize=2``."""
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -12,6 +18,7 @@ import rrpgen  # noqa: F401  (before any test module imports sympy: rrpgen sizes
 TESTS = Path(__file__).parent
 ROOT = TESTS.parent
 sys.path.insert(0, str(TESTS))
+os.environ.setdefault("RRPGEN_OPTIMIZE", "0")
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:

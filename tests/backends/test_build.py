@@ -16,7 +16,7 @@ from support import ROOT, assert_matches_single, assert_whole_objects, random_ar
 import rrpgen
 from rrpgen.cli import main
 from rrpgen.compiler import build, generate
-from rrpgen.frontends.spec import load_spec
+from rrpgen.frontends.spec import load_spec, parse_spec
 
 RRP = ROOT / "examples" / "rrp.yaml"
 
@@ -100,6 +100,63 @@ def test_cli_fast_math_builds_the_c_target_only(tmp_path, capsys):
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and "--fast-math" in lines[0] and "--target jax" in lines[0], lines
     assert not (tmp_path / "jax").exists()
+
+
+def every_result(module, seed: int) -> dict[str, np.ndarray]:
+    """Each function of ``module`` (each part of a function's tuple) on one state, a batch of 301 (one
+    thread and three) of random states."""
+    rng = np.random.default_rng(seed)
+    results: dict[str, np.ndarray] = {}
+    params = rng.uniform(0.5, 2, (301, len(module.parameter_names)))
+    given = (lambda k: {"params": params[k]}) if module.parameter_names else (lambda k: {})
+    for name in module.__all__:
+        function = getattr(module, name)
+        inputs = [p for p in inspect.signature(function).parameters.values() if p.kind == p.POSITIONAL_OR_KEYWORD] \
+            if callable(function) else []
+        if not inputs or inputs[0].name != "q":  # a constant, or base_parameters(pi) (numpy, no C)
+            continue
+        batch = [rng.uniform(-2, 2, (301, module.n)) for _ in inputs]
+        for label, value in (("", function(*[b[5] for b in batch], **given(5))),
+                             (" batch", function(*batch, **given(slice(None)), threads=1)),
+                             (" threads", function(*batch, **given(slice(None)), threads=3))):
+            parts = value if isinstance(value, tuple) else (value,)
+            results.update({f"{name}{label} {k}": np.asarray(part) for k, part in enumerate(parts)})
+    return results
+
+
+@pytest.mark.parametrize("spec, options", [
+    (RRP, {"regressor": True, "derivatives": True, "terms": True, "runtime": ("m2", "m3")}),
+    pytest.param(ROOT / "examples" / "panda.yaml", {}, marks=pytest.mark.slow),
+    pytest.param(parse_spec(random_arm(3, 5, "modified")), {"derivatives": True}, marks=pytest.mark.slow),
+])
+def test_every_optimization_level_gives_the_same_bits(spec, options):
+    """-O0 (what the suite builds at), -O1 and -O2 (the default) give the same results bit for bit, NaNs
+    included, for every function: single calls, SIMD batches and threads."""
+    reference = every_result(rrpgen.build(spec, optimize=2, **options), seed=4)
+    for level in (0, 1):
+        results = every_result(rrpgen.build(spec, optimize=level, **options), seed=4)
+        assert results.keys() == reference.keys()
+        for name, value in reference.items():
+            assert np.array_equal(results[name], value, equal_nan=True), (level, name)
+
+
+def test_cli_optimization_level(tmp_path, capsys, monkeypatch):
+    """-O LEVEL builds at that level (its own cache entry); a level out of range, a bad
+    $RRPGEN_OPTIMIZE and -O for a target that compiles nothing are refused in one line."""
+    monkeypatch.delenv("RRPGEN_OPTIMIZE")
+    for level in ("1", "3"):
+        assert main(["build", str(RRP), "-o", str(tmp_path / level), f"-O{level}", "--quiet"]) == 0
+    assert (tmp_path / "1" / "rrp").resolve() != (tmp_path / "3" / "rrp").resolve()
+    with pytest.raises(SystemExit):
+        main(["build", str(RRP), "-o", str(tmp_path / "bad"), "-O4"])
+    monkeypatch.setenv("RRPGEN_OPTIMIZE", "fast")
+    assert main(["build", str(RRP), "-o", str(tmp_path / "env")]) == 1
+    assert main(["build", str(RRP), "-o", str(tmp_path / "jax"), "--target", "jax", "-O1"]) == 1
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert "$RRPGEN_OPTIMIZE is 'fast'" in lines[-2] and "--optimize" in lines[-1] and "--target jax" in lines[-1], lines
+    assert not (tmp_path / "env").exists() and not (tmp_path / "jax").exists()
+    with pytest.raises(rrpgen.UsageError, match="optimize is 7"):
+        rrpgen.build(RRP, optimize=7)
 
 
 def test_cli_help():

@@ -296,8 +296,8 @@ def test_fast_math_stays_within_its_bound(path):
     """fast_math=True contracts multiplies and adds into FMAs: every kernel within 1e-13 of the
     default build's, relative to the kernel's largest value over the batch (forward dynamics by
     its residual in the default build's M and bias); not bit for bit where the machine has FMA."""
-    default = rrpgen.build(ROOT / "examples" / path)
-    fast = rrpgen.build(ROOT / "examples" / path, fast_math=True)
+    default = rrpgen.build(ROOT / "examples" / path, optimize=2)  # gcc contracts nothing at -O0
+    fast = rrpgen.build(ROOT / "examples" / path, fast_math=True, optimize=2)
     assert Path(fast.__file__).parent != Path(default.__file__).parent
     rng = np.random.default_rng(8)
     Q, QD, X = (rng.uniform(-3, 3, (1000, default.n)) for _ in range(3))

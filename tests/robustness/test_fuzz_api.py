@@ -92,7 +92,7 @@ def fuzz(max_examples: int) -> settings:
 
 @pytest.fixture(scope="module")
 def rrp():
-    return rrpgen.build(ROOT / "examples" / "rrp.yaml")
+    return rrpgen.build(ROOT / "examples" / "rrp.yaml", optimize=2)  # batches of millions of states
 
 
 # --- checking one call ------------------------------------------------------------------------------

@@ -21,11 +21,35 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from ...cache import cache_key, cached_object, store_object
-from ...errors import BuildError
+from ...errors import BuildError, UsageError
 from .emit import Sources, Unit
 
-COMPILE_FLAGS = ("-O2", "-g0", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter")
-"""Flags for the extension: strict on our source; cffi's own wrapper has unused parameters."""
+COMPILE_FLAGS = ("-g0", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter")
+"""Flags for the extension besides the optimisation level: strict on our source; cffi's own wrapper
+has unused parameters."""
+
+OPTIMIZATION_LEVELS = (0, 1, 2, 3)
+"""The levels a build may compile at (``-O0`` .. ``-O3``)."""
+
+DEFAULT_OPTIMIZATION = 2
+"""The level of a build that names none and finds no ``$RRPGEN_OPTIMIZE``: ``-O2``, by the measurements
+in ``docs/performance.md``."""
+
+
+def default_optimization() -> int:
+    """The optimisation level of a build that names none: ``$RRPGEN_OPTIMIZE`` if set, else
+    ``DEFAULT_OPTIMIZATION``.  Raises ``UsageError`` for a value that is not a level."""
+    value = os.environ.get("RRPGEN_OPTIMIZE", "").strip()
+    if not value:
+        return DEFAULT_OPTIMIZATION
+    if value not in {str(level) for level in OPTIMIZATION_LEVELS}:
+        raise UsageError(f"$RRPGEN_OPTIMIZE is {value!r}; expected one of {', '.join(map(str, OPTIMIZATION_LEVELS))}")
+    return int(value)
+
+
+def compile_flags(optimize: int, fast_math: bool) -> tuple[str, ...]:
+    """Every flag a unit is compiled with at level ``optimize`` (``fast_math``: with ``FAST_MATH_FLAGS``)."""
+    return (f"-O{optimize}", *COMPILE_FLAGS, *machine_flags()[0], *FAST_MATH_FLAGS * fast_math)
 
 
 FAST_MATH_FLAGS = ("-ffp-contract=fast",)
@@ -65,13 +89,12 @@ def machine_flags() -> tuple[tuple[str, ...], str]:
 
 
 def toolchain() -> tuple[str, ...]:
-    """What a compiled package depends on besides its sources, for the cache key: the compiler
-    flags, the machine's instruction set, the Python ABI, cffi and numpy versions."""
+    """What a compiled package depends on besides its sources and its ``compile_flags``, for the
+    cache key: the machine's instruction set, the Python ABI, cffi and numpy versions."""
     import cffi
     import numpy
 
-    flags, machine = machine_flags()
-    return (*COMPILE_FLAGS, *flags, machine, sysconfig.get_config_var("EXT_SUFFIX") or "", sys.version,
+    return (machine_flags()[1], sysconfig.get_config_var("EXT_SUFFIX") or "", sys.version,
             cffi.__version__, numpy.__version__)
 
 
@@ -84,18 +107,18 @@ Progress = Callable[[str, int, int], None]
 """``progress("build", done, total)``: ``done`` of the ``total`` units to compile are compiled."""
 
 
-def compile_package(sources: Sources, counts: list[tuple[int, int]], progress: Progress | None, fast_math: bool,
-                    package: Path) -> None:
-    """Write ``sources`` into the new folder ``package`` and compile its extension there (with
-    ``FAST_MATH_FLAGS`` if ``fast_math``); append (units compiled, units in all) to ``counts``; tell
+def compile_package(sources: Sources, counts: list[tuple[int, int]], progress: Progress | None,
+                    flags: tuple[str, ...], package: Path) -> None:
+    """Write ``sources`` into the new folder ``package`` and compile its extension there with
+    ``flags`` (``compile_flags``); append (units compiled, units in all) to ``counts``; tell
     ``progress`` of each unit compiled."""
     work = package.parent / "build"
-    _compile(sources, package, work, counts, progress, fast_math)
+    _compile(sources, package, work, counts, progress, list(flags))
     shutil.rmtree(work)
 
 
 def _compile(sources: Sources, package: Path, work: Path, counts: list[tuple[int, int]],
-             progress: Progress | None, fast_math: bool) -> None:
+             progress: Progress | None, flags: list[str]) -> None:
     """One extension: the cffi module, which also holds the fast path's ``PyInit`` (see ``__init__.py``).
 
     The translation units (the kernels of each option group, with their SIMD batches where the
@@ -106,7 +129,6 @@ def _compile(sources: Sources, package: Path, work: Path, counts: list[tuple[int
     package.mkdir(parents=True)
     for filename, text in sources.files.items():
         (package / filename).write_text(text, encoding="utf-8")
-    flags = [*COMPILE_FLAGS, *machine_flags()[0], *FAST_MATH_FLAGS * fast_math]
     work.mkdir()
     try:
         with _quiet():
