@@ -41,7 +41,7 @@ from arms import find_specs, table
 import numpy as np
 
 import rrpgen
-from rrpgen.backends.c.build import COMPILE_FLAGS, machine_flags
+from rrpgen.backends.c.build import DEFAULT_OPTIMIZATION, compile_flags, machine_flags
 
 KERNELS = ("g", "M", "C", "inverse_dynamics", "forward_dynamics", "jacobian", "forward_kinematics")
 """The kernels timed: each returns one array (energies return floats, ``terms`` a tuple)."""
@@ -97,7 +97,7 @@ def harness(module, kernels: list[str], folder: Path) -> ctypes.CDLL:
     (folder / "harness.c").write_text(HARNESS.format(name=name, functions="".join(functions)))
     library = folder / "harness.so"
     compiler = shlex.split(sysconfig.get_config_var("CC") or "cc")
-    subprocess.run([*compiler, *COMPILE_FLAGS, "-Wno-error", *machine_flags()[0], "-D_POSIX_C_SOURCE=199309L",
+    subprocess.run([*compiler, *compile_flags(DEFAULT_OPTIMIZATION, False), "-Wno-error", "-D_POSIX_C_SOURCE=199309L",
                     "-shared", "-fPIC", "-I", str(source), "-o", str(library), str(folder / "harness.c"),
                     str(source / f"{name}.c"), "-lm"], check=True)
     return ctypes.CDLL(str(library))

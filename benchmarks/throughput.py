@@ -39,6 +39,7 @@ Timings are never asserted.  Run from the repository root::
     python benchmarks/throughput.py                          # Panda, batch 20,000, n = 3 .. 20
     python benchmarks/throughput.py --quick                  # a smoke test: small batches, n = 3, 6, 9
     python benchmarks/throughput.py --joints 3 6 12 --no-plot
+    python benchmarks/throughput.py --optimize 0 --joints --scaling-batch 0   # the kernels at -O0
 """
 
 from __future__ import annotations
@@ -155,13 +156,13 @@ def make_states(n: int, count: int, seed: int = 0) -> dict[str, np.ndarray]:
             "qdd": rng.uniform(-5, 5, (count, n)), "tau": rng.uniform(-20, 20, (count, n))}
 
 
-def scalar_library(package: Path, name: str, folder: Path) -> ctypes.CDLL:
-    """The package's C library compiled as the extension is, but without the SIMD batch."""
-    from rrpgen.backends.c.build import COMPILE_FLAGS, SIMD_FLAGS, machine_flags
+def scalar_library(package: Path, name: str, folder: Path, optimize: int) -> ctypes.CDLL:
+    """The package's C library compiled as the extension is (at level ``optimize``), but without the SIMD batch."""
+    from rrpgen.backends.c.build import SIMD_FLAGS, compile_flags
 
-    flags = [flag for flag in machine_flags()[0] if flag not in SIMD_FLAGS]
+    flags = [flag for flag in compile_flags(optimize, False) if flag not in SIMD_FLAGS]
     library = folder / f"lib{name}_scalar.so"
-    subprocess.run([*compiler(), *COMPILE_FLAGS, *flags, "-shared", "-fPIC", "-o", str(library), str(package / f"{name}.c"),
+    subprocess.run([*compiler(), *flags, "-shared", "-fPIC", "-o", str(library), str(package / f"{name}.c"),
                     "-lm"], check=True, capture_output=True)
     return ctypes.CDLL(str(library))
 
@@ -192,9 +193,10 @@ def trig_calls(kernel) -> set:
     return set().union(*(sympy.sympify(e).atoms(sympy.sin, sympy.cos) for e in [*(e for _, e in kernel.temps), *kernel.results]))
 
 
-def kernel_table(module, kernels, package: Path, name: str, count: int, rounds: int, folder: Path) -> list[dict]:
+def kernel_table(module, kernels, package: Path, name: str, count: int, rounds: int, folder: Path,
+                 optimize: int) -> list[dict]:
     """Per kernel: ops, sin/cos calls, ns per state scalar / SIMD / SIMD new / threads, single call."""
-    scalar = scalar_library(package, name, folder)
+    scalar = scalar_library(package, name, folder, optimize)
     data = make_states(module.n, count)
     pointer = lambda a: a.ctypes.data_as(ctypes.c_void_p)  # noqa: E731
     by_name = {k.name: k for k in kernels.kernels}
@@ -259,10 +261,10 @@ def scaling(module, count: int, rounds: int) -> list[dict]:
 # Growth with joints
 # ----------------------------------------------------------------------------------------------
 
-def growth(joints: list[int], count: int, rounds: int, folder: Path) -> list[dict]:
+def growth(joints: list[int], count: int, rounds: int, folder: Path, optimize: int) -> list[dict]:
     from rrpgen.testing import random_arm
 
-    from rrpgen.compiler import build
+    from rrpgen.compiler import Options, build
     from rrpgen.packages import load_package
 
     rows = []
@@ -271,7 +273,7 @@ def growth(joints: list[int], count: int, rounds: int, folder: Path) -> list[dic
         spec.write_text(random_arm(300 + n, n, "standard").replace(f"name: arm{300 + n}", f"name: growth{n}"))
         os.environ["RRPGEN_CACHE_DIR"] = str(folder / f"cache{n}")
         print(f"  n = {n}: building ...", file=sys.stderr, flush=True)
-        result = build(spec)
+        result = build(spec, Options(optimize=optimize))
         module = load_package(result.package, result.key)
         stages = dict(result.timings)
         by_name = {k.name: k for k in result.kernels.kernels}
@@ -446,6 +448,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="states in the batch of the thread table (default 1000000; 0 to skip)")
     parser.add_argument("--growth-batch", type=int, default=5000, metavar="N", help="states a batch for the random arms")
     parser.add_argument("--quick", action="store_true", help="a smoke test: small batches, few rounds, n = 3, 6, 9")
+    parser.add_argument("--optimize", type=int, choices=(0, 1, 2, 3), default=2, metavar="LEVEL",
+                        help="the C compiler's optimisation level of every build (default 2, rrpgen's default)")
     parser.add_argument("--plot", type=Path, default=DEFAULT_PLOT, metavar="PATH")
     parser.add_argument("--no-plot", action="store_true")
     args = parser.parse_args(argv)
@@ -454,7 +458,7 @@ def main(argv: list[str] | None = None) -> int:
         args.scaling_batch = min(args.scaling_batch, 100_000)
         args.joints = [n for n in args.joints if n in (3, 6, 9)]
 
-    from rrpgen.compiler import build
+    from rrpgen.compiler import Options, build
     from rrpgen.backends.c.build import machine_flags
     from rrpgen.packages import load_package
 
@@ -470,12 +474,13 @@ def main(argv: list[str] | None = None) -> int:
         os.environ["RRPGEN_CACHE_DIR"] = str(folder / "cache")
         try:
             print(f"building {name} ...", file=sys.stderr, flush=True)
-            result = build(path)
+            result = build(path, Options(optimize=args.optimize))
             module = load_package(result.package, result.key)
             print("measuring the peak ...", file=sys.stderr, flush=True)
             peaks = peak(folder)
             print("timing the kernels ...", file=sys.stderr, flush=True)
-            rows = kernel_table(module, result.kernels, result.package, result.robot.name, args.batch, args.rounds, folder)
+            rows = kernel_table(module, result.kernels, result.package, result.robot.name, args.batch, args.rounds, folder,
+                                args.optimize)
             pin = {}
             if path.suffix in (".yaml", ".yml"):
                 try:
@@ -484,7 +489,8 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"note: Pinocchio not available ({error})")
             print("timing threads ...", file=sys.stderr, flush=True)
             scaled = scaling(module, args.scaling_batch, max(3, args.rounds // 3)) if args.scaling_batch else []
-            grown = growth(args.joints, args.growth_batch, max(3, args.rounds // 3), folder) if args.joints else []
+            grown = growth(args.joints, args.growth_batch, max(3, args.rounds // 3), folder, args.optimize) \
+                if args.joints else []
         finally:
             if saved is None:
                 os.environ.pop("RRPGEN_CACHE_DIR", None)
@@ -492,7 +498,7 @@ def main(argv: list[str] | None = None) -> int:
                 os.environ["RRPGEN_CACHE_DIR"] = saved
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     print(f"\nrrpgen throughput, Python {sys.version.split()[0]}, numpy {np.__version__}, {cores} cores, "
-          f"flags {' '.join(machine_flags()[0]) or '(none)'}")
+          f"-O{args.optimize}, flags {' '.join(machine_flags()[0]) or '(none)'}")
     print(report(name, args.batch, rows, peaks, pin, cores))
     if scaled:
         print(scaling_report(name, args.scaling_batch, scaled, cores))

@@ -47,7 +47,7 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
     ``runtime`` names spec parameters (or ``"all"``) that the functions take in ``params=``;
     ``fast_math`` lets the C compiler contract multiplies and adds into FMAs (faster; results within
     1e-13 relative of the default build's, no longer bit for bit); ``optimize`` is the C compiler's
-    optimisation level, 0 to 3 (default ``$RRPGEN_OPTIMIZE``, else 2; ``0`` compiles about four times
+    optimisation level, 0 to 3 (default ``$RRPGEN_OPTIMIZE``, else 2; ``0`` compiles about three times
     faster, runs several times slower, gives the same results bit for bit).
     Front-end warnings (and a mass matrix found singular) are issued as ``RuntimeWarning``.
     A module built from a file, and its functions, pickle as the file's content and these options

@@ -28,6 +28,15 @@ COMPILE_FLAGS = ("-g0", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-
 """Flags for the extension besides the optimisation level: strict on our source; cffi's own wrapper
 has unused parameters."""
 
+FAST_MATH_FLAGS = ("-ffp-contract=fast",)
+"""Flags of a ``fast_math`` build: multiplies and adds contracted into FMAs where the instruction set
+has them.  Not reassociation (``-fassociative-math``), which would undo the exact steps of
+``rrpgen_sincos``'s argument reduction."""
+
+SIMD_FLAGS = ("-DRRPGEN_SIMD", "-fopenmp-simd")
+"""Flags that turn on the SIMD batch of the generated C (see ``templates/c/simd.c.jinja``): each
+``*_batch`` function evaluates its states several at a time in vector lanes."""
+
 OPTIMIZATION_LEVELS = (0, 1, 2, 3)
 """The levels a build may compile at (``-O0`` .. ``-O3``)."""
 
@@ -50,16 +59,6 @@ def default_optimization() -> int:
 def compile_flags(optimize: int, fast_math: bool) -> tuple[str, ...]:
     """Every flag a unit is compiled with at level ``optimize`` (``fast_math``: with ``FAST_MATH_FLAGS``)."""
     return (f"-O{optimize}", *COMPILE_FLAGS, *machine_flags()[0], *FAST_MATH_FLAGS * fast_math)
-
-
-FAST_MATH_FLAGS = ("-ffp-contract=fast",)
-"""Flags of a ``fast_math`` build: multiplies and adds contracted into FMAs where the instruction set
-has them.  Not reassociation (``-fassociative-math``), which would undo the exact steps of
-``rrpgen_sincos``'s argument reduction."""
-
-SIMD_FLAGS = ("-DRRPGEN_SIMD", "-fopenmp-simd")
-"""Flags that turn on the SIMD batch of the generated C (see ``templates/c/simd.c.jinja``): each
-``*_batch`` function evaluates its states several at a time in vector lanes."""
 
 
 @functools.cache
