@@ -9,7 +9,7 @@ from support import ROOT, random_arm, relative_error
 import rrpgen
 
 
-@pytest.fixture(scope="module", params=["rrp", "standard-5", "modified-6"])
+@pytest.fixture(scope="module", params=["rrp", "standard-5", pytest.param("modified-6", marks=pytest.mark.slow)])
 def module(request, tmp_path_factory):
     if request.param == "rrp":
         return rrpgen.build(ROOT / "examples" / "rrp.yaml")

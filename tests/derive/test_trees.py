@@ -168,6 +168,7 @@ def test_standard_trees_refuse_gamma_and_a_tool(tmp_path, capsys):
     assert_refused(capsys, path, "tool: a tree has a frame at each leaf link")
 
 
+@pytest.mark.slow
 def test_tips_keep_the_branches_that_lead_to_them(tmp_path):
     """--tips A,B (tip= a list in Python, tip: a list in a YAML spec): the joints on the way to A and
     B move, the others are held and merged; one tip is a chain."""

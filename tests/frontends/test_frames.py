@@ -87,6 +87,7 @@ def urdf_frames_agree(path, frames: list[str]) -> None:
     frames_agree(rrpgen.build(path, frames=frames), PinocchioUrdf(path.read_text()), tuple(frames), 6)
 
 
+@pytest.mark.slow
 def test_urdf_frames_on_a_tree_agree_with_pinocchio(tmp_path):
     """Frames at inner links of a random tree, one behind a fixed joint, in the order given."""
     from rrpgen.testing import random_tree_urdf

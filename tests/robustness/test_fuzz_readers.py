@@ -603,6 +603,7 @@ def test_urdf_random_tree(robot, as_bytes):
     urdf_clean(text.encode("utf-8") if as_bytes else text, **choices)
 
 
+@pytest.mark.slow
 def test_urdf_random_tree_reaches_models():
     """The tree strategy is useful only if a good share of its examples make it to a chain."""
     outcomes = []

@@ -122,6 +122,7 @@ def test_cli_bad_spec_is_one_line(tmp_path, capsys):
     assert err.startswith("rrpgen: error:") and err.count("\n") == 1
 
 
+@pytest.mark.slow
 def test_a_tree_prints_its_parents_and_tree_placements(capsys):
     from rrpgen.cli import main
 
