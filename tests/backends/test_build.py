@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import inspect
+import io
 import os
 import re
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +16,7 @@ import pytest
 from support import ROOT, assert_matches_single, assert_whole_objects, random_arm
 
 import rrpgen
-from rrpgen.cli import main
+from rrpgen.cli import ProgressBar, main
 from rrpgen.compiler import build, generate
 from rrpgen.frontends.spec import load_spec, parse_spec
 
@@ -357,14 +359,35 @@ def _on_a_terminal(command: list[str], env: dict) -> tuple[int, str, str]:
 
 
 @pytest.mark.slow
+def test_the_progress_bar_shows_after_its_delay():
+    """Nothing within the delay; then the stage (a timer shows it mid-stage), its bar, and the line
+    erased at the end."""
+    stream = io.StringIO()
+    bar = ProgressBar(stream, delay=1.0)
+    bar("dynamics", 0, 0)
+    assert stream.getvalue() == ""
+    deadline = time.monotonic() + 30
+    while not stream.getvalue() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert stream.getvalue() == "\r\x1b[Krrpgen: dynamics..."
+    bar("optimize", 1, 4)
+    assert stream.getvalue().endswith("\r\x1b[Krrpgen: optimize [######..................] 1/4 kernels")
+    bar.clear()
+    assert stream.getvalue().endswith("\r\x1b[K")
+
+
 def test_a_long_build_on_a_terminal_shows_its_progress(tmp_path):
-    """More than 2 s on a terminal: the stage and a bar of kernels and C units on stderr, erased at
-    the end; --quiet, or stderr not a terminal, prints no progress."""
+    """On a terminal, once the delay is over (here set to none, so that no machine is too fast for
+    it), the stage and a bar of kernels and C units on stderr, erased at the end; --quiet, or stderr
+    not a terminal, prints no progress."""
     spec = tmp_path / "arm.yaml"
     spec.write_text(random_arm(17, 5, "standard").replace("name: arm17", "name: slow"))
     env = dict(os.environ, RRPGEN_CACHE_DIR=str(tmp_path / "cache"))
-    command = [sys.executable, "-m", "rrpgen", "build", str(spec), "-o", str(tmp_path / "out"), "--derivatives"]
-    status, out, terminal = _on_a_terminal([*command, "--timings"], env)
+    arguments = ["build", str(spec), "-o", str(tmp_path / "out"), "--derivatives"]
+    command = [sys.executable, "-m", "rrpgen", *arguments]
+    undelayed = [sys.executable, "-c", "import sys, rrpgen.cli as cli; cli.ProgressBar.__init__.__defaults__ = (0.0,); "
+                 "sys.exit(cli.main(sys.argv[1:]))", *arguments]
+    status, out, terminal = _on_a_terminal([*undelayed, "--timings"], env)
     assert status == 0 and "slow: 5 joints" in out and "stages: " in out and "C units: " in out, (out, terminal)
     assert "rrpgen: optimize [" in terminal and " kernels" in terminal, terminal
     assert re.search(r"rrpgen: build \[#+\] (\d+)/\1 C units", terminal), terminal
