@@ -58,10 +58,8 @@ class Options:
     def __post_init__(self) -> None:
         if self.method not in METHODS:
             raise UsageError(f"unknown method {self.method!r}; expected one of {', '.join(METHODS)}")
-        if self.optimize is not None and (self.optimize not in c_build.OPTIMIZATION_LEVELS
-                                          or isinstance(self.optimize, bool)):
-            raise UsageError(f"optimize is {self.optimize!r}; expected one of "
-                             f"{', '.join(map(str, c_build.OPTIMIZATION_LEVELS))}")
+        if self.optimize is not None:
+            c_build.optimization_level(self.optimize, "optimize")
 
 
 @dataclass
@@ -123,7 +121,7 @@ def _kernels(robot: Robot, runtime: tuple[str, ...], options: Options, progress:
     """The kernels of ``robot`` with the ``runtime`` parameters (as ``Robot.runtime_parameters`` gave
     them); derived once per process for the same robot and options (the C module, then the CasADi,
     JAX or PyTorch package of it, share one derivation), the last ``KEPT_KERNELS`` kept."""
-    key = (robot.key, robot.name, runtime, replace(options, fast_math=False, optimize=None))  # nor on how C compiles
+    key = (robot.key, robot.name, runtime, replace(options, fast_math=False, optimize=None))  # not how C compiles
     if key in _derived:
         _derived.move_to_end(key)
         timings.append(("derived earlier in this process", 0.0))
@@ -203,7 +201,8 @@ def build(robot: Robot | RobotSpec | str | Path, options: Options = Options(), p
     start = time.perf_counter()
     counts: list[tuple[int, int]] = []
     package, fallback = cache.store(robot.name, key,
-                                    functools.partial(c_build.compile_package, sources, counts, progress, flags), replace=force or lookup.damage is not None, required=required)
+                                    functools.partial(c_build.compile_package, sources, counts, progress, flags),
+                                    replace=force or lookup.damage is not None, required=required)
     timings.append(("build", time.perf_counter() - start))
     cache_notes = tuple(note for note in (lookup.damage, fallback) if note)
     return Result(robot, package, key, False, timings, kernels, cache_notes, counts[-1] if counts else None)

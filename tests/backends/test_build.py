@@ -143,12 +143,20 @@ def test_every_optimization_level_gives_the_same_bits(spec, options):
 
 
 def test_cli_optimization_level(tmp_path, capsys, monkeypatch):
-    """-O LEVEL builds at that level (its own cache entry); a level out of range, a bad
-    $RRPGEN_OPTIMIZE and -O for a target that compiles nothing are refused in one line."""
+    """-O LEVEL builds at that level (its own cache entry, other machine code); $RRPGEN_OPTIMIZE is
+    the level of a build that names none; a level out of range, a bad $RRPGEN_OPTIMIZE and -O for a
+    target that compiles nothing are refused in one line."""
     monkeypatch.delenv("RRPGEN_OPTIMIZE")
     for level in ("1", "3"):
         assert main(["build", str(RRP), "-o", str(tmp_path / level), f"-O{level}", "--quiet"]) == 0
-    assert (tmp_path / "1" / "rrp").resolve() != (tmp_path / "3" / "rrp").resolve()
+    monkeypatch.setenv("RRPGEN_OPTIMIZE", "1")
+    assert main(["build", str(RRP), "-o", str(tmp_path / "env1"), "--quiet"]) == 0
+
+    def extension(out: str) -> bytes:
+        (library,) = (tmp_path / out / "rrp").glob("_rrp.*")
+        return library.read_bytes()
+
+    assert extension("1") != extension("3") and extension("env1") == extension("1")
     with pytest.raises(SystemExit):
         main(["build", str(RRP), "-o", str(tmp_path / "bad"), "-O4"])
     monkeypatch.setenv("RRPGEN_OPTIMIZE", "fast")
@@ -157,8 +165,9 @@ def test_cli_optimization_level(tmp_path, capsys, monkeypatch):
     lines = capsys.readouterr().err.strip().splitlines()
     assert "$RRPGEN_OPTIMIZE is 'fast'" in lines[-2] and "--optimize" in lines[-1] and "--target jax" in lines[-1], lines
     assert not (tmp_path / "env").exists() and not (tmp_path / "jax").exists()
-    with pytest.raises(rrpgen.UsageError, match="optimize is 7"):
-        rrpgen.build(RRP, optimize=7)
+    for bad in (7, 2.0, True, "2"):
+        with pytest.raises(rrpgen.UsageError, match=f"optimize is {bad!r}"):
+            rrpgen.build(RRP, optimize=bad)
 
 
 def test_cli_help():

@@ -45,15 +45,21 @@ DEFAULT_OPTIMIZATION = 2
 in ``docs/performance.md``."""
 
 
+def optimization_level(value: object, label: str) -> int:
+    """``value`` if it is one of ``OPTIMIZATION_LEVELS`` (an int: not 2.0, not True); raises
+    ``UsageError`` naming ``label`` for anything else."""
+    if type(value) is not int or value not in OPTIMIZATION_LEVELS:
+        raise UsageError(f"{label} is {value!r}; expected one of {', '.join(map(str, OPTIMIZATION_LEVELS))}")
+    return value
+
+
 def default_optimization() -> int:
     """The optimisation level of a build that names none: ``$RRPGEN_OPTIMIZE`` if set, else
     ``DEFAULT_OPTIMIZATION``.  Raises ``UsageError`` for a value that is not a level."""
     value = os.environ.get("RRPGEN_OPTIMIZE", "").strip()
     if not value:
         return DEFAULT_OPTIMIZATION
-    if value not in {str(level) for level in OPTIMIZATION_LEVELS}:
-        raise UsageError(f"$RRPGEN_OPTIMIZE is {value!r}; expected one of {', '.join(map(str, OPTIMIZATION_LEVELS))}")
-    return int(value)
+    return optimization_level(int(value) if value.isdecimal() else value, "$RRPGEN_OPTIMIZE")
 
 
 def compile_flags(optimize: int, fast_math: bool) -> tuple[str, ...]:
