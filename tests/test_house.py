@@ -131,8 +131,10 @@ def test_no_module_is_over_600_lines():
 def test_the_wheel_lists_every_subpackage():
     config = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["setuptools"]
     found = {p.parent.relative_to(ROOT).as_posix().replace("/", ".") for p in PACKAGE.rglob("__init__.py")}
-    assert set(config["packages"]) == found | {"rrpgen.templates"}
+    templates = {f"rrpgen.templates.{d.name}" for d in (ROOT / "templates").iterdir() if d.is_dir()}
+    assert set(config["packages"]) == found | templates
     assert config["package-dir"]["rrpgen.templates"] == "templates"
+    assert all(config["package-data"][t] == ["*.jinja"] for t in templates), "every template folder ships"
     assert not any(p.is_symlink() for p in PACKAGE.rglob("*")), "no symlinks in the package"
 
 
