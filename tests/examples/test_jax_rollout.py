@@ -46,20 +46,22 @@ def test_the_scan_is_the_compiled_module_stepped_in_numpy(panda):
 
 
 def test_the_gradient_of_the_loss_matches_finite_differences(panda):
+    """Forward mode through the whole rollout, one gain at a time: a jitted ``jax.jvp`` (what
+    ``jax.jacfwd`` maps over the 14 gains) compiled once, against central differences of the loss."""
     kp, kd = EXAMPLE["nominal_gains"](panda)
     q0, qd0 = EXAMPLE["start_states"](4, seed=5)
 
     def loss(gains):
         return EXAMPLE["loss"](panda, gains, q0, qd0, STEPS, DT)
 
-    d_kp, d_kd = (np.asarray(part) for part in jax.jit(jax.jacfwd(loss))((kp, kd)))
+    derivative = jax.jit(lambda gains, tangent: jax.jvp(loss, (gains,), (tangent,))[1])
     value = jax.jit(loss)
-    for gains, derivative, other in ((kp, d_kp, kd), (kd, d_kd, kp)):
+    for part in (0, 1):
         for joint in (0, 3, 6):
-            step = 1e-4 * gains[joint]
-            up, down = gains.copy(), gains.copy()
-            up[joint] += step
-            down[joint] -= step
-            pair = ((up, other), (down, other)) if gains is kp else ((other, up), (other, down))
-            central = (float(value(pair[0])) - float(value(pair[1]))) / (2 * step)
-            assert derivative[joint] == pytest.approx(central, rel=1e-4, abs=1e-12)
+            unit = [np.zeros(7), np.zeros(7)]
+            unit[part][joint] = 1.0
+            step = 1e-4 * (kp, kd)[part][joint]
+            up = [g + step * u for g, u in zip((kp, kd), unit)]
+            down = [g - step * u for g, u in zip((kp, kd), unit)]
+            central = (float(value(tuple(up))) - float(value(tuple(down)))) / (2 * step)
+            assert float(derivative((kp, kd), tuple(unit))) == pytest.approx(central, rel=1e-4, abs=1e-12)
