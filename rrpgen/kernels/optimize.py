@@ -7,6 +7,7 @@ renumbered ``x0, x1, ...`` in a dependency order, and operation counts before an
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from collections.abc import Callable
@@ -120,9 +121,9 @@ def _kernel(dynamics: Dynamics, spec: KernelSpec, shared: bool) -> Kernel:
                           frames=" (of each frame of frame_names, one after another)" if len(dynamics.chain.tool_frames) > 1 else "",
                           bodies=f" (n = {len(joints)} bodies, the mimic joints' too)" if dynamics.chain.coupled else "")
     prefix = _temp_prefix(dynamics)
-    renaming = {old: sympy.Symbol(f"{prefix}{k}", real=True) for k, (old, _) in enumerate(ordered)}
-    temps = tuple((renaming[old], expr.xreplace(renaming)) for old, expr in ordered)
-    results = tuple(sympy.sympify(e).xreplace(renaming) for e in outputs)
+    renaming: dict[Expr, Expr] = {old: sympy.Symbol(f"{prefix}{k}", real=True) for k, (old, _) in enumerate(ordered)}
+    temps = tuple((renaming[old], renamed(expr, renaming)) for old, expr in ordered)
+    results = tuple(renamed(sympy.sympify(e), renaming) for e in outputs)
     ops = sum(count_ops(e) for _, e in temps) + sum(count_ops(e) for e in results)
     return Kernel(spec.name, spec.inputs, spec.output, spec.shape, doc, temps, results, ops, unshared, spec.part_names)
 
@@ -139,6 +140,32 @@ def program(tape: Tape, outputs: list[Expr], shared: bool = True) -> tuple[list[
         definitions = dict(replacements) | dict(zip(symbols, reduced[: len(symbols)]))
         outputs = reduced[len(symbols):]
     return _order(definitions, outputs), outputs
+
+
+def renamed(expr: Expr, renaming: dict[Expr, Expr]) -> Expr:
+    """``expr.xreplace(renaming)`` for a ``renaming`` of symbols to new symbols, the same expression
+    made faster: a sum or product only has its terms put back in sympy's canonical order (a
+    one-to-one renaming leaves nothing to combine), instead of being built again.  ``renaming``
+    also memoizes the subexpressions renamed."""
+    done = renaming.get(expr)
+    if done is not None:
+        return done
+    if not expr.args:
+        return expr
+    args = [renamed(arg, renaming) for arg in expr.args]
+    if all(new is old for new, old in zip(args, expr.args)):
+        result = expr
+    elif expr.is_Add or expr.is_Mul:
+        first = 1 if args[0].is_Number else 0  # sympy keeps the numeric coefficient in front, the rest sorted
+        result = expr.func._from_args(args[:first] + sorted(args[first:], key=_CANONICAL), expr.is_commutative)
+    else:
+        result = expr.func(*args)
+    renaming[expr] = result
+    return result
+
+
+_CANONICAL = functools.cmp_to_key(sympy.Basic.compare)
+"""The order of the terms of sympy's sums and products (``Add.flatten``, ``Mul.flatten``)."""
 
 
 def _temp_prefix(dynamics: Dynamics) -> str:

@@ -390,14 +390,14 @@ def test_a_long_build_on_a_terminal_shows_its_progress(tmp_path):
     it), the stage and a bar of kernels and C units on stderr, erased at the end; --quiet, or stderr
     not a terminal, prints no progress."""
     spec = tmp_path / "arm.yaml"
-    spec.write_text(random_arm(17, 5, "standard").replace("name: arm17", "name: slow"))
+    spec.write_text(random_arm(17, 3, "standard").replace("name: arm17", "name: slow"))
     env = dict(os.environ, RRPGEN_CACHE_DIR=str(tmp_path / "cache"))
     arguments = ["build", str(spec), "-o", str(tmp_path / "out"), "--derivatives"]
     command = [sys.executable, "-m", "rrpgen", *arguments]
     undelayed = [sys.executable, "-c", "import sys, rrpgen.cli as cli; cli.ProgressBar.__init__.__defaults__ = (0.0,); "
                  "sys.exit(cli.main(sys.argv[1:]))", *arguments]
     status, out, terminal = _on_a_terminal([*undelayed, "--timings"], env)
-    assert status == 0 and "slow: 5 joints" in out and "stages: " in out and "C units: " in out, (out, terminal)
+    assert status == 0 and "slow: 3 joints" in out and "stages: " in out and "C units: " in out, (out, terminal)
     assert "rrpgen: optimize [" in terminal and " kernels" in terminal, terminal
     assert re.search(r"rrpgen: build \[#+\] (\d+)/\1 C units", terminal), terminal
     assert terminal.endswith("\r\x1b[K")  # the line erased
