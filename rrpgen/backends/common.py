@@ -16,6 +16,7 @@ from pathlib import Path
 
 import jinja2
 import sympy
+from sympy.core.exprtools import decompose_power
 from sympy.printing.precedence import PRECEDENCE
 
 from .._version import __version__
@@ -88,9 +89,46 @@ class ArithmeticPrinting:
 
 @functools.lru_cache(maxsize=1 << 16)
 def ordered_terms(expr: sympy.Add) -> tuple[sympy.Expr, ...]:
-    """The terms of ``expr`` in the order sympy's printers write them (``as_ordered_terms``),
-    computed once for all the printers of a kernel (its scalar and SIMD forms)."""
-    return tuple(expr.as_ordered_terms())
+    """The terms of ``expr`` in the order sympy's printers write them (``expr.as_ordered_terms()``),
+    computed once for all the printers of a kernel (its scalar and SIMD forms).
+
+    The same sort as sympy's (``Expr.as_ordered_terms`` with ``Expr.as_terms``, whose steps this
+    follows), by the same keys, except that a term's numeric coefficient becomes a complex number
+    by ``float`` rather than by ``evalf`` (the same value, a third of the printing time)."""
+    if any(isinstance(term, (sympy.Number, sympy.NumberSymbol)) for term in expr.args):
+        return tuple(expr.as_ordered_terms())  # where sympy has a special case (c1 + c2*x)
+    key, reverse = sympy.Add._parse_order(None)
+    gens: set[sympy.Expr] = set()
+    terms = []
+    for term in expr.args:
+        coefficient, rest = term.as_coeff_Mul()
+        number = complex(float(coefficient)) if coefficient.is_Rational or coefficient.is_Float else complex(coefficient)
+        powers: dict[sympy.Expr, int] = {}
+        noncommutative = []
+        if rest is not sympy.S.One:
+            for factor in sympy.Mul.make_args(rest):
+                if factor.is_number:
+                    try:
+                        number *= complex(factor)
+                    except (TypeError, ValueError):
+                        pass
+                    else:
+                        continue
+                if factor.is_commutative:
+                    base, exponent = decompose_power(factor)
+                    powers[base] = exponent
+                    gens.add(base)
+                else:
+                    noncommutative.append(factor)
+        terms.append((term, ((number.real, number.imag), powers, tuple(noncommutative))))
+    index = {gen: i for i, gen in enumerate(sorted(gens, key=sympy.default_sort_key))}
+    keyed = []
+    for term, (number, powers, noncommutative) in terms:
+        monomial = [0] * len(index)
+        for base, exponent in powers.items():
+            monomial[index[base]] = exponent
+        keyed.append((term, (number, tuple(monomial), noncommutative)))
+    return tuple(term for term, _ in sorted(keyed, key=key, reverse=reverse))
 
 
 def template_root() -> Path:
