@@ -8,6 +8,7 @@ temp names, kernels in a fixed order; the preamble names the spec's hash and the
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import sympy
@@ -152,15 +153,21 @@ ANGLE_LANES = 4
 loop vectorizes without a remainder."""
 
 UNIT_PARTS = 4
-"""Units per option group (at most, and no more than the group has kernels), of about equal size:
+"""Units per option group at most (and no more than the group has kernels), of about equal size:
 enough to keep the cores busy, few because each SIMD unit parses the vector intrinsics' headers
-(about 0.5 s of compiler time)."""
+(0.25 to 0.5 s of compiler time at any optimisation level)."""
+
+UNIT_OPS = 1500
+"""Operations a unit of a group holds at least (where the group has them), so that a small robot's
+group is one unit whose compile is not mostly the headers': a group of ``k`` operations is split
+into ``min(UNIT_PARTS, ceil(k / UNIT_OPS))`` units."""
 
 
 def emit(kernels: Kernels, text_hash: str) -> Sources:
     """Render the C header, the portable C source, its SIMD batches and the Python wrapper of
     ``kernels``, and the translation units of the extension: the kernels of each option group
-    (``KernelSpec.group``) in up to ``UNIT_PARTS`` units, then the fast path."""
+    (``KernelSpec.group``) in up to ``UNIT_PARTS`` units of at least ``UNIT_OPS`` operations, then
+    the fast path."""
     functions = [_function(kernels, kernel) for kernel in kernels.kernels]
     values = context(kernels, text_hash, literal) | {"functions": functions}
     environment = templates("c")
@@ -178,7 +185,8 @@ def emit(kernels: Kernels, text_hash: str) -> Sources:
     units = []
     for group in dict.fromkeys(groups[f.name] for f in functions):
         members = [f for f in functions if groups[f.name] == group]
-        parts = _parts([f.ops for f in members], UNIT_PARTS)
+        sizes = [f.ops for f in members]
+        parts = _parts(sizes, min(UNIT_PARTS, max(1, math.ceil(sum(sizes) / UNIT_OPS))))
         for part in range(max(parts) + 1):
             alone = values | {"functions": [f for f, p in zip(members, parts) if p == part]}
             declarations = "#include <stddef.h>\n" + "".join(f"{f.signature};\n{f.batch_signature};\n"
