@@ -14,6 +14,7 @@ from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 import sympy
+from sympy.ntheory.multinomial import multinomial_coefficients_iterator
 
 from ..arithmetic import count_ops, evaluate_expression
 
@@ -64,7 +65,7 @@ class Tape:
     def _differentiate(expr: Expr, tangent: Mapping[sympy.Symbol, Expr]) -> Expr:
         """Σ_s ∂expr/∂s · tangent[s]; sign(x) has derivative 0 (Coulomb friction is piecewise
         constant: the derivative a solver can use, not sympy's DiracDelta)."""
-        terms = [sympy.diff(expr, s) * tangent[s] for s in expr.free_symbols if s in tangent]
+        terms = [partial(expr, s) * tangent[s] for s in expr.free_symbols if s in tangent]
         result = sympy.Add(*terms)
         if result.has(sympy.DiracDelta):
             result = result.replace(sympy.DiracDelta, lambda *args: sympy.S.Zero)
@@ -117,6 +118,28 @@ class Tape:
             values[symbol] = evaluate_expression(self.definitions[symbol], values)
         shape = np.broadcast_shapes(*(np.shape(v) for v in values.values())) if values else ()
         return [np.broadcast_to(evaluate_expression(sympy.sympify(e), values), shape) for e in exprs]
+
+
+def partial(expr: Expr, symbol: sympy.Symbol) -> Expr:
+    """∂expr/∂symbol, the same expression as ``sympy.diff(expr, symbol)``: sympy's rules for sums,
+    products (``Mul._eval_derivative_n_times``, its terms in that order), powers and sin/cos, applied
+    without building a ``Derivative`` at each node (sympy.diff for any other function)."""
+    if expr is symbol:
+        return sympy.S.One
+    if symbol not in expr.free_symbols:
+        return sympy.S.Zero
+    if expr.is_Add:
+        return sympy.Add(*[partial(term, symbol) for term in expr.args])
+    if expr.is_Mul:
+        args = expr.args
+        return sympy.Add(*[sympy.Mul(*[partial(a, symbol) if k else a for k, a in zip(orders, args)])
+                           for orders, _ in multinomial_coefficients_iterator(len(args), 1)])
+    if expr.is_Pow and expr.exp.is_Number:
+        return expr * (partial(expr.base, symbol) * expr.exp / expr.base)
+    if isinstance(expr, (sympy.sin, sympy.cos)):
+        inner = partial(expr.args[0], symbol)
+        return sympy.S.Zero if inner.is_zero else expr.fdiff(1) * inner
+    return sympy.diff(expr, symbol)
 
 
 def _signatures(expr: Expr) -> tuple[tuple, tuple]:
