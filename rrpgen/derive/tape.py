@@ -27,6 +27,7 @@ class Tape:
     def __init__(self) -> None:
         self.statements: list[tuple[sympy.Symbol, Expr]] = []
         self.definitions: dict[sympy.Symbol, Expr] = {}
+        self.free: dict[sympy.Symbol, set[sympy.Symbol]] = {}  # each definition's free symbols
         self._symbol_of: dict[tuple, sympy.Symbol] = {}
 
     def let(self, expr: Expr) -> Expr:
@@ -45,6 +46,7 @@ class Tape:
         symbol = sympy.Symbol(f"_t{len(self.statements)}", real=True)
         self.statements.append((symbol, expr))
         self.definitions[symbol] = expr
+        self.free[symbol] = expr.free_symbols
         self._symbol_of[key] = symbol
         return symbol
 
@@ -56,16 +58,17 @@ class Tape:
         """
         tangent: dict[sympy.Symbol, Expr] = {s: sympy.sympify(v) for s, v in seeds.items() if v != 0}
         for symbol in self.dependencies(exprs):
-            value = self._differentiate(self.definitions[symbol], tangent)
+            value = self._differentiate(self.definitions[symbol], tangent, self.free[symbol])
             if value != 0:
                 tangent[symbol] = self.let(value)
-        return [self.let(self._differentiate(sympy.sympify(e), tangent)) for e in exprs]
+        exprs = [sympy.sympify(e) for e in exprs]
+        return [self.let(self._differentiate(e, tangent, e.free_symbols)) for e in exprs]
 
     @staticmethod
-    def _differentiate(expr: Expr, tangent: Mapping[sympy.Symbol, Expr]) -> Expr:
-        """Σ_s ∂expr/∂s · tangent[s]; sign(x) has derivative 0 (Coulomb friction is piecewise
-        constant: the derivative a solver can use, not sympy's DiracDelta)."""
-        terms = [partial(expr, s) * tangent[s] for s in expr.free_symbols if s in tangent]
+    def _differentiate(expr: Expr, tangent: Mapping[sympy.Symbol, Expr], free: set[sympy.Symbol]) -> Expr:
+        """Σ_s ∂expr/∂s · tangent[s] over the ``free`` symbols of ``expr``; sign(x) has derivative 0
+        (Coulomb friction is piecewise constant: the derivative a solver can use, not sympy's DiracDelta)."""
+        terms = [partial(expr, s) * tangent[s] for s in free if s in tangent]
         result = sympy.Add(*terms)
         if result.has(sympy.DiracDelta):
             result = result.replace(sympy.DiracDelta, lambda *args: sympy.S.Zero)
@@ -77,7 +80,7 @@ class Tape:
         mapping: dict[sympy.Symbol, Expr] = dict(values)
         for symbol in self.dependencies(exprs):
             definition = self.definitions[symbol]
-            if not definition.free_symbols.isdisjoint(mapping):
+            if not self.free[symbol].isdisjoint(mapping):
                 mapping[symbol] = self.let(definition.xreplace(mapping))
         return [self.let(sympy.sympify(e).xreplace(mapping)) for e in exprs]
 
@@ -90,7 +93,7 @@ class Tape:
             if symbol in needed:
                 continue
             needed.add(symbol)
-            stack.extend(s for s in self.definitions[symbol].free_symbols if s in self.definitions and s not in needed)
+            stack.extend(s for s in self.free[symbol] if s in self.definitions and s not in needed)
         return [symbol for symbol, _ in self.statements if symbol in needed]
 
     def unshared_ops(self, exprs: Sequence[Expr]) -> list[int]:
