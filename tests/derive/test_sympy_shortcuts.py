@@ -24,7 +24,7 @@ FORMS = [x, 2.5 * x, x * y, -3 * x * y * z, 0.1 * x**2 * y, x**-1, y / (x + z), 
          sympy.Rational(1, 3) * x * y + sympy.pi * z, 4 - 2 * x, x * y - y * z + 0.3 * sympy.cos(z) * x]
 
 
-@pytest.fixture(scope="module", params=["rrp.yaml", "twin_rrp.yaml"])
+@pytest.fixture(scope="module", params=["rrp.yaml", pytest.param("twin_rrp.yaml", marks=pytest.mark.slow)])
 def dynamics(request):
     chain = load_robot(ROOT / "examples" / request.param).numeric(())
     return derive(chain, "newton_euler", with_regressor=True, with_derivatives=True)
