@@ -94,7 +94,7 @@ def ordered_terms(expr: sympy.Add) -> tuple[sympy.Expr, ...]:
 
     The same sort as sympy's (``Expr.as_ordered_terms`` with ``Expr.as_terms``, whose steps this
     follows), by the same keys, except that a term's numeric coefficient becomes a complex number
-    by ``float`` rather than by ``evalf`` (the same value, a third of the printing time)."""
+    by ``float`` rather than by ``evalf`` (the same value, without ``evalf``'s cost)."""
     if any(isinstance(term, (sympy.Number, sympy.NumberSymbol)) for term in expr.args):
         return tuple(expr.as_ordered_terms())  # where sympy has a special case (c1 + c2*x)
     key, reverse = sympy.Add._parse_order(None)
