@@ -17,6 +17,7 @@ from support import ROOT, assert_matches_single, assert_whole_objects, random_ar
 
 import rrpgen
 from rrpgen.cli import ProgressBar, main
+from rrpgen.backends.c import emit as emit_c
 from rrpgen.compiler import build, generate
 from rrpgen.frontends.spec import load_spec, parse_spec
 
@@ -140,6 +141,38 @@ def test_every_optimization_level_gives_the_same_bits(spec, options):
         assert results.keys() == reference.keys()
         for name, value in reference.items():
             assert np.array_equal(results[name], value, equal_nan=True), (level, name)
+
+
+@pytest.mark.parametrize("text, options, size", [
+    (None, {"regressor": True, "derivatives": True, "terms": True, "runtime": ("m2", "m3"), "optimize": 0}, 9),
+    pytest.param(random_arm(3, 4, "standard"), {"derivatives": True, "optimize": 2}, 30, marks=pytest.mark.slow),
+])
+def test_kernels_in_sections_give_the_same_bits(monkeypatch, tmp_path, text, options, size):
+    """A kernel split into sections (values passed on through the work array, its slots reused; sines
+    of temps checked in the last section) gives the results of the whole kernel bit for bit, NaNs
+    included, single calls, SIMD batches and threads."""
+    spec = RRP
+    if text:
+        spec = tmp_path / "arm.yaml"
+        spec.write_text(text)
+    reference = every_result(rrpgen.build(spec, **options), seed=5)
+    monkeypatch.setattr(emit_c, "SECTION_TEMPS", size)
+    kernels, sources = generate(spec, rrpgen.compiler.Options(**{k: v for k, v in options.items() if k != "optimize"}))
+    functions = {f.name: f for f in (emit_c._function(kernels, kernel) for kernel in kernels.kernels)}
+    C = next(kernel for kernel in kernels.kernels if kernel.name == "C")
+    assert len(functions["C"].sections) == -(-len(C.temps) // size) > 5 and not functions["C"].temps
+    small = min(kernels.kernels, key=lambda kernel: len(kernel.temps))
+    assert 0 < len(small.temps) <= size and functions[small.name].temps and not functions[small.name].sections
+    saves = [save for s in functions["C"].sections for _, _, save in s.temps if save]
+    assert 0 < functions["C"].work == len(set(saves)) < len(saves)
+    # Another name: the cache key and the module's name know rrpgen's files, not SECTION_TEMPS.
+    monkeypatch.setenv("RRPGEN_CACHE_DIR", str(tmp_path / "cache"))
+    module = rrpgen.build(spec, name="sectioned", **options)
+    assert "sectioned_C_section0_lanes(" in (Path(module.__file__).parent / "sectioned_simd.c").read_text()
+    results = every_result(module, seed=5)
+    assert results.keys() == reference.keys()
+    for key, value in reference.items():
+        assert np.array_equal(results[key], value, equal_nan=True), key
 
 
 def test_cli_optimization_level(tmp_path, capsys, monkeypatch):

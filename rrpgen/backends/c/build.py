@@ -24,9 +24,11 @@ from ...cache import cache_key, cached_object, store_object
 from ...errors import BuildError, UsageError
 from .emit import Sources, Unit
 
-COMPILE_FLAGS = ("-g0", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter")
-"""Flags for the extension besides the optimisation level: strict on our source; cffi's own wrapper
-has unused parameters."""
+COMPILE_FLAGS = ("-g0", "-std=c99", "-fno-tree-slp-vectorize", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter")
+"""Flags for the extension besides the optimisation level: strict on our source (cffi's own wrapper
+has unused parameters); no basic-block vectorizer, whose add-subtract pattern gcc 12 turns into fused
+multiply-adds (``vfmaddsub``) even with contraction off, so that the single-state kernels keep the
+portable C's results bit for bit (the Panda's kernels are 0.85 to 1.02 times as fast without it)."""
 
 FAST_MATH_FLAGS = ("-ffp-contract=fast",)
 """Flags of a ``fast_math`` build: multiplies and adds contracted into FMAs where the instruction set

@@ -8,7 +8,9 @@ temp names, kernels in a fixed order; the preamble names the spec's hash and the
 
 from __future__ import annotations
 
+import heapq
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import sympy
@@ -60,6 +62,25 @@ class Sources:
 
 
 @dataclass(frozen=True)
+class Section:
+    """A run of a long kernel's statements, compiled as a function of its own: a compiler's register
+    allocation takes time that grows faster than a function's length.  Values that later sections
+    read go through the kernel's work array ``w`` (``soa_w`` in a SIMD block), whose slots are
+    reused once their value is read for the last time."""
+
+    symbol: str
+    parameters: str  # the scalar function's parameter list, and its call's arguments
+    arguments: str
+    temps: tuple[tuple[str, str, str], ...]  # (name, expression, the work slot it is saved in or "")
+    results: tuple[tuple[int, str], ...]  # (output index, expression)
+    simd_parameters: str
+    simd_arguments: str
+    simd_temps: tuple[tuple[str, str, str], ...]
+    simd_results: tuple[tuple[int, str], ...]
+    simd_check: str  # the last section's: the block's check of each lane (see Function.simd_check)
+
+
+@dataclass(frozen=True)
 class Function:
     """What the templates need of one kernel: its C signature pieces and printed body."""
 
@@ -84,6 +105,8 @@ class Function:
     cost: float  # estimated ns per state in a SIMD batch (COST_MODEL), which sets the default threads
     angles: tuple[str, ...]  # the angles whose sines and cosines the scalar kernel computes together
     angle_slots: int  # their table's length, a multiple of ANGLE_LANES
+    sections: tuple[Section, ...]  # for a kernel of more than SECTION_TEMPS statements, its body; else ()
+    work: int  # slots of the sections' work array
 
     @property
     def docstring(self) -> str:
@@ -163,6 +186,13 @@ group is one unit whose compile is not mostly the headers': a group of ``k`` ope
 into ``min(UNIT_PARTS, ceil(k / UNIT_OPS))`` units."""
 
 
+SECTION_TEMPS = 2000
+"""Statements a kernel's function holds at most before its body is split into sections of about
+equal length, each a function of its own (``Section``).  Measured with gcc 12 at -O2 on TIAGo Dual's
+forward dynamics (15,984 statements): 58 s for the scalar function whole, 14 s in sections of 2,000
+or 1,000."""
+
+
 def emit(kernels: Kernels, text_hash: str) -> Sources:
     """Render the C header, the portable C source, its SIMD batches and the Python wrapper of
     ``kernels``, and the translation units of the extension: the kernels of each option group
@@ -213,26 +243,32 @@ def _parts(sizes: list[int], count: int) -> list[int]:
 
 def _function(kernels: Kernels, kernel: Kernel) -> Function:
     plain = KernelPrinter(kernels.input_names)
-    used = {name.split("[")[0] for e in [*(e for _, e in kernel.temps), *kernel.results]
-            for name in (kernels.input_names.get(s, "") for s in sympy.sympify(e).free_symbols) if name}
-    calls = {call.args[0] for e in [*(e for _, e in kernel.temps), *kernel.results]
-             for call in sympy.sympify(e).atoms(sympy.sin, sympy.cos)}
+    expressions = [sympy.sympify(e) for e in (*(e for _, e in kernel.temps), *kernel.results)]
+    frees = [e.free_symbols for e in expressions]
+    used = {name.split("[")[0] for free in frees for name in (kernels.input_names.get(s, "") for s in free) if name}
+    calls = {call.args[0] for e in expressions for call in e.atoms(sympy.sin, sympy.cos)}
     angles = sorted(calls, key=plain.doprint)
     table = tuple(angle for angle in angles if angle.free_symbols <= kernels.input_names.keys())
     table = table if len(table) >= ANGLE_TABLE else ()
-    printer = KernelPrinter(kernels.input_names, table)
-    temps = tuple((symbol.name, printer.doprint(expr)) for symbol, expr in kernel.temps)
-    results = tuple(printer.doprint(expr) for expr in kernel.results)
+    symbol = f"{kernels.name}_{kernel.name}"
     arrays = tuple(name for name in (*kernel.inputs, *("params",) * bool(kernels.runtime_names)) if name in used)
-    lane = LanePrinter(kernels.input_names, arrays)
     angle_names = {plain.doprint(angle) for angle in angles}
     finite = [symbol for symbol, name in sorted(kernels.input_names.items(), key=lambda item: _input_order(item[1]))
               if name.split("[")[0] in arrays and name not in angle_names]
-    check = ([f"fabs({lane.doprint(angle)})" for angle in angles]
-             + [f"0.0*({' + '.join(lane.doprint(x) for x in finite)})"] * bool(finite))
+
+    def check(lane: LanePrinter) -> str:
+        """Per lane: <= RRPGEN_TRIG_BOUND iff every input is finite and every sin/cos argument in range."""
+        terms = ([f"fabs({lane.doprint(angle)})" for angle in angles]
+                 + [f"0.0*({' + '.join(lane.doprint(x) for x in finite)})"] * bool(finite))
+        return " + ".join(terms) or "0.0"
+
+    sections, work = _sections(kernels, kernel, symbol, frees, table, arrays, angles, check)
+    printer = KernelPrinter(kernels.input_names, table)
+    lane = LanePrinter(kernels.input_names, arrays)
+    whole = not sections
     return Function(
         name=kernel.name,
-        symbol=f"{kernels.name}_{kernel.name}",
+        symbol=symbol,
         inputs=kernel.inputs,
         output=kernel.output,
         size=len(kernel.results),
@@ -240,19 +276,88 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
         parts=tuple(kernels.shape(kind) for kind in kernel.shape) if isinstance(kernel.shape, tuple) else (),
         doc=kernel.doc,
         unused=tuple(name for name in (*kernel.inputs, *("params",) * bool(kernels.runtime_names)) if name not in used),
-        temps=temps,
-        results=results,
+        temps=tuple((s.name, printer.doprint(e)) for s, e in kernel.temps) if whole else (),
+        results=tuple(printer.doprint(e) for e in kernel.results) if whole else (),
         ops=kernel.ops,
         runtime=bool(kernels.runtime_names),
         simd_inputs=arrays,
-        simd_temps=tuple((symbol.name, lane.doprint(expr)) for symbol, expr in kernel.temps),
-        simd_results=tuple(lane.doprint(expr) for expr in kernel.results),
-        simd_check=" + ".join(check) or "0.0",
-        simd_doubles=2 * len(results) + sum(len(kernels.runtime_names) if name == "params" else kernels.n for name in arrays),
-        cost=round(sum(c * x for c, x in zip(COST_MODEL, (kernel.ops, len(angles), len(results)))), 1),
+        simd_temps=tuple((s.name, lane.doprint(e)) for s, e in kernel.temps) if whole else (),
+        simd_results=tuple(lane.doprint(e) for e in kernel.results) if whole else (),
+        simd_check=check(lane) if whole else "",
+        simd_doubles=(2 * len(kernel.results) + work
+                      + sum(len(kernels.runtime_names) if name == "params" else kernels.n for name in arrays)),
+        cost=round(sum(c * x for c, x in zip(COST_MODEL, (kernel.ops, len(angles), len(kernel.results)))), 1),
         angles=tuple(plain.doprint(angle) for angle in table),
         angle_slots=-(-len(table) // ANGLE_LANES) * ANGLE_LANES,
+        sections=sections,
+        work=work,
     )
+
+
+def _sections(kernels: Kernels, kernel: Kernel, symbol: str, frees: list[set], table: tuple[sympy.Expr, ...],
+              arrays: tuple[str, ...], angles: list[sympy.Expr],
+              check: Callable[[LanePrinter], str]) -> tuple[tuple[Section, ...], int]:
+    """The sections of ``kernel``'s body (``SECTION_TEMPS`` statements at most, consecutive, of about
+    equal length; each result written by the section of its last temp, the SIMD block's ``check`` by
+    the last section) and the slots of their work array; ``()`` and 0 for a kernel of at most
+    ``SECTION_TEMPS`` statements.  ``frees`` holds the free symbols of each statement, then of each
+    result; ``table`` the angles of the scalar kernel's sine and cosine table; ``arrays`` the inputs
+    the SIMD block transposes; ``angles`` every sin/cos argument."""
+    count = math.ceil(len(kernel.temps) / SECTION_TEMPS)
+    if count <= 1:
+        return (), 0
+    home = {temp: index * count // len(kernel.temps) for index, (temp, _) in enumerate(kernel.temps)}
+    result_frees = frees[len(kernel.temps):]
+    writer = [max((home[s] for s in free if s in home), default=0) for free in result_frees]
+    last: dict[sympy.Symbol, int] = {}  # the last section that reads a temp of an earlier one
+    for section, free in [*((home[t], f) for (t, _), f in zip(kernel.temps, frees)), *zip(writer, result_frees),
+                          *((count - 1, angle.free_symbols) for angle in angles)]:
+        for s in free:
+            if s in home and home[s] < section:
+                last[s] = max(last.get(s, 0), section)
+    slots: dict[sympy.Symbol, int] = {}
+    work = 0
+    free_slots: list[int] = []
+    busy: list[tuple[int, int]] = []  # (last section reading it, slot)
+    for temp, _ in kernel.temps:
+        while busy and busy[0][0] < home[temp]:
+            heapq.heappush(free_slots, heapq.heappop(busy)[1])
+        if temp in last:
+            slots[temp] = heapq.heappop(free_slots) if free_slots else work
+            work = max(work, slots[temp] + 1)
+            heapq.heappush(busy, (last[temp], slots[temp]))
+    lanes = f"{symbol.upper()}_LANES"
+    inputs = (*kernel.inputs, *("params",) * bool(kernels.runtime_names))
+    sections = []
+    for section in range(count):
+        names = kernels.input_names | {s: f"w[{slot}]" for s, slot in slots.items() if home[s] < section}
+        printer, lane = KernelPrinter(names, table), LanePrinter(names, (*arrays, "w"))
+        statements = [(t, e) for t, e in kernel.temps if home[t] == section]
+        temps = tuple((t.name, printer.doprint(e), f"w[{slots[t]}]" if t in slots else "") for t, e in statements)
+        simd_temps = tuple((t.name, lane.doprint(e), f"soa_w[{slots[t]}][l]" if t in slots else "") for t, e in statements)
+        written = [(index, e) for index, (e, k) in enumerate(zip(kernel.results, writer)) if k == section]
+        results = tuple((index, printer.doprint(e)) for index, e in written)
+        simd_results = tuple((index, lane.doprint(e)) for index, e in written)
+        simd_check = check(lane) if section == count - 1 else ""  # printed before the parameters are listed
+        saves = "w" if any(save for _, _, save in temps) else ""
+        scalar = [name for name in (*inputs, "sine", "cosine") if name in printer.printed]
+        scalar += [*("w",) * bool(saves or "w" in printer.printed), *(kernel.output,) * bool(results)]
+        vector = [f"soa_{name}" for name in (*arrays, "w") if f"soa_{name}" in lane.printed or name == saves]
+        vector += [f"soa_{kernel.output}"] * bool(results) + ["check"] * (section == count - 1)
+        sections.append(Section(
+            symbol=f"{symbol}_section{section}",
+            parameters=", ".join(f"const double *{name}" if name in (*inputs, "sine", "cosine") else f"double *{name}"
+                                 for name in scalar),
+            arguments=", ".join(scalar),
+            temps=temps,
+            results=results,
+            simd_parameters=", ".join(f"double (*{name})[{lanes}]" if name != "check" else "double *check" for name in vector),
+            simd_arguments=", ".join(vector),
+            simd_temps=simd_temps,
+            simd_results=simd_results,
+            simd_check=simd_check,
+        ))
+    return tuple(sections), work
 
 
 def _input_order(name: str) -> tuple[str, int]:

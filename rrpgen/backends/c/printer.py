@@ -19,20 +19,32 @@ def literal(value: float) -> str:
 class KernelPrinter(ArithmeticPrinting, C99CodePrinter):
     """C99 for kernel expressions: inputs as array elements, exact float literals, powers as products;
     the sine and cosine of the k-th of ``angles`` as ``sine[k]`` and ``cosine[k]`` (the kernel's
-    table of them, computed together)."""
+    table of them, computed together).  ``printed`` collects the arrays it has printed elements of."""
 
     def __init__(self, names: dict[sympy.Symbol, str], angles: tuple[sympy.Expr, ...] = ()):
         super().__init__({"strict": False})
         self.names = names
         self.angles = {angle: k for k, angle in enumerate(angles)}
+        self.printed: set[str] = set()
+
+    def _print_Symbol(self, expr: sympy.Symbol) -> str:
+        text = super()._print_Symbol(expr)
+        self.printed.add(text.partition("[")[0])
+        return text
 
     def _print_sin(self, expr: sympy.sin) -> str:
         k = self.angles.get(expr.args[0])
-        return f"sine[{k}]" if k is not None else f"sin({self._print(expr.args[0])})"
+        if k is None:
+            return f"sin({self._print(expr.args[0])})"
+        self.printed.add("sine")
+        return f"sine[{k}]"
 
     def _print_cos(self, expr: sympy.cos) -> str:
         k = self.angles.get(expr.args[0])
-        return f"cosine[{k}]" if k is not None else f"cos({self._print(expr.args[0])})"
+        if k is None:
+            return f"cos({self._print(expr.args[0])})"
+        self.printed.add("cosine")
+        return f"cosine[{k}]"
 
     @staticmethod
     def literal(value: float) -> str:
