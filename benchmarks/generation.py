@@ -82,7 +82,8 @@ _TOKEN = re.compile(
     r"|(?P<punct>[()\[\],])"
     r")"
 )
-_FUNCTION = re.compile(r"^void\s+(\w+)\s*\(([^)]*)\)\s*\{(.*?)^\}", re.S | re.M)
+_FUNCTION = re.compile(r"^(?:static RRPGEN_NOINLINE )?void\s+(\w+)\s*\(([^)]*)\)\s*\{(.*?)^\}", re.S | re.M)
+_SECTION_CALL = re.compile(r"\w+_section\d+\([\w, ]*\)")
 _ANGLE_TABLE = re.compile(r"double angle\[\d+\], sine\[\d+\], cosine\[\d+\];.*?cosine\[k\] = cos\(angle\[k\]\);\s*\}\s*\}",
                           re.S)
 """A kernel's table of sines and cosines, computed together at its top; each ``sine[k]`` and
@@ -123,18 +124,22 @@ def count_expression(text: str) -> int:
 
 
 def count_c_ops(c_source: str) -> dict[str, int]:
-    """Ops of every non-batch function in a generated C file, keyed by C symbol."""
-    counts: dict[str, int] = {}
+    """Ops of every non-batch function in a generated C file, keyed by C symbol; a long kernel's
+    sections (``<symbol>_section<k>``) count as part of their kernel."""
+    bodies: dict[str, str] = {}
     for match in _FUNCTION.finditer(c_source):
         symbol, body = match.group(1), match.group(3)
-        if symbol.endswith("_batch"):
-            continue
+        if not symbol.endswith("_batch"):
+            kernel = re.sub(r"_section\d+$", "", symbol)
+            bodies[kernel] = bodies.get(kernel, "") + ";" + body
+    counts: dict[str, int] = {}
+    for symbol, body in bodies.items():
         body = re.sub(r"/\*.*?\*/", "", body, flags=re.S)
         body, tables = _ANGLE_TABLE.subn("", body)
         total = len(set(re.findall(r"\b(?:sine|cosine)\[\d+\]", body))) if tables else 0
         for statement in body.split(";"):
             statement = statement.strip()
-            if not statement or statement.startswith("(void)"):
+            if not statement or statement.startswith(("(void)", "double w[")) or _SECTION_CALL.fullmatch(statement):
                 continue
             if "=" not in statement:
                 raise ValueError(f"unexpected statement in {symbol}: {statement[:60]!r}")

@@ -128,9 +128,9 @@ def _compile(sources: Sources, package: Path, work: Path, counts: list[tuple[int
              progress: Progress | None, flags: list[str]) -> None:
     """One extension: the cffi module, which also holds the fast path's ``PyInit`` (see ``__init__.py``).
 
-    The translation units (the kernels of each option group, with their SIMD batches where the
-    compiler takes ``SIMD_FLAGS``; then the fast path) come from the object cache or are compiled,
-    in parallel, one process a core; then cffi compiles its module and links them in."""
+    Its translation units (the kernels of each option group, with their SIMD batches where the
+    compiler takes ``SIMD_FLAGS``; the fast path; cffi's wrapper of the header's functions) come
+    from the object cache or are compiled, in parallel, one process a core; then they are linked."""
     import cffi
 
     package.mkdir(parents=True)
@@ -139,15 +139,29 @@ def _compile(sources: Sources, package: Path, work: Path, counts: list[tuple[int
     work.mkdir()
     try:
         with _quiet():
-            objects = compile_units(sources.name, list(sources.units), flags, work, counts, progress)
             ffi = cffi.FFI()
             ffi.cdef(sources.cdef)
-            ffi.set_source(sources.extension, f'#include "{sources.name}.h"', include_dirs=[str(package)],
-                           extra_compile_args=flags, extra_objects=[str(path) for path in objects], libraries=["m"])
-            library = ffi.compile(tmpdir=str(work), verbose=False)
+            ffi.set_source(sources.extension, f'#include "{sources.name}.h"')
+            wrapper = work / f"{sources.extension}.c"
+            ffi.emit_c_code(str(wrapper))
+            units = [*sources.units, Unit(wrapper.name, wrapper.read_text(encoding="utf-8"), sources.files[f"{sources.name}.h"])]
+            objects = compile_units(sources.name, units, flags, work, counts, progress)
+            library = package / f"{sources.extension}{sysconfig.get_config_var('EXT_SUFFIX') or '.so'}"
+            _c_compiler().link_shared_object([str(path) for path in objects], str(library), libraries=["m"],
+                                             target_lang="c")
     except Exception as error:  # distutils raises several unrelated types
         raise BuildError(f"C build of {sources.name} failed: {_first_line(error)}") from error
-    shutil.copy2(library, package / Path(library).name)
+
+
+def _c_compiler():
+    """distutils' C compiler with the interpreter's configuration: what builds extensions."""
+    import setuptools  # noqa: F401  (before distutils: its distutils, on every Python)
+    from distutils.ccompiler import new_compiler
+    from distutils.sysconfig import customize_compiler
+
+    compiler = new_compiler()
+    customize_compiler(compiler)
+    return compiler
 
 
 def compile_units(name: str, units: list[Unit], flags: list[str], work: Path, counts: list[tuple[int, int]],
@@ -156,14 +170,11 @@ def compile_units(name: str, units: list[Unit], flags: list[str], work: Path, co
     it holds them, else compiled as the extension's own sources would be (distutils' compiler with
     the interpreter's configuration), as many at once as this process may use cores, and kept.
     Appends (units compiled, units in all) to ``counts``; tells ``progress`` of each unit compiled."""
-    from distutils.ccompiler import new_compiler
-    from distutils.sysconfig import customize_compiler, get_python_inc
+    from distutils.sysconfig import get_python_inc
 
     import numpy
-    import setuptools  # noqa: F401  (before distutils: its distutils, on every Python)
 
-    compiler = new_compiler()
-    customize_compiler(compiler)
+    compiler = _c_compiler()
     setup = (*toolchain(), *flags, *compiler.compiler_so)
     simd = SIMD_FLAGS[0] in flags
     keys = [cache_key(*setup, unit.filename, unit.header, unit.source(simd)) for unit in units]
