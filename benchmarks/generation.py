@@ -330,7 +330,7 @@ def report(results: dict[str, list[dict]], repeat: int) -> str:
         rows.append(["Panda C ops", "issue target", f"<= {TARGETS['panda_C_ops']}", str(r["ops"]["C"]),
                      "met" if r["ops"]["C"] <= TARGETS["panda_C_ops"] else "NOT met"])
     else:
-        rows.append(["Panda", "SymPyBotics / issue targets", "-", "no Panda spec", "-"])
+        rows.append(["Panda", "SymPyBotics / issue targets", "-", "not built in this run (--arms panda)", "-"])
     if "puma560" in results:
         runs = results["puma560"]
         r = runs[0]
@@ -341,7 +341,7 @@ def report(results: dict[str, list[dict]], repeat: int) -> str:
         rows.append(["PUMA 560 generation time", "naive sympy Lagrange + cse", f"~{seconds:.0f} s",
                      f"{total:.2f} s (all kernels, compiled)", f"{total / seconds:.2f}"])
     else:
-        rows.append(["PUMA 560", "naive sympy Lagrange", "~45 s, 10491 ops", "no PUMA spec (examples/puma560.yaml missing)", "-"])
+        rows.append(["PUMA 560", "naive sympy Lagrange", "~45 s, 10491 ops", "not built in this run (--arms puma560)", "-"])
     out.append(table(headers, rows))
     out.append("\nPeer figures were measured elsewhere on a similar 2-core machine: compare orders of magnitude, "
                "not digits.  rrpgen's time includes the C compile and the import; the peers' do not.")

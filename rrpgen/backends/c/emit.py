@@ -253,7 +253,7 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
     symbol = f"{kernels.name}_{kernel.name}"
     arrays = tuple(name for name in (*kernel.inputs, *("params",) * bool(kernels.runtime_names)) if name in used)
     angle_names = {plain.doprint(angle) for angle in angles}
-    finite = [symbol for symbol, name in sorted(kernels.input_names.items(), key=lambda item: _input_order(item[1]))
+    finite = [s for s, name in sorted(kernels.input_names.items(), key=lambda item: _input_order(item[1]))
               if name.split("[")[0] in arrays and name not in angle_names]
 
     def check(lane: LanePrinter) -> str:
