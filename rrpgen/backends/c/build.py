@@ -28,7 +28,7 @@ COMPILE_FLAGS = ("-g0", "-std=c99", "-fno-tree-slp-vectorize", "-Wall", "-Wextra
 """Flags for the extension besides the optimisation level: strict on our source (cffi's own wrapper
 has unused parameters); no basic-block vectorizer, whose add-subtract pattern gcc 12 turns into fused
 multiply-adds (``vfmaddsub``) even with contraction off, so that the single-state kernels keep the
-portable C's results bit for bit (the Panda's kernels are 0.85 to 1.02 times as fast without it)."""
+portable C's results bit for bit (a kernel then takes 0.85 to 1.16 times as long: docs/performance.md)."""
 
 FAST_MATH_FLAGS = ("-ffp-contract=fast",)
 """Flags of a ``fast_math`` build: multiplies and adds contracted into FMAs where the instruction set

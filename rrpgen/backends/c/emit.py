@@ -323,27 +323,35 @@ def _sections(kernels: Kernels, kernel: Kernel, symbol: str, frees: list[set], t
         while busy and busy[0][0] < home[temp]:
             heapq.heappush(free_slots, heapq.heappop(busy)[1])
         if temp in last:
-            slots[temp] = heapq.heappop(free_slots) if free_slots else work
-            work = max(work, slots[temp] + 1)
+            if free_slots:
+                slots[temp] = heapq.heappop(free_slots)
+            else:
+                slots[temp], work = work, work + 1
             heapq.heappush(busy, (last[temp], slots[temp]))
     lanes = f"{symbol.upper()}_LANES"
     inputs = (*kernel.inputs, *("params",) * bool(kernels.runtime_names))
+    statements: list[list[tuple[sympy.Symbol, sympy.Expr]]] = [[] for _ in range(count)]
+    for temp, expr in kernel.temps:
+        statements[home[temp]].append((temp, expr))
+    written: list[list[tuple[int, sympy.Expr]]] = [[] for _ in range(count)]
+    for index, (expr, section) in enumerate(zip(kernel.results, writer)):
+        written[section].append((index, expr))
     sections = []
     for section in range(count):
         names = kernels.input_names | {s: f"w[{slot}]" for s, slot in slots.items() if home[s] < section}
         printer, lane = KernelPrinter(names, table), LanePrinter(names, (*arrays, "w"))
-        statements = [(t, e) for t, e in kernel.temps if home[t] == section]
-        temps = tuple((t.name, printer.doprint(e), f"w[{slots[t]}]" if t in slots else "") for t, e in statements)
-        simd_temps = tuple((t.name, lane.doprint(e), f"soa_w[{slots[t]}][l]" if t in slots else "") for t, e in statements)
-        written = [(index, e) for index, (e, k) in enumerate(zip(kernel.results, writer)) if k == section]
-        results = tuple((index, printer.doprint(e)) for index, e in written)
-        simd_results = tuple((index, lane.doprint(e)) for index, e in written)
+        temps = tuple((t.name, printer.doprint(e), f"w[{slots[t]}]" if t in slots else "") for t, e in statements[section])
+        simd_temps = tuple((t.name, lane.doprint(e), f"soa_w[{slots[t]}][l]" if t in slots else "")
+                           for t, e in statements[section])
+        results = tuple((index, printer.doprint(e)) for index, e in written[section])
+        simd_results = tuple((index, lane.doprint(e)) for index, e in written[section])
         simd_check = check(lane) if section == count - 1 else ""  # printed before the parameters are listed
-        saves = "w" if any(save for _, _, save in temps) else ""
+        saves = any(save for _, _, save in temps)
         scalar = [name for name in (*inputs, "sine", "cosine") if name in printer.printed]
-        scalar += [*("w",) * bool(saves or "w" in printer.printed), *(kernel.output,) * bool(results)]
-        vector = [f"soa_{name}" for name in (*arrays, "w") if f"soa_{name}" in lane.printed or name == saves]
-        vector += [f"soa_{kernel.output}"] * bool(results) + ["check"] * (section == count - 1)
+        scalar += ["w"] * (saves or "w" in printer.printed) + [kernel.output] * bool(results)
+        vector = [f"soa_{name}" for name in arrays if f"soa_{name}" in lane.printed]
+        vector += ["soa_w"] * (saves or "soa_w" in lane.printed) + [f"soa_{kernel.output}"] * bool(results)
+        vector += ["check"] * (section == count - 1)
         sections.append(Section(
             symbol=f"{symbol}_section{section}",
             parameters=", ".join(f"const double *{name}" if name in (*inputs, "sine", "cosine") else f"double *{name}"
