@@ -50,7 +50,7 @@ def split_mul(expr: Expr) -> tuple[Expr, list[Expr], list[Expr]]:
     for factor in sympy.Mul.make_args(rest):
         if factor.is_Pow and factor.exp.is_Number and factor.exp < 0:
             denominator.append(factor.base ** (-factor.exp))
-        elif factor != 1:
+        elif not (factor.is_Number and factor == 1):
             numerator.append(factor)
     return coefficient, numerator, denominator
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import jinja2
 import sympy
 from sympy.core.exprtools import decompose_power
-from sympy.printing.precedence import PRECEDENCE
+from sympy.printing.precedence import PRECEDENCE, PRECEDENCE_FUNCTIONS, precedence
 
 from .._version import __version__
 from ..arithmetic import split_mul
@@ -35,6 +35,36 @@ class ArithmeticPrinting:
     literal: Callable[[float], str]
     sqrt = "sqrt"
     power = "pow"
+
+    def doprint(self, expr: sympy.Expr, assign_to=None) -> str:
+        """``expr`` printed as one expression: sympy's ``CodePrinter.doprint`` without its steps for
+        assignments, comments and code blocks, which kernel expressions never need (it refuses what
+        the printer cannot print instead of commenting on it)."""
+        if assign_to is not None:
+            raise TypeError("kernel printers print expressions, not assignments")
+        self._not_supported, self._number_symbols = set(), set()
+        text = self._print(expr)
+        if self._not_supported or self._number_symbols:
+            raise TypeError(f"cannot print {sorted(map(str, self._not_supported | self._number_symbols))}")
+        return text
+
+    def _print(self, expr, **kwargs) -> str:
+        """sympy's ``Printer._print``, its method found once per type of expression: the first
+        ``_print_<class>`` along the type's MRO (sympy's search), or sympy's own dispatch for a type
+        that prints itself or is a function (whose MRO sympy searches differently)."""
+        kind = type(expr)
+        method = _DISPATCH.get((type(self), kind))
+        if method is None:
+            method = _dispatch(type(self), kind)
+        return method(self, expr, **kwargs)
+
+    def parenthesize(self, item, level: int, strict: bool = False) -> str:
+        """``item`` printed, in parentheses if it binds no more tightly than ``level`` (more loosely
+        if ``strict``): sympy's ``StrPrinter.parenthesize`` with ``fixed_precedence``."""
+        rank = fixed_precedence(item)
+        if rank < level or (not strict and rank <= level):
+            return f"({self._print(item)})"
+        return self._print(item)
 
     def _print_Symbol(self, expr: sympy.Symbol) -> str:
         return self.names.get(expr, expr.name)
@@ -78,13 +108,54 @@ class ArithmeticPrinting:
         coefficient, numerator, denominator = split_mul(expr)
         mul = PRECEDENCE["Mul"]  # a factor that binds more loosely (a sum) is parenthesized; the sign is the coefficient's
         factors = [self.parenthesize(f, mul) for f in numerator]
-        if abs(coefficient) != 1 or not factors:
+        negative, scaled = coefficient_form(coefficient)
+        if scaled or not factors:
             factors.insert(0, self.literal(abs(float(coefficient))))
         text = "*".join(factors)
         if denominator:
             below = "*".join(self.parenthesize(f, mul) for f in denominator)
             text += f"/{below}" if len(denominator) == 1 and not denominator[0].is_Pow else f"/({below})"
-        return f"-{text}" if coefficient < 0 else text
+        return f"-{text}" if negative else text
+
+
+@functools.lru_cache(maxsize=1 << 12)
+def coefficient_form(coefficient: sympy.Number) -> tuple[bool, bool]:
+    """Whether a product's numeric coefficient is negative and whether its magnitude is other than 1
+    (then it is written out), by sympy's comparisons, once per coefficient."""
+    return bool(coefficient < 0), bool(abs(coefficient) != 1)
+
+
+_PRECEDENCE: dict[type, int | None] = {}
+"""The precedence of each type of expression whose precedence its type fixes; None for the types
+whose precedence depends on the value (a negative number or product binds as a sum)."""
+
+
+def fixed_precedence(item) -> int:
+    """sympy's ``precedence(item)``, found once per type where the type alone decides it."""
+    kind = type(item)
+    if kind not in _PRECEDENCE:
+        dynamic = hasattr(item, "precedence") or any(cls.__name__ in PRECEDENCE_FUNCTIONS for cls in kind.__mro__)
+        _PRECEDENCE[kind] = None if dynamic else precedence(item)
+    rank = _PRECEDENCE[kind]
+    return precedence(item) if rank is None else rank
+
+
+_DISPATCH: dict[tuple[type, type], Callable] = {}
+"""(printer class, expression type) → the function that prints it (``ArithmeticPrinting._print``)."""
+
+
+def _dispatch(printer: type, kind: type) -> Callable:
+    """The function that ``printer`` prints an expression of type ``kind`` with, recorded in ``_DISPATCH``."""
+    method = None
+    if not (getattr(printer, "printmethod", None) and hasattr(kind, printer.printmethod)) \
+            and not issubclass(kind, sympy.Function):
+        method = next((getattr(printer, f"_print_{cls.__name__}") for cls in kind.__mro__
+                       if hasattr(printer, f"_print_{cls.__name__}")), None)
+    if method is None:
+        def method(self, expr, **kwargs):
+            return super(ArithmeticPrinting, self)._print(expr, **kwargs)
+    _DISPATCH[printer, kind] = method
+    return method
 
 
 @functools.lru_cache(maxsize=1 << 16)
@@ -138,9 +209,11 @@ def template_root() -> Path:
     return installed if installed.is_dir() else Path(__file__).resolve().parents[2] / "templates"
 
 
+@functools.cache
 def templates(folder: str) -> jinja2.Environment:
     """The templates of one back end (``templates/<folder>/``): strict about undefined names, no
-    escaping, block tags taking their own lines."""
+    escaping, block tags taking their own lines; one environment a process, so that each template
+    is compiled once."""
     source = template_root() / folder
     return jinja2.Environment(
         loader=jinja2.FunctionLoader(lambda name: (source / name).read_text(encoding="utf-8")),
