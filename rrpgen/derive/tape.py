@@ -29,6 +29,7 @@ class Tape:
         self.definitions: dict[sympy.Symbol, Expr] = {}
         self.free: dict[sympy.Symbol, set[sympy.Symbol]] = {}  # each definition's free symbols
         self._symbol_of: dict[tuple, sympy.Symbol] = {}
+        self._unshared: dict[sympy.Symbol, int] = {}  # each temp's operations written out in full
 
     def let(self, expr: Expr) -> Expr:
         """A temp (or atom) equal to ``expr``; composite expressions are recorded once, and the
@@ -98,13 +99,19 @@ class Tape:
 
     def unshared_ops(self, exprs: Sequence[Expr]) -> list[int]:
         """Operations of each expression if every temp were written out in full at each use."""
-        size: dict[sympy.Symbol, int] = {}
+        size = self._unshared
 
         def written(expr: Expr) -> int:
-            return count_ops(expr) + sum(size.get(node, 0) for node in sympy.preorder_traversal(expr))
+            total, stack = count_ops(expr), [expr]
+            while stack:
+                node = stack.pop()
+                total += size.get(node, 0) if node.is_Symbol else 0
+                stack.extend(node.args)
+            return total
 
         for symbol in self.dependencies(exprs):
-            size[symbol] = written(self.definitions[symbol])
+            if symbol not in size:
+                size[symbol] = written(self.definitions[symbol])
         return [written(sympy.sympify(e)) for e in exprs]
 
     def inline(self, expr: Expr) -> Expr:
