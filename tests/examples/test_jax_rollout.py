@@ -47,21 +47,23 @@ def test_the_scan_is_the_compiled_module_stepped_in_numpy(panda):
 
 def test_the_gradient_of_the_loss_matches_finite_differences(panda):
     """Forward mode through the whole rollout, one gain at a time: a jitted ``jax.jvp`` (what
-    ``jax.jacfwd`` maps over the 14 gains) compiled once, against central differences of the loss."""
+    ``jax.jacfwd`` maps over the 14 gains) compiled once, against central differences of the loss
+    (the loss values are the same function's primal outputs)."""
     kp, kd = EXAMPLE["nominal_gains"](panda)
     q0, qd0 = EXAMPLE["start_states"](4, seed=5)
 
     def loss(gains):
         return EXAMPLE["loss"](panda, gains, q0, qd0, STEPS, DT)
 
-    derivative = jax.jit(lambda gains, tangent: jax.jvp(loss, (gains,), (tangent,))[1])
-    value = jax.jit(loss)
+    value_and_derivative = jax.jit(lambda gains, tangent: jax.jvp(loss, (gains,), (tangent,)))
     for part in (0, 1):
         for joint in (0, 3, 6):
             unit = [np.zeros(7), np.zeros(7)]
             unit[part][joint] = 1.0
             step = 1e-4 * (kp, kd)[part][joint]
-            up = [g + step * u for g, u in zip((kp, kd), unit)]
-            down = [g - step * u for g, u in zip((kp, kd), unit)]
-            central = (float(value(tuple(up))) - float(value(tuple(down)))) / (2 * step)
-            assert float(derivative((kp, kd), tuple(unit))) == pytest.approx(central, rel=1e-4, abs=1e-12)
+            up, down = ([g + sign * step * u for g, u in zip((kp, kd), unit)] for sign in (1, -1))
+            central = (float(value_and_derivative(tuple(up), tuple(unit))[0])
+                       - float(value_and_derivative(tuple(down), tuple(unit))[0])) / (2 * step)
+            derivative = float(value_and_derivative((kp, kd), tuple(unit))[1])
+            assert derivative == pytest.approx(central, rel=1e-4, abs=1e-12)
+            assert abs(derivative) > 1e-8  # each of these gains moves the tool
