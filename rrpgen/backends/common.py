@@ -108,9 +108,9 @@ class ArithmeticPrinting:
         coefficient, numerator, denominator = split_mul(expr)
         mul = PRECEDENCE["Mul"]  # a factor that binds more loosely (a sum) is parenthesized; the sign is the coefficient's
         factors = [self.parenthesize(f, mul) for f in numerator]
-        negative, scaled = coefficient_form(coefficient)
+        negative, scaled, magnitude = coefficient_form(coefficient)
         if scaled or not factors:
-            factors.insert(0, self.literal(abs(float(coefficient))))
+            factors.insert(0, self.literal(magnitude))
         text = "*".join(factors)
         if denominator:
             below = "*".join(self.parenthesize(f, mul) for f in denominator)
@@ -119,10 +119,11 @@ class ArithmeticPrinting:
 
 
 @functools.lru_cache(maxsize=1 << 12)
-def coefficient_form(coefficient: sympy.Number) -> tuple[bool, bool]:
-    """Whether a product's numeric coefficient is negative and whether its magnitude is other than 1
-    (then it is written out), by sympy's comparisons, once per coefficient."""
-    return bool(coefficient < 0), bool(abs(coefficient) != 1)
+def coefficient_form(coefficient: sympy.Number) -> tuple[bool, bool, float]:
+    """Whether a product's numeric coefficient is negative, whether its magnitude is other than 1
+    (then it is written out), by sympy's comparisons, and the magnitude as a float; once per
+    coefficient."""
+    return bool(coefficient < 0), bool(abs(coefficient) != 1), abs(float(coefficient))
 
 
 _PRECEDENCE: dict[type, int | None] = {}

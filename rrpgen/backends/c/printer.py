@@ -24,13 +24,16 @@ class KernelPrinter(ArithmeticPrinting, C99CodePrinter):
     def __init__(self, names: dict[sympy.Symbol, str], angles: tuple[sympy.Expr, ...] = ()):
         super().__init__({"strict": False})
         self.names = names
+        self.arrays = {symbol: name.partition("[")[0] for symbol, name in names.items()}
         self.angles = {angle: k for k, angle in enumerate(angles)}
         self.printed: set[str] = set()
 
     def _print_Symbol(self, expr: sympy.Symbol) -> str:
-        text = super()._print_Symbol(expr)
-        self.printed.add(text.partition("[")[0])
-        return text
+        array = self.arrays.get(expr)
+        if array is None:  # a temp of the kernel
+            return expr.name
+        self.printed.add(array)
+        return self.names[expr]
 
     def _print_sin(self, expr: sympy.sin) -> str:
         k = self.angles.get(expr.args[0])
