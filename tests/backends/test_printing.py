@@ -59,7 +59,7 @@ PRINTERS = {
 def test_each_printer_prints_what_sympys_dispatch_prints(monkeypatch, printer):
     """The same text, node for node, as with sympy's ``Printer._print`` (the MRO searched at every
     node) and ``StrPrinter.parenthesize`` in their place; the C printers record the same arrays."""
-    exprs = expressions(300, seed=len(printer))
+    exprs = expressions(300, seed=1)
     fast = PRINTERS[printer]()
     texts = [fast.doprint(expr) for expr in exprs]
     monkeypatch.setattr(ArithmeticPrinting, "_print", lambda self, expr, **kwargs: Printer._print(self, expr, **kwargs))
