@@ -188,7 +188,12 @@ def main() -> None:
     work = args.work.resolve()
     work.mkdir(parents=True, exist_ok=True)
     flags = shlex.split(args.flags)
-    n, locked, frame = rrpgen_sources(without_friction(args.urdf.resolve(), work), args.tip, work)
+    from rrpgen.errors import RrpgenError
+
+    try:
+        n, locked, frame = rrpgen_sources(without_friction(args.urdf.resolve(), work), args.tip, work)
+    except (OSError, ElementTree.ParseError, RrpgenError) as error:
+        sys.exit(f"vs_codegen: {args.urdf}: {error}")
     kernels = [0, 2] if args.quick else list(range(KERNELS))
     generators, bench = compile_programs(prefix, work, flags, kernels)
     states = 10 if args.quick else args.states
