@@ -2,22 +2,22 @@
 //
 // One source, two programs (run.py builds and runs both):
 //
-// - compiled with -DGENERATE (at -O1: it runs once), `generate` traces each kernel's Pinocchio
-//   algorithm with CppAD over CppAD::cg::CG<double>, optimises the tape, and has CppADCodeGen write
-//   its C and compile it (with FLAGS) into FOLDER/cg_f<k>.so, one library a kernel (those of SELECTED), the way
-//   Pinocchio's own CodeGenBase makes its code-generated functions;
-// - compiled plainly (with FLAGS), `bench` loads those libraries, links rrpgen's C for the same
-//   robot (functions robot_M, ...), runs Pinocchio's algorithms natively, compares the three at 20
-//   random states and times one call of each (medians of 15 interleaved rounds, each a loop over
-//   the states).
-//   It prints one line a kernel:
+// - compiled with -DGENERATE -DSELECTED=<bits> (at -O0: it runs once), a generator traces the
+//   Pinocchio algorithm of each selected kernel with CppAD over CppAD::cg::CG<double>, optimises the
+//   tape, and has CppADCodeGen write its C and compile it (with FLAGS) into FOLDER/cg_f<k>.so, the
+//   way Pinocchio's own CodeGenBase makes its code-generated functions;
+// - compiled with FLAGS, `bench` loads those libraries, links rrpgen's C for the same robot
+//   (functions robot_M, ...), runs Pinocchio's algorithms natively, compares the three at 20 random
+//   states and times one call of each (medians of 15 interleaved rounds, each a loop over the
+//   states).  It prints one line a kernel:
 //
 //     kernel <name> <native s> <codegen s> <rrpgen s> <max |codegen - native|> <max |rrpgen - native|>
 //
 // Arguments of both: MODEL (Pinocchio's model, saveToText), FRAME (the Jacobian's frame), FOLDER,
 // CC and FLAGS (how CppADCodeGen compiles), STATES (how many) and KERNELS (to time: comma-separated
-// positions of the add() calls in main, or all).  Inputs and outputs are flat arrays, as rrpgen's C takes them: the code-generated
-// functions read X = [q; v; a or tau] and write the upper triangle of a symmetric result.
+// positions of the add() calls in main).  Inputs and outputs are flat arrays, as rrpgen's C takes
+// them: the code-generated functions read X = [q; v; a or tau] and write the upper triangle of a
+// symmetric result.
 
 #ifdef GENERATE
 #include <pinocchio/codegen/cppadcg.hpp>  // first: it turns on Pinocchio's CppADCodeGen scalar support
@@ -41,6 +41,7 @@
 #include <functional>
 #include <memory>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -228,11 +229,10 @@ void from_upper(const double * upper, Eigen::Index n, double * out)
 template<typename Matrix>
 void upper_to_full(const Eigen::MatrixBase<Matrix> & matrix, double * out)
 {
-  std::vector<double> upper;
-  for (Eigen::Index i = 0; i < matrix.rows(); ++i)
-    for (Eigen::Index j = i; j < matrix.cols(); ++j)
-      upper.push_back(matrix(i, j));
-  from_upper(upper.data(), matrix.rows(), out);
+  const Eigen::Index n = matrix.rows();
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = i; j < n; ++j)
+      out[i * n + j] = out[j * n + i] = matrix(i, j);
 }
 
 int main(int argc, char ** argv)
@@ -244,15 +244,9 @@ int main(int argc, char ** argv)
   }
   const std::string model_file = argv[1], frame = argv[2], folder = argv[3], cc = argv[4];
   std::vector<std::string> flags;
-  for (const char * p = argv[5]; *p;)
-  {
-    const char * end = p;
-    while (*end && *end != ' ')
-      ++end;
-    if (end > p)
-      flags.emplace_back(p, end);
-    p = *end ? end + 1 : end;
-  }
+  std::istringstream words(argv[5]);
+  for (std::string flag; words >> flag;)
+    flags.push_back(flag);
   const std::size_t count = std::stoul(argv[6]);
   const std::string selected = "," + std::string(argv[7]) + ",";
 
@@ -303,7 +297,7 @@ int main(int argc, char ** argv)
     kernels.push_back({name, inputs, outputs, outputs == triangle, {}, native, native_read, rrpgen});
 #else
     (void)trace;
-    if (selected != ",all," && selected.find("," + std::to_string(position - 1) + ",") == std::string::npos)
+    if (selected.find("," + std::to_string(position - 1) + ",") == std::string::npos)
       return;
     kernels.push_back({name, inputs, outputs, outputs == triangle, load(folder, function), native, native_read, rrpgen});
 #endif

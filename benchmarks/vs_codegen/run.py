@@ -1,21 +1,23 @@
-"""rrpgen's C kernels against Pinocchio native and Pinocchio + CppADCodeGen, in one C++ program.
+"""rrpgen's C kernels against Pinocchio native and Pinocchio + CppADCodeGen, in C++.
 
-For one URDF arm (default ``examples/panda.urdf`` to ``panda_hand``, the fingers locked at 0, the
-joints' damping and friction left out: Pinocchio's algorithms have none) it generates rrpgen's C (``derivatives=True``), builds ``bench.cpp`` against Pinocchio's headers and
-libraries, which also generates and compiles one CppADCodeGen library per kernel, the way
-Pinocchio's ``CodeGenBase`` does, and prints, per kernel, the time of one call of each, and the
-ratios, for M, C, g, inverse and forward dynamics, M⁻¹, the derivatives of both dynamics and the
-frame Jacobian (LOCAL_WORLD_ALIGNED).  The three are compared at 20 states before timing (the
-largest absolute difference from Pinocchio native is in the table).  Every C and C++ file is
-compiled with the same ``--flags`` (default ``-O3 -march=native``); rrpgen's C adds its own build's
-flags (ISO C99, no SLP vectorizer).  Times are medians of 15 rounds, each round a loop over the
-states of each of the three in turn.
+For one URDF arm (default ``examples/panda.urdf`` to ``panda_hand``, the fingers locked at 0) it
+generates rrpgen's C (``derivatives=True``) and compiles ``bench.cpp`` into one generator program a
+kernel, which traces Pinocchio's algorithm and has CppADCodeGen write and compile its library, the
+way Pinocchio's ``CodeGenBase`` does, and into the timing program, which runs Pinocchio natively,
+the code-generated libraries and rrpgen's C.  It prints, per kernel (M, C, g, inverse and forward
+dynamics, M⁻¹, the derivatives of both dynamics, the frame Jacobian in LOCAL_WORLD_ALIGNED), the
+time of one call of each and the ratios.  Both read a copy of the URDF without the joints'
+damping and friction, which Pinocchio's algorithms leave out.  The three are compared at 20 states
+before timing (the largest absolute difference from Pinocchio native is in the table).  Every C
+and C++ file is compiled with ``--flags`` (default ``-O3 -march=native``); rrpgen's C adds its own
+build's flags (ISO C99, no SLP vectorizer).  Times are medians of 15 rounds, each round a loop over
+the states of each of the three in turn.
 
 The headers and libraries come from PyPI wheels: ``pip install pin cmeel-eigen cmeel-cppad
 cmeel-cppadcodegen`` (all in ``pip install '.[bench]'``).  Without them, or without a C++ compiler,
-it says what is missing and exits 0.  The first run compiles one generator program a kernel and the
-timing program (Pinocchio's templates over CppAD's types: about 18 minutes on a 2-core machine, 7
-with ``--quick``); they are kept in ``--work`` and reused while their inputs are the same.
+it says what is missing and exits 0.  The first run compiles the programs (Pinocchio's templates
+over CppAD's types: about 18 minutes on a 2-core machine, 7 to 9 with ``--quick``); they are kept in
+``--work`` and reused while their inputs are the same.
 
 Run from the repository root::
 
@@ -90,10 +92,10 @@ def without_friction(urdf: Path, work: Path) -> Path:
     return copy
 
 
-def rrpgen_sources(urdf: Path, tip: str, work: Path) -> tuple[int, list[str], str]:
-    """Write rrpgen's C for ``urdf`` up to ``tip`` (``robot.h``, ``robot.c``) into ``work``; return its
-    number of joints, the movable joints it locks (every one off the chain) and the tool frame's link;
-    write Pinocchio's model of the same URDF, those joints locked at 0, as ``model.txt``."""
+def rrpgen_sources(urdf: Path, tip: str, work: Path) -> tuple[int, list[str]]:
+    """Write rrpgen's C for ``urdf`` up to ``tip`` (``robot.h``, ``robot.c``) into ``work``, and
+    Pinocchio's model of the same URDF, the joints off that chain locked at 0, as ``model.txt``;
+    return the chain's number of joints and the joints locked."""
     from rrpgen.compiler import Options, generate
     from rrpgen.frontends.robot import load_robot
 
@@ -107,7 +109,7 @@ def rrpgen_sources(urdf: Path, tip: str, work: Path) -> tuple[int, list[str], st
     locked = [name for name in model.names[1:] if name not in kernels.joint_names]
     reduced = pin.buildReducedModel(model, [model.getJointId(name) for name in locked], pin.neutral(model))
     reduced.saveToText(str(work / "model.txt"))
-    return kernels.n, locked, tip
+    return kernels.n, locked
 
 
 KERNELS = 9
@@ -132,13 +134,15 @@ def compile_programs(prefix: Path, work: Path, flags: list[str], kernels: list[i
     stale = {}
     for program, steps in commands.items():
         digest = hashlib.sha256((HERE / "bench.cpp").read_bytes())
-        for part in (*(token for step in steps for token in step), (work / "robot.c").read_text() if program == bench else ""):
+        parts = [token for step in steps for token in step] + [(work / "robot.c").read_text()] * (program == bench)
+        for part in parts:
             digest.update(part.encode() + b"\0")
         stamp = program.with_suffix(".sha256")
         if not (program.exists() and stamp.exists() and stamp.read_text() == digest.hexdigest()):
             stale[program] = digest.hexdigest()
     if stale:
         print(f"compiling {len(stale)} programs (Pinocchio's templates: minutes)", file=sys.stderr)
+
         def compile_one(program: Path) -> Path:
             start = time.perf_counter()
             for step in commands[program]:
@@ -191,13 +195,13 @@ def main() -> None:
     from rrpgen.errors import RrpgenError
 
     try:
-        n, locked, frame = rrpgen_sources(without_friction(args.urdf.resolve(), work), args.tip, work)
+        n, locked = rrpgen_sources(without_friction(args.urdf.resolve(), work), args.tip, work)
     except (OSError, ElementTree.ParseError, RrpgenError) as error:
         sys.exit(f"vs_codegen: {args.urdf}: {error}")
     kernels = [0, 2] if args.quick else list(range(KERNELS))
     generators, bench = compile_programs(prefix, work, flags, kernels)
     states = 10 if args.quick else args.states
-    arguments = [str(work / "model.txt"), frame, str(work), shutil.which("gcc"), " ".join(flags), str(states),
+    arguments = [str(work / "model.txt"), args.tip, str(work), shutil.which("gcc"), " ".join(flags), str(states),
                  ",".join(map(str, kernels))]
     print("CppADCodeGen: generating and compiling each kernel's library", file=sys.stderr)
     with ThreadPoolExecutor(os.cpu_count() or 1) as pool:
