@@ -107,8 +107,8 @@ def _parser() -> argparse.ArgumentParser:
                             "relative of the default build's instead of the portable C's bit for bit (C target only)")
     build.add_argument("-O", "--optimize", type=int, choices=OPTIMIZATION_LEVELS, metavar="LEVEL",
                        help="the C compiler's optimisation level, 0 to 3 (default $RRPGEN_OPTIMIZE, else 2): -O0 "
-                            "compiles about three times faster and runs several times slower, with the same results "
-                            "bit for bit (C target only)")
+                            "compiles about three times faster and runs several times slower, with no SIMD batch and "
+                            "single calls the same bit for bit (C target only)")
     build.set_defaults(run=_build)
 
     show = commands.add_parser(

@@ -43,8 +43,8 @@ class Options:
     and, for the C back end, whether to let the compiler contract multiplies and adds into FMAs
     (``fast_math``: faster, no longer the portable C's results bit for bit) and the optimisation
     level (``optimize``, 0 to 3: ``-O0`` compiles about three times faster than the default ``-O2``
-    and runs several times slower, with the same results bit for bit; ``None``: ``$RRPGEN_OPTIMIZE``,
-    else 2)."""
+    and runs several times slower, with no SIMD batch and single calls the same bit for bit; ``None``:
+    ``$RRPGEN_OPTIMIZE``, else 2)."""
 
     method: str = "newton_euler"
     cse: bool = True

@@ -1,9 +1,9 @@
 """Shared fixtures: a private build cache and the golden-file switch (helpers: ``support``).
 
 The suite compiles its robots at ``-O0`` (``$RRPGEN_OPTIMIZE``, unless set already): three times
-quicker to compile, the same results bit for bit as the default ``-O2``, which
-``backends/test_build.py::test_every_optimization_level_gives_the_same_bits`` shows on every
-kind of kernel.  Tests that time nothing but run many states name ``optimize=2``."""
+quicker to compile, with no SIMD batch, single calls the same bit for bit as the default ``-O2``'s,
+which ``backends/test_build.py::test_every_optimization_level_gives_the_same_bits`` shows on every
+kind of kernel.  Tests that run many states or test the SIMD batches name ``optimize=2``."""
 
 from __future__ import annotations
 

@@ -26,7 +26,7 @@ RRP = ROOT / "examples" / "rrp.yaml"
 
 @pytest.fixture(scope="module")
 def rrp():
-    return rrpgen.build(RRP)
+    return rrpgen.build(RRP, optimize=2)  # batches on the SIMD path (an -O0 build has none)
 
 
 def test_golden_files(request):
@@ -106,8 +106,8 @@ def test_cli_fast_math_builds_the_c_target_only(tmp_path, capsys):
 
 
 def every_result(module, seed: int) -> dict[str, np.ndarray]:
-    """Each function of ``module`` (each part of a function's tuple) on one state, a batch of 301 (one
-    thread and three) of random states."""
+    """Each function of ``module`` (each part of a function's tuple) on a batch of 301 random states:
+    one state at a time (" singles"), as a batch on one thread (" batch") and on three (" threads")."""
     rng = np.random.default_rng(seed)
     results: dict[str, np.ndarray] = {}
     params = rng.uniform(0.5, 2, (301, len(module.parameter_names)))
@@ -119,7 +119,9 @@ def every_result(module, seed: int) -> dict[str, np.ndarray]:
         if not inputs or inputs[0].name != "q":  # a constant, or base_parameters(pi) (numpy, no C)
             continue
         batch = [rng.uniform(-2, 2, (301, module.n)) for _ in inputs]
-        for label, value in (("", function(*[b[5] for b in batch], **given(5))),
+        singles = [function(*[b[k] for b in batch], **given(k)) for k in range(301)]
+        singles = tuple(map(np.stack, zip(*singles))) if isinstance(singles[0], tuple) else np.stack(singles)
+        for label, value in ((" singles", singles),
                              (" batch", function(*batch, **given(slice(None)), threads=1)),
                              (" threads", function(*batch, **given(slice(None)), threads=3))):
             parts = value if isinstance(value, tuple) else (value,)
@@ -133,18 +135,20 @@ def every_result(module, seed: int) -> dict[str, np.ndarray]:
     pytest.param(parse_spec(random_arm(3, 5, "modified")), {"derivatives": True}, marks=pytest.mark.slow),
 ])
 def test_every_optimization_level_gives_the_same_bits(spec, options):
-    """-O0 (what the suite builds at), -O1 and -O2 (the default) give the same results bit for bit, NaNs
-    included, for every function: single calls, SIMD batches and threads."""
+    """-O1 and -O2 (the default) give the same results bit for bit, NaNs included, for every function:
+    single calls, SIMD batches and threads.  -O0 (what the suite builds at) has no SIMD batch: its
+    single calls, batches and threads are -O2's single calls bit for bit."""
     reference = every_result(rrpgen.build(spec, optimize=2, **options), seed=4)
     for level in (0, 1):
         results = every_result(rrpgen.build(spec, optimize=level, **options), seed=4)
         assert results.keys() == reference.keys()
-        for name, value in reference.items():
-            assert np.array_equal(results[name], value, equal_nan=True), (level, name)
+        for name, value in results.items():
+            expected = reference[name if level else name.rsplit(" ", 2)[0] + " singles " + name.rsplit(" ", 1)[1]]
+            assert np.array_equal(value, expected, equal_nan=True), (level, name)
 
 
 @pytest.mark.parametrize("text, options, size", [
-    (None, {"regressor": True, "derivatives": True, "terms": True, "runtime": ("m2", "m3"), "optimize": 0}, 9),
+    (None, {"regressor": True, "derivatives": True, "terms": True, "runtime": ("m2", "m3"), "optimize": 1}, 9),
     pytest.param(random_arm(3, 4, "standard"), {"derivatives": True, "optimize": 2}, 30, marks=pytest.mark.slow),
 ])
 def test_kernels_in_sections_give_the_same_bits(monkeypatch, tmp_path, text, options, size):

@@ -258,7 +258,7 @@ def test_the_machine_tuned_module_against_the_portable_library(tmp_path):
 
     from rrpgen.backends.c.build import machine_flags
 
-    module = rrpgen.build(ROOT / "examples" / "panda.yaml")
+    module = rrpgen.build(ROOT / "examples" / "panda.yaml", optimize=2)  # an -O0 build has no SIMD batch
     library = tmp_path / "libpanda.so"
     source = Path(module.__file__).parent / "panda.c"
     subprocess.run([GCC, *STRICT, "-shared", "-fPIC", "-o", str(library), str(source), "-lm"], check=True)

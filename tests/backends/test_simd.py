@@ -93,17 +93,18 @@ ARMS = ["rrp", "panda", "random6", "angles", "derivatives"]
 
 @pytest.fixture(scope="module")
 def modules(tmp_path_factory) -> dict:
-    """The builds under test, by id: example arms, a random standard-DH arm with prismatic joints,
-    runtime parameters inside sin/cos arguments, and the derivative kernels and terms."""
+    """The builds under test, by id, at -O2 (an -O0 build has no SIMD batch): example arms, a random
+    standard-DH arm with prismatic joints, runtime parameters inside sin/cos arguments, and the
+    derivative kernels and terms."""
     random6 = write(tmp_path_factory, "arm61", random_arm(61, 6, "standard", "RPRRPR"))
     angles = write(tmp_path_factory, "simd_angles", ANGLES)
     return {
-        "rrp": rrpgen.build(ROOT / "examples" / "rrp.yaml"),
-        "panda": rrpgen.build(ROOT / "examples" / "panda.yaml"),
-        "random6": rrpgen.build(random6),
-        "angles": rrpgen.build(angles, runtime=["tilt", "offset", "m2"]),
+        "rrp": rrpgen.build(ROOT / "examples" / "rrp.yaml", optimize=2),
+        "panda": rrpgen.build(ROOT / "examples" / "panda.yaml", optimize=2),
+        "random6": rrpgen.build(random6, optimize=2),
+        "angles": rrpgen.build(angles, runtime=["tilt", "offset", "m2"], optimize=2),
         "derivatives": rrpgen.build(write(tmp_path_factory, "arm62", random_arm(62, 3, "modified", "RPR")),
-                                    derivatives=True, terms=True),
+                                    derivatives=True, terms=True, optimize=2),
     }
 
 
@@ -291,9 +292,21 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
     if not compiler_takes(["-fopenmp-simd", *flags]):
         pytest.skip(f"gcc does not take {flags}")
     source, simd = panda_sources / "panda.c", panda_sources / "panda_simd.c"
-    library = tmp_path / "libpanda.so"
-    built = subprocess.run([GCC, *STRICT, *flags, "-fopt-info-vec-optimized", "-shared", "-fPIC", "-o", str(library),
-                            str(source), str(simd), "-lm"], capture_output=True, text=True)
+    library, scalar = tmp_path / "libpanda.so", tmp_path / "panda.o"  # panda.c reads no lane macro: compiled once
+
+    def with_batches(path: Path, options: list[str], report: bool = False) -> subprocess.CompletedProcess:
+        """Compile panda_simd.c with ``options`` and link it with panda.o into ``path``."""
+        batches = path.with_suffix(".o")
+        built = subprocess.run([GCC, *STRICT, *flags, *options, *["-fopt-info-vec-optimized"] * report, "-fPIC", "-c",
+                                "-o", str(batches), str(simd)], capture_output=True, text=True)
+        if built.returncode == 0:
+            subprocess.run([GCC, "-shared", "-o", str(path), str(scalar), str(batches), "-lm"], check=True)
+        return built
+
+    compiled = subprocess.run([GCC, *STRICT, *flags, "-fPIC", "-c", "-o", str(scalar), str(source)],
+                              capture_output=True, text=True)
+    assert compiled.returncode == 0 and not compiled.stderr, compiled.stderr[-3000:]
+    built = with_batches(library, [], report=True)
     report = [line for line in built.stderr.splitlines() if "optimized:" not in line]
     assert built.returncode == 0 and not report, built.stderr[-3000:]
     pragmas = [k + 1 for k, line in enumerate(simd.read_text().splitlines()) if line.strip() == "#pragma omp simd"]
@@ -303,8 +316,8 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
     assert len(pragmas) == len(kernels(modules["panda"])) and not missed, f"lane loops not vectorized at lines {missed}"
     halved, plain = (tmp_path / f"libpanda_{label}.so" for label in ("halved", "scalar"))
     for path, options in ((halved, ["-DRRPGEN_W=16", "-DRRPGEN_SIMD_STACK=20000"]), (plain, ["-DRRPGEN_SIMD_STACK=0"])):
-        subprocess.run([GCC, *STRICT, *flags, *options, "-shared", "-fPIC", "-o", str(path), str(source), str(simd),
-                        "-lm"], check=True)
+        built = with_batches(path, options)
+        assert built.returncode == 0, built.stderr[-3000:]
     text = simd.read_text()
     assert "#define PANDA_LINK_POSES_LANES (RRPGEN_W / 2)" in text and "#define PANDA_M_LANES RRPGEN_W" in text
 

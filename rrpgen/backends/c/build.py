@@ -65,8 +65,12 @@ def default_optimization() -> int:
 
 
 def compile_flags(optimize: int, fast_math: bool) -> tuple[str, ...]:
-    """Every flag a unit is compiled with at level ``optimize`` (``fast_math``: with ``FAST_MATH_FLAGS``)."""
-    return (f"-O{optimize}", *COMPILE_FLAGS, *machine_flags()[0], *FAST_MATH_FLAGS * fast_math)
+    """Every flag a unit is compiled with at level ``optimize`` (``fast_math``: with ``FAST_MATH_FLAGS``).
+
+    At ``-O0`` without ``SIMD_FLAGS``: gcc vectorizes nothing at ``-O0``, so the SIMD batches would
+    double the C to compile for lane loops no faster than the scalar loop (docs/performance.md)."""
+    machine = tuple(flag for flag in machine_flags()[0] if optimize > 0 or flag not in SIMD_FLAGS)
+    return (f"-O{optimize}", *COMPILE_FLAGS, *machine, *FAST_MATH_FLAGS * fast_math)
 
 
 @functools.cache
