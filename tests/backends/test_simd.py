@@ -515,7 +515,7 @@ def test_simd_batches_under_address_and_undefined_sanitizers(arm, modules, tmp_p
         (tmp_path / filename).write_text(sources.files[filename])
     (tmp_path / "driver.c").write_text(DRIVER.replace("@NAME@", name).replace("@UPPER@", name.upper()))
     program = tmp_path / "driver"
-    built = subprocess.run([GCC, "-std=c99", "-O1", "-ftree-loop-vectorize", "-g", *SANITIZE, "-Wall", "-Wextra",
+    built = subprocess.run([GCC, "-std=c99", "-O1", "-ftree-loop-vectorize", "-g1", *SANITIZE, "-Wall", "-Wextra",
                             "-march=native", "-DRRPGEN_SIMD", "-fopenmp-simd", "-I", str(tmp_path),
                             str(tmp_path / f"{name}.c"), str(tmp_path / f"{name}_simd.c"), str(tmp_path / "driver.c"),
                             "-o", str(program), "-lm"],
