@@ -35,7 +35,9 @@ class Tape:
         """A temp (or atom) equal to ``expr``; composite expressions are recorded once, and the
         negation of a recorded one is its temp negated."""
         expr = sympy.sympify(expr)
-        if _is_free(expr):
+        if expr.is_Add:
+            expr = self._with_temps(expr)
+        if is_free(expr):
             return expr
         key, negated_key = _signatures(expr)
         existing = self._symbol_of.get(key)
@@ -50,6 +52,22 @@ class Tape:
         self.free[symbol] = expr.free_symbols
         self._symbol_of[key] = symbol
         return symbol
+
+    def _with_temps(self, expr: Expr) -> Expr:
+        """The sum ``expr`` with each term that a temp (or its negation) holds, up to a constant
+        factor, written as that temp, so that the sum combines and cancels what it shares with
+        them (``-t + 0.5 x`` is 0 where t = 0.5 x)."""
+        terms, changed = [], False
+        for term in expr.args:
+            coefficient, rest = term.as_coeff_Mul()
+            for key, factor in ((("*", coefficient, rest), 1), (("*", -coefficient, rest), -1),
+                                (("*", sympy.S.One, rest), coefficient), (("*", sympy.S.NegativeOne, rest), -coefficient)):
+                symbol = self._symbol_of.get(key)
+                if symbol is not None:
+                    term, changed = factor * symbol, True
+                    break
+            terms.append(term)
+        return sympy.Add(*terms) if changed else expr
 
     def derivative(self, exprs: Sequence[Expr], seeds: Mapping[sympy.Symbol, Expr]) -> list[Expr]:
         """Directional derivatives of ``exprs``: Σ_s ∂e/∂s · seeds[s] over the input symbols s.
@@ -163,8 +181,8 @@ def _signatures(expr: Expr) -> tuple[tuple, tuple]:
     return ("*", coefficient, rest), ("*", -coefficient, rest)
 
 
-def _is_free(expr: Expr) -> bool:
-    """Atoms and negated atoms cost nothing and are never recorded."""
+def is_free(expr: Expr) -> bool:
+    """Atoms and negated atoms cost nothing (the C printer writes them in place) and are never recorded."""
     if expr.is_Atom:
         return True
     return expr.is_Mul and len(expr.args) == 2 and expr.args[0] == -1 and expr.args[1].is_Atom

@@ -1,8 +1,10 @@
 """Optimize: ``Dynamics`` → ``Kernels``.
 
 For each public function of the generated module, the statements its outputs need (dead code is
-dropped), one ``sympy.cse`` pass over them to share what the tape's hash-consing missed, temps
-renumbered ``x0, x1, ...`` in a dependency order, and operation counts before and after sharing.
+dropped), one ``sympy.cse`` pass over them to share what the tape's hash-consing missed, then the
+temps that are copies, constants or negated atoms written into their uses (where ``x + (-x)``
+cancels), temps renumbered ``x0, x1, ...`` in a dependency order, and operation counts before and
+after sharing.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from dataclasses import dataclass
 import sympy
 
 from ..arithmetic import count_ops
-from ..derive.tape import Tape
+from ..derive.tape import Tape, is_free
 from ..derive.types import Dynamics
 from .catalogue import KERNEL_SPECS, KernelSpec, result_shape
 
@@ -130,8 +132,8 @@ def _kernel(dynamics: Dynamics, spec: KernelSpec, shared: bool) -> Kernel:
 
 def program(tape: Tape, outputs: list[Expr], shared: bool = True) -> tuple[list[tuple[sympy.Symbol, Expr]], list[Expr]]:
     """The straight-line program of ``outputs``: the tape's statements they need (dead code
-    dropped), one ``sympy.cse`` pass over them unless ``shared`` is off, each statement after
-    the ones it uses; returns (statements, outputs in terms of them)."""
+    dropped), one ``sympy.cse`` pass over them unless ``shared`` is off, the free temps folded
+    (``folded``), each statement after the ones it uses; returns (statements, outputs in terms of them)."""
     definitions = {symbol: tape.definitions[symbol] for symbol in tape.dependencies(outputs)}
     if shared and definitions:
         symbols = list(definitions)
@@ -139,7 +141,30 @@ def program(tape: Tape, outputs: list[Expr], shared: bool = True) -> tuple[list[
         replacements, reduced = sympy.cse([definitions[s] for s in symbols] + outputs, symbols=generator, order="none")
         definitions = dict(replacements) | dict(zip(symbols, reduced[: len(symbols)]))
         outputs = reduced[len(symbols):]
-    return _order(definitions, outputs), outputs
+    ordered, outputs = folded(_order(definitions, outputs), outputs)
+    return _order(dict(ordered), outputs), outputs
+
+
+def folded(ordered: list[tuple[sympy.Symbol, Expr]], outputs: list[Expr]) -> tuple[list[tuple[sympy.Symbol, Expr]], list[Expr]]:
+    """``ordered`` (statements in a dependency order) and ``outputs`` with every temp whose value is
+    free (``is_free``: a copy, a constant, a negated atom, as ``sympy.cse`` leaves some) written into
+    the expressions that use it, in order, so that what becomes free in turn (``x + (-x)``) is folded
+    too: sympy's sums and products cancel and combine what meets.  An expression that would cost
+    more so (a constant that distributes over a sum) keeps its temps; a free temp that nothing reads
+    any more is left for ``_order`` to drop."""
+    values: dict[sympy.Symbol, Expr] = {}
+
+    def fold(expr: Expr) -> Expr:
+        substituted = expr.xreplace(values)
+        return substituted if count_ops(substituted) <= count_ops(expr) else expr
+
+    statements = []
+    for symbol, expr in ordered:
+        expr = fold(expr) if values else expr
+        if is_free(expr):
+            values[symbol] = expr
+        statements.append((symbol, expr))
+    return statements, [fold(sympy.sympify(e)) for e in outputs] if values else outputs
 
 
 def renamed(expr: Expr, renaming: dict[Expr, Expr]) -> Expr:
