@@ -4,6 +4,7 @@ with numpy (for the numeric checks of built kernels)."""
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 
 import numpy as np
@@ -55,8 +56,10 @@ def split_mul(expr: Expr) -> tuple[Expr, list[Expr], list[Expr]]:
     return coefficient, numerator, denominator
 
 
+@functools.lru_cache(maxsize=1 << 16)
 def count_ops(expr: Expr) -> int:
-    """Operations in one expression as the C printer writes it.
+    """Operations in one expression as the C printer writes it (memoized: the optimizer counts the
+    same subexpressions again and again).
 
     Binary ``+ - * /`` and math-function calls count one each; unary minus, signs of
     coefficients and copies count nothing; ``x**k`` for integer k is written as products.

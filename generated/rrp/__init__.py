@@ -150,15 +150,15 @@ def _call(single, batch, shape: tuple, cost: float, labels: tuple, values: tuple
 
 
 def M(q, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_M, _lib.rrp_M_batch, (3, 3), 15.5, ('q',), (q,), out, threads)
+    return _call(_lib.rrp_M, _lib.rrp_M_batch, (3, 3), 15.4, ('q',), (q,), out, threads)
 
 
 def C(q, qd, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_C, _lib.rrp_C_batch, (3, 3), 22.1, ('q', 'qd'), (q, qd,), out, threads)
+    return _call(_lib.rrp_C, _lib.rrp_C_batch, (3, 3), 21.9, ('q', 'qd'), (q, qd,), out, threads)
 
 
 def g(q, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_g, _lib.rrp_g_batch, (3,), 8.3, ('q',), (q,), out, threads)
+    return _call(_lib.rrp_g, _lib.rrp_g_batch, (3,), 8.2, ('q',), (q,), out, threads)
 
 
 def inverse_dynamics(q, qd, qdd, *, out=None, threads: int | None = None):
@@ -166,7 +166,7 @@ def inverse_dynamics(q, qd, qdd, *, out=None, threads: int | None = None):
 
 
 def forward_dynamics(q, qd, tau, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_forward_dynamics, _lib.rrp_forward_dynamics_batch, (3,), 15.1, ('q', 'qd', 'tau'), (q, qd, tau,), out, threads)
+    return _call(_lib.rrp_forward_dynamics, _lib.rrp_forward_dynamics_batch, (3,), 15.0, ('q', 'qd', 'tau'), (q, qd, tau,), out, threads)
 
 
 def kinetic_energy(q, qd, *, out=None, threads: int | None = None):
@@ -174,7 +174,7 @@ def kinetic_energy(q, qd, *, out=None, threads: int | None = None):
 
 
 def potential_energy(q, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_potential_energy, _lib.rrp_potential_energy_batch, (), 6.1, ('q',), (q,), out, threads)
+    return _call(_lib.rrp_potential_energy, _lib.rrp_potential_energy_batch, (), 6.0, ('q',), (q,), out, threads)
 
 
 def forward_kinematics(q, *, out=None, threads: int | None = None):
@@ -186,11 +186,11 @@ def link_poses(q, *, out=None, threads: int | None = None):
 
 
 def jacobian(q, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_jacobian, _lib.rrp_jacobian_batch, (6, 3), 30.1, ('q',), (q,), out, threads)
+    return _call(_lib.rrp_jacobian, _lib.rrp_jacobian_batch, (6, 3), 30.0, ('q',), (q,), out, threads)
 
 
 def jacobian_dot_qd(q, qd, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_jacobian_dot_qd, _lib.rrp_jacobian_dot_qd_batch, (6,), 19.3, ('q', 'qd'), (q, qd,), out, threads)
+    return _call(_lib.rrp_jacobian_dot_qd, _lib.rrp_jacobian_dot_qd_batch, (6,), 18.9, ('q', 'qd'), (q, qd,), out, threads)
 
 
 _GENERAL = (M, C, g, inverse_dynamics, forward_dynamics, kinetic_energy, potential_energy, forward_kinematics, link_poses, jacobian, jacobian_dot_qd, )

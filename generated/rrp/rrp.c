@@ -12,7 +12,7 @@
 
 #include "rrp.h"
 
-/* Joint-space mass matrix M(q), row-major. 20 operations. */
+/* Joint-space mass matrix M(q), row-major. 19 operations. */
 void rrp_M(const double *q, double *M)
 {
     const double x0 = sin(q[1]);
@@ -26,16 +26,15 @@ void rrp_M(const double *q, double *M)
     const double x8 = 1.5*q[2] - 0.375;
     const double x9 = x1*x8;
     const double x10 = 0.15*x9;
-    const double x11 = -1.5*x0;
-    const double x12 = 0.15*x11;
-    const double x13 = x2 + 0.13375;
+    const double x11 = -0.22499999999999998*x0;
+    const double x12 = x2 + 0.13375;
     M[0] = x7;
     M[1] = -x10;
-    M[2] = x12;
+    M[2] = x11;
     M[3] = -x10;
-    M[4] = x13;
+    M[4] = x12;
     M[5] = 0.0;
-    M[6] = x12;
+    M[6] = x11;
     M[7] = 0.0;
     M[8] = 1.5;
 }
@@ -49,7 +48,7 @@ void rrp_M_batch(size_t count, const double *q, double *M)
 }
 #endif
 
-/* Coriolis/centrifugal matrix C(q, qd) of Christoffel symbols (dM/dt - 2C is skew), row-major. 152 operations. */
+/* Coriolis/centrifugal matrix C(q, qd) of Christoffel symbols (dM/dt - 2C is skew), row-major. 148 operations. */
 void rrp_C(const double *q, const double *qd, double *C)
 {
     const double x0 = sin(q[1]);
@@ -58,112 +57,109 @@ void rrp_C(const double *q, const double *qd, double *C)
     const double x3 = -0.01303125*qd[1] + x2;
     const double x4 = qd[1]*x1;
     const double x5 = x1*x3 + 0.01203125*x4;
-    const double x6 = -0.062875*qd[1];
-    const double x7 = -0.001*qd[1] - x6;
-    const double x8 = 0.15*qd[0];
-    const double x9 = 2.0*x8;
-    const double x10 = -q[2]*qd[1];
-    const double x11 = q[2]*x4;
-    const double x12 = -x1*x10 + x11 - x9;
-    const double x13 = -qd[2]*x0;
-    const double x14 = -x12 + 2.0*x13;
-    const double x15 = 0.1875*x14;
-    const double x16 = x1*x7 + x15 + 0.062875*x4;
-    const double x17 = 0.1875*qd[1];
-    const double x18 = 0.1875*x4;
-    const double x19 = x1*x17 + 0.75*x14 + x18;
-    const double x20 = -q[2]*x19;
-    const double x21 = x16 + x20;
-    const double x22 = x21 + x5;
-    const double x23 = 0.01203125*qd[1] - x2;
-    const double x24 = -qd[1]*x0;
-    const double x25 = x0*x23 + 0.01303125*x24;
-    const double x26 = 0.001*x24;
-    const double x27 = x25 + x26;
-    const double x28 = -0.09375*qd[1];
-    const double x29 = -0.09375*x24;
-    const double x30 = x0*x28 + x29;
-    const double x31 = qd[0]*x0;
-    const double x32 = 0.1875*x31;
-    const double x33 = qd[0]*x1;
-    const double x34 = -0.1875*x33;
-    const double x35 = q[2]*x31;
-    const double x36 = q[2]*x33;
-    const double x37 = x0*x36 + x1*x35;
-    const double x38 = x0*x34 - x1*x32 + 0.75*x37;
-    const double x39 = x30 + x38;
-    const double x40 = 0.09375*x4;
-    const double x41 = x1*x28 + x40;
-    const double x42 = 2.0*x32;
-    const double x43 = -2.0*x35;
-    const double x44 = x0*x43;
-    const double x45 = x0*x42 + 0.75*x44;
-    const double x46 = x41 + x45;
-    const double x47 = -x0*x46 + x1*x39;
-    const double x48 = 0.15*x47;
-    const double x49 = x0*x22 + x1*x27 + x48;
-    const double x50 = 0.01203125*x33;
-    const double x51 = 0.01303125*x33;
-    const double x52 = 0.004*x33 - x51;
-    const double x53 = x50 + x52;
-    const double x54 = 0.062875*x33;
-    const double x55 = 0.001*x33;
-    const double x56 = -x54 + x55;
-    const double x57 = 2.0*x36;
-    const double x58 = -0.1875*x57;
-    const double x59 = x54 - x56 + x58;
-    const double x60 = -2.0*x34 - 0.75*x57;
-    const double x61 = -q[2]*x60;
-    const double x62 = x59 + x61;
-    const double x63 = x53 + x62;
-    const double x64 = -0.01303125*x31;
-    const double x65 = 0.01203125*x31;
-    const double x66 = -0.004*x31 + x65;
-    const double x67 = x64 + x66;
-    const double x68 = -0.001*x31;
-    const double x69 = x67 + x68;
-    const double x70 = -2.0*qd[2];
-    const double x71 = 0.75*x70;
-    const double x72 = 2.0*x10;
-    const double x73 = -2.0*x17;
-    const double x74 = 0.75*x72 - x73;
-    const double x75 = -x0*x74 + x1*x71;
-    const double x76 = 0.15*x75;
-    const double x77 = x0*x63 + x1*x69 + x76;
-    const double x78 = -2.0*x31;
-    const double x79 = 0.1875*x78;
-    const double x80 = 0.75*x78;
-    const double x81 = -q[2]*x80;
-    const double x82 = x79 + x81;
-    const double x83 = -2.0*qd[1];
-    const double x84 = 0.75*x83;
-    const double x85 = x1*x84;
-    const double x86 = 0.15*x85;
-    const double x87 = x0*x82 + x86;
-    const double x88 = -x50 + x51;
-    const double x89 = -x64 - x65;
-    const double x90 = x0*x88 + x1*x89;
-    const double x91 = 0.062875*x31;
-    const double x92 = x68 + x91;
-    const double x93 = -0.1875*x37;
-    const double x94 = -x0*x56 + x1*x92 + x93;
-    const double x95 = -q[2]*x38;
-    const double x96 = -x94 + x95;
-    const double x97 = x90 + x96;
-    const double x98 = -0.1875*x70;
-    const double x99 = -q[2]*x71;
+    const double x6 = 0.061875*qd[1];
+    const double x7 = 0.3*qd[0];
+    const double x8 = -q[2]*qd[1];
+    const double x9 = q[2]*x4;
+    const double x10 = -x1*x8 - x7 + x9;
+    const double x11 = -qd[2]*x0;
+    const double x12 = -x10 + 2.0*x11;
+    const double x13 = 0.1875*x12;
+    const double x14 = x1*x6 + x13 + 0.062875*x4;
+    const double x15 = 0.1875*qd[1];
+    const double x16 = 0.1875*x4;
+    const double x17 = x1*x15 + 0.75*x12 + x16;
+    const double x18 = -q[2]*x17;
+    const double x19 = x14 + x18;
+    const double x20 = x19 + x5;
+    const double x21 = 0.01203125*qd[1] - x2;
+    const double x22 = -qd[1]*x0;
+    const double x23 = x0*x21 + 0.01303125*x22;
+    const double x24 = 0.001*x22;
+    const double x25 = x23 + x24;
+    const double x26 = -0.09375*qd[1];
+    const double x27 = -0.09375*x22;
+    const double x28 = x0*x26 + x27;
+    const double x29 = qd[0]*x0;
+    const double x30 = 0.1875*x29;
+    const double x31 = qd[0]*x1;
+    const double x32 = -0.1875*x31;
+    const double x33 = q[2]*x29;
+    const double x34 = q[2]*x31;
+    const double x35 = x0*x34 + x1*x33;
+    const double x36 = x0*x32 - x1*x30 + 0.75*x35;
+    const double x37 = x28 + x36;
+    const double x38 = 0.09375*x4;
+    const double x39 = x1*x26 + x38;
+    const double x40 = 2.0*x30;
+    const double x41 = -2.0*x33;
+    const double x42 = x0*x41;
+    const double x43 = x0*x40 + 0.75*x42;
+    const double x44 = x39 + x43;
+    const double x45 = -x0*x44 + x1*x37;
+    const double x46 = 0.15*x45;
+    const double x47 = x0*x20 + x1*x25 + x46;
+    const double x48 = 0.01203125*x31;
+    const double x49 = 0.01303125*x31;
+    const double x50 = 0.004*x31 - x49;
+    const double x51 = x48 + x50;
+    const double x52 = 0.062875*x31;
+    const double x53 = 0.001*x31;
+    const double x54 = -x52 + x53;
+    const double x55 = 2.0*x34;
+    const double x56 = -0.1875*x55;
+    const double x57 = x52 - x54 + x56;
+    const double x58 = -2.0*x32 - 0.75*x55;
+    const double x59 = -q[2]*x58;
+    const double x60 = x57 + x59;
+    const double x61 = x51 + x60;
+    const double x62 = -0.01303125*x29;
+    const double x63 = 0.01203125*x29;
+    const double x64 = -0.004*x29 + x63;
+    const double x65 = x62 + x64;
+    const double x66 = -0.001*x29;
+    const double x67 = x65 + x66;
+    const double x68 = -2.0*qd[2];
+    const double x69 = 0.75*x68;
+    const double x70 = -2.0*x15;
+    const double x71 = -x70 + 1.5*x8;
+    const double x72 = -x0*x71 + x1*x69;
+    const double x73 = 0.15*x72;
+    const double x74 = x0*x61 + x1*x67 + x73;
+    const double x75 = -2.0*x29;
+    const double x76 = 0.1875*x75;
+    const double x77 = 0.75*x75;
+    const double x78 = -q[2]*x77;
+    const double x79 = x76 + x78;
+    const double x80 = -2.0*qd[1];
+    const double x81 = 0.75*x80;
+    const double x82 = x1*x81;
+    const double x83 = 0.15*x82;
+    const double x84 = x0*x79 + x83;
+    const double x85 = -x48 + x49;
+    const double x86 = -x62 - x63;
+    const double x87 = x0*x85 + x1*x86;
+    const double x88 = 0.062875*x29;
+    const double x89 = x66 + x88;
+    const double x90 = -0.1875*x35;
+    const double x91 = -x0*x54 + x1*x89 + x90;
+    const double x92 = -q[2]*x36;
+    const double x93 = -x91 + x92;
+    const double x94 = x87 + x93;
+    const double x95 = -0.1875*x68;
+    const double x96 = -q[2]*x69;
+    const double x97 = -x95 + x96;
+    const double x98 = -0.1875*x80;
+    const double x99 = -q[2]*x81;
     const double x100 = -x98 + x99;
-    const double x101 = -0.1875*x83;
-    const double x102 = -q[2]*x84;
-    const double x103 = -x101 + x102;
-    C[0] = x49;
-    C[1] = x77;
-    C[2] = x87;
-    C[3] = x97;
-    C[4] = x100;
-    C[5] = x103;
-    C[6] = x45;
-    C[7] = x74;
+    C[0] = x47;
+    C[1] = x74;
+    C[2] = x84;
+    C[3] = x94;
+    C[4] = x97;
+    C[5] = x100;
+    C[6] = x43;
+    C[7] = x71;
     C[8] = 0.0;
 }
 #ifndef RRPGEN_SIMD /* with it, the batch is rrp_simd.c's */
@@ -176,7 +172,7 @@ void rrp_C_batch(size_t count, const double *q, const double *qd, double *C)
 }
 #endif
 
-/* Gravity torques g(q) = dP/dq. 8 operations. */
+/* Gravity torques g(q) = dP/dq. 7 operations. */
 void rrp_g(const double *q, double *g)
 {
     const double x0 = sin(q[1]);
@@ -184,11 +180,10 @@ void rrp_g(const double *q, double *g)
     const double x2 = 1.5*q[2] - 0.375;
     const double x3 = -x1*x2;
     const double x4 = cos(q[1]);
-    const double x5 = 9.81*x4;
-    const double x6 = 1.5*x5;
+    const double x5 = 14.715*x4;
     g[0] = 0.0;
     g[1] = x3;
-    g[2] = x6;
+    g[2] = x5;
 }
 #ifndef RRPGEN_SIMD /* with it, the batch is rrp_simd.c's */
 void rrp_g_batch(size_t count, const double *q, double *g)
@@ -290,7 +285,7 @@ void rrp_inverse_dynamics_batch(size_t count, const double *q, const double *qd,
 }
 #endif
 
-/* Joint accelerations qdd solving M(q) qdd = tau - C(q, qd) qd - g(q) (LDL^T). 143 operations. */
+/* Joint accelerations qdd solving M(q) qdd = tau - C(q, qd) qd - g(q) (LDL^T). 141 operations. */
 void rrp_forward_dynamics(const double *q, const double *qd, const double *tau, double *qdd)
 {
     const double x0 = sin(q[1]);
@@ -359,33 +354,31 @@ void rrp_forward_dynamics(const double *q, const double *qd, const double *tau, 
     const double x63 = x1*x62;
     const double x64 = 0.15*x63;
     const double x65 = -x61*x64;
-    const double x66 = -1.5*x0;
-    const double x67 = 0.15*x66;
-    const double x68 = x61*x67;
-    const double x69 = -x65*x67;
-    const double x70 = x55 + 0.13375;
-    const double x71 = x64*x65 + x70;
-    const double x72 = 1.0/(x71);
-    const double x73 = x69*x72;
-    const double x74 = -x67*x68 - x69*x73 + 1.5;
-    const double x75 = 1.0/(x74);
-    const double x76 = tau[2] - x49;
-    const double x77 = x14*x4 - x2*x28;
-    const double x78 = -x11*x14 + x2*x33;
-    const double x79 = -0.375*x41;
-    const double x80 = x78 + x79;
-    const double x81 = -q[2]*x42;
-    const double x82 = -x80 + x81;
-    const double x83 = x77 + x82;
-    const double x84 = tau[1] - x83;
-    const double x85 = -x54*x65 + x84;
-    const double x86 = -x54*x68 - x73*x85 + x76;
-    const double x87 = x75*x86;
-    const double x88 = x72*x85 - x73*x87;
-    const double x89 = x54*x61 - x65*x88 - x68*x87;
-    qdd[0] = x89;
-    qdd[1] = x88;
-    qdd[2] = x87;
+    const double x66 = -0.22499999999999998*x0;
+    const double x67 = x61*x66;
+    const double x68 = -x65*x66;
+    const double x69 = x55 + 0.13375;
+    const double x70 = x64*x65 + x69;
+    const double x71 = 1.0/(x70);
+    const double x72 = x68*x71;
+    const double x73 = -x66*x67 - x68*x72 + 1.5;
+    const double x74 = tau[2] - x49;
+    const double x75 = x14*x4 - x2*x28;
+    const double x76 = -x11*x14 + x2*x33;
+    const double x77 = -0.375*x41;
+    const double x78 = x76 + x77;
+    const double x79 = -q[2]*x42;
+    const double x80 = -x78 + x79;
+    const double x81 = x75 + x80;
+    const double x82 = tau[1] - x81;
+    const double x83 = -x54*x65 + x82;
+    const double x84 = -x54*x67 - x72*x83 + x74;
+    const double x85 = x84/x73;
+    const double x86 = x71*x83 - x72*x85;
+    const double x87 = x54*x61 - x65*x86 - x67*x85;
+    qdd[0] = x87;
+    qdd[1] = x86;
+    qdd[2] = x85;
 }
 #ifndef RRPGEN_SIMD /* with it, the batch is rrp_simd.c's */
 void rrp_forward_dynamics_batch(size_t count, const double *q, const double *qd, const double *tau, double *qdd)
@@ -397,40 +390,39 @@ void rrp_forward_dynamics_batch(size_t count, const double *q, const double *qd,
 }
 #endif
 
-/* Kinetic energy T = qd^T M(q) qd / 2. 62 operations. */
+/* Kinetic energy T = qd^T M(q) qd / 2. 61 operations. */
 void rrp_kinetic_energy(const double *q, const double *qd, double *T)
 {
-    const double x0 = 0.02*qd[0];
-    const double x1 = 0.5*qd[0]*x0;
-    const double x2 = cos(q[1]);
-    const double x3 = qd[0]*x2;
-    const double x4 = 0.5*x3;
-    const double x5 = sin(q[1]);
-    const double x6 = qd[0]*x5;
-    const double x7 = 0.5*x6;
-    const double x8 = 0.5*qd[1];
-    const double x9 = 0.0240625*x6;
-    const double x10 = 0.0260625*x3;
-    const double x11 = 0.008*qd[1];
-    const double x12 = 0.1875*x6;
-    const double x13 = -0.1875*x3;
-    const double x14 = 0.15*qd[0];
-    const double x15 = x14*x2;
-    const double x16 = -x14*x5;
-    const double x17 = x10*x4 + x11*x8 + x12*x16 + x13*x15 + 1.25*x15*x15 + 1.25*x16*x16 + x7*x9;
-    const double x18 = x1 + x17;
-    const double x19 = 0.12575*x6;
-    const double x20 = -0.12575*qd[1];
-    const double x21 = 0.002*x3;
-    const double x22 = q[2]*x6;
-    const double x23 = -q[2]*qd[1];
-    const double x24 = x15 + x23;
-    const double x25 = qd[2] + x16;
-    const double x26 = 0.375*qd[1];
-    const double x27 = 0.375*x6;
-    const double x28 = x19*x7 - x20*x8 + x21*x4 + 0.75*x22*x22 - x22*x27 + 0.75*x24*x24 + x24*x26 + 0.75*x25*x25;
-    const double x29 = x18 + x28;
-    T[0] = x29;
+    const double x0 = 0.01*qd[0]*qd[0];
+    const double x1 = cos(q[1]);
+    const double x2 = qd[0]*x1;
+    const double x3 = 0.5*x2;
+    const double x4 = sin(q[1]);
+    const double x5 = qd[0]*x4;
+    const double x6 = 0.5*x5;
+    const double x7 = 0.5*qd[1];
+    const double x8 = 0.0240625*x5;
+    const double x9 = 0.0260625*x2;
+    const double x10 = 0.008*qd[1];
+    const double x11 = 0.1875*x5;
+    const double x12 = -0.1875*x2;
+    const double x13 = 0.15*qd[0];
+    const double x14 = x1*x13;
+    const double x15 = -x13*x4;
+    const double x16 = x10*x7 + x11*x15 + x12*x14 + 1.25*x14*x14 + 1.25*x15*x15 + x3*x9 + x6*x8;
+    const double x17 = x0 + x16;
+    const double x18 = 0.12575*x5;
+    const double x19 = -0.12575*qd[1];
+    const double x20 = 0.002*x2;
+    const double x21 = q[2]*x5;
+    const double x22 = -q[2]*qd[1];
+    const double x23 = x14 + x22;
+    const double x24 = qd[2] + x15;
+    const double x25 = 0.375*qd[1];
+    const double x26 = 0.375*x5;
+    const double x27 = x18*x6 - x19*x7 + x20*x3 + 0.75*x21*x21 - x21*x26 + 0.75*x23*x23 + x23*x25 + 0.75*x24*x24;
+    const double x28 = x17 + x27;
+    T[0] = x28;
 }
 #ifndef RRPGEN_SIMD /* with it, the batch is rrp_simd.c's */
 void rrp_kinetic_energy_batch(size_t count, const double *q, const double *qd, double *T)
@@ -442,14 +434,12 @@ void rrp_kinetic_energy_batch(size_t count, const double *q, const double *qd, d
 }
 #endif
 
-/* Potential energy P(q) in the gravity field. 8 operations. */
+/* Potential energy P(q) in the gravity field. 6 operations. */
 void rrp_potential_energy(const double *q, double *P)
 {
     const double x0 = cos(q[1]);
-    const double x1 = q[2]*x0 + 0.4;
-    const double x2 = -0.375*x0 + 1.5*x1 + 1.8;
-    const double x3 = 9.81*x2;
-    P[0] = x3;
+    const double x1 = 14.715*q[2]*x0 - 3.67875*x0 + 23.544000000000004;
+    P[0] = x1;
 }
 #ifndef RRPGEN_SIMD /* with it, the batch is rrp_simd.c's */
 void rrp_potential_energy_batch(size_t count, const double *q, double *P)
@@ -595,7 +585,7 @@ void rrp_link_poses_batch(size_t count, const double *q, double *T)
 }
 #endif
 
-/* Geometric Jacobian of the tool frame, 6 x n row-major: rows linear velocity of the tool origin, then angular velocity, in base-frame axes (Pinocchio's LOCAL_WORLD_ALIGNED). 22 operations. */
+/* Geometric Jacobian of the tool frame, 6 x n row-major: rows linear velocity of the tool origin, then angular velocity, in base-frame axes (Pinocchio's LOCAL_WORLD_ALIGNED). 20 operations. */
 void rrp_jacobian(const double *q, double *J)
 {
     const double x0 = cos(q[0]);
@@ -605,24 +595,23 @@ void rrp_jacobian(const double *q, double *J)
     const double x4 = -x2*x3;
     const double x5 = q[2]*x4 + x1;
     const double x6 = cos(q[1]);
-    const double x7 = q[2]*x6 + 0.4;
-    const double x8 = x7 - 0.4;
-    const double x9 = -x0*x8;
-    const double x10 = -x0*x3;
-    const double x11 = 0.15*x2;
-    const double x12 = q[2]*x10 + x11;
-    const double x13 = -x2*x8;
-    const double x14 = -x11 + x12;
-    const double x15 = -x1 + x5;
-    const double x16 = x0*x14 + x15*x2;
+    const double x7 = q[2]*x6;
+    const double x8 = -x0*x7;
+    const double x9 = -x0*x3;
+    const double x10 = 0.15*x2;
+    const double x11 = q[2]*x9 + x10;
+    const double x12 = -x2*x7;
+    const double x13 = -x10 + x11;
+    const double x14 = -x1 + x5;
+    const double x15 = x0*x13 + x14*x2;
     J[0] = -x5;
-    J[1] = x9;
-    J[2] = x10;
-    J[3] = x12;
-    J[4] = x13;
+    J[1] = x8;
+    J[2] = x9;
+    J[3] = x11;
+    J[4] = x12;
     J[5] = x4;
     J[6] = 0.0;
-    J[7] = x16;
+    J[7] = x15;
     J[8] = x6;
     J[9] = 0.0;
     J[10] = x2;
@@ -644,7 +633,7 @@ void rrp_jacobian_batch(size_t count, const double *q, double *J)
 }
 #endif
 
-/* dJ/dt qd (6): classical acceleration of the tool origin, then angular acceleration, at qdd = 0, in base-frame axes. 70 operations. */
+/* dJ/dt qd (6): classical acceleration of the tool origin, then angular acceleration, at qdd = 0, in base-frame axes. 62 operations. */
 void rrp_jacobian_dot_qd(const double *q, const double *qd, double *a)
 {
     const double x0 = cos(q[0]);
@@ -659,34 +648,29 @@ void rrp_jacobian_dot_qd(const double *q, const double *qd, double *a)
     const double x9 = qd[0]*x0;
     const double x10 = -x1*x9 - x2*x5;
     const double x11 = q[2]*x10 + qd[2]*x7 + x8;
-    const double x12 = q[2]*x4 + 0.4;
-    const double x13 = x12 - 0.4;
-    const double x14 = -qd[1]*x1;
-    const double x15 = q[2]*x14 + qd[2]*x4;
-    const double x16 = -x0*x15 - x13*x3;
-    const double x17 = qd[2]*x6 - qd[0]*x11 + qd[1]*x16;
-    const double x18 = -x0*x1;
-    const double x19 = 0.15*x9;
-    const double x20 = q[2]*x6 + qd[2]*x18 + x19;
-    const double x21 = -x13*x9 - x15*x2;
-    const double x22 = qd[2]*x10 + qd[0]*x20 + qd[1]*x21;
-    const double x23 = 0.15*x2;
-    const double x24 = q[2]*x18 + x23;
-    const double x25 = -x23 + x24;
-    const double x26 = -0.15*x0;
-    const double x27 = q[2]*x7 + x26;
-    const double x28 = -x26 + x27;
-    const double x29 = -x19 + x20;
-    const double x30 = x11 - x8;
-    const double x31 = x0*x29 + x2*x30 + x25*x3 + x28*x9;
-    const double x32 = qd[2]*x14 + qd[1]*x31;
-    const double x33 = qd[1]*x9;
-    const double x34 = -qd[1]*x3;
-    a[0] = x17;
-    a[1] = x22;
-    a[2] = x32;
-    a[3] = x33;
-    a[4] = x34;
+    const double x12 = q[2]*x4;
+    const double x13 = -qd[1]*x1;
+    const double x14 = q[2]*x13 + qd[2]*x4;
+    const double x15 = -x0*x14 - x12*x3;
+    const double x16 = qd[2]*x6 - qd[0]*x11 + qd[1]*x15;
+    const double x17 = -x0*x1;
+    const double x18 = 0.15*x9;
+    const double x19 = q[2]*x6 + qd[2]*x17 + x18;
+    const double x20 = -x12*x9 - x14*x2;
+    const double x21 = qd[2]*x10 + qd[0]*x19 + qd[1]*x20;
+    const double x22 = q[2]*x17;
+    const double x23 = q[2]*x7;
+    const double x24 = -x18 + x19;
+    const double x25 = x11 - x8;
+    const double x26 = x0*x24 + x2*x25 + x22*x3 + x23*x9;
+    const double x27 = qd[2]*x13 + qd[1]*x26;
+    const double x28 = qd[1]*x9;
+    const double x29 = -qd[1]*x3;
+    a[0] = x16;
+    a[1] = x21;
+    a[2] = x27;
+    a[3] = x28;
+    a[4] = x29;
     a[5] = 0.0;
 }
 #ifndef RRPGEN_SIMD /* with it, the batch is rrp_simd.c's */

@@ -12,27 +12,27 @@ the inputs' floating dtype (float64 inputs give float64, float32 float32; others
 and on their device.  A function with several results returns a tuple of them.
 
 M(q) -> M (3, 3)
-    Joint-space mass matrix M(q), row-major. (20 operations in C.)
+    Joint-space mass matrix M(q), row-major. (19 operations in C.)
 C(q, qd) -> C (3, 3)
-    Coriolis/centrifugal matrix C(q, qd) of Christoffel symbols (dM/dt - 2C is skew), row-major. (152 operations in C.)
+    Coriolis/centrifugal matrix C(q, qd) of Christoffel symbols (dM/dt - 2C is skew), row-major. (148 operations in C.)
 g(q) -> g (3,)
-    Gravity torques g(q) = dP/dq. (8 operations in C.)
+    Gravity torques g(q) = dP/dq. (7 operations in C.)
 inverse_dynamics(q, qd, qdd) -> tau (3,)
     Joint forces tau = M(q) qdd + C(q, qd) qd + g(q). (117 operations in C.)
 forward_dynamics(q, qd, tau) -> qdd (3,)
-    Joint accelerations qdd solving M(q) qdd = tau - C(q, qd) qd - g(q) (LDL^T). (143 operations in C.)
+    Joint accelerations qdd solving M(q) qdd = tau - C(q, qd) qd - g(q) (LDL^T). (141 operations in C.)
 kinetic_energy(q, qd) -> T ()
-    Kinetic energy T = qd^T M(q) qd / 2. (62 operations in C.)
+    Kinetic energy T = qd^T M(q) qd / 2. (61 operations in C.)
 potential_energy(q) -> P ()
-    Potential energy P(q) in the gravity field. (8 operations in C.)
+    Potential energy P(q) in the gravity field. (6 operations in C.)
 forward_kinematics(q) -> T (4, 4)
     Pose of the tool frame in the base frame, 4x4 row-major. (16 operations in C.)
 link_poses(q) -> T (4, 4, 4)
     Poses of the base frame and of every link frame in the base frame, (n + 1) 4x4, row-major. (16 operations in C.)
 jacobian(q) -> J (6, 3)
-    Geometric Jacobian of the tool frame, 6 x n row-major: rows linear velocity of the tool origin, then angular velocity, in base-frame axes (Pinocchio's LOCAL_WORLD_ALIGNED). (22 operations in C.)
+    Geometric Jacobian of the tool frame, 6 x n row-major: rows linear velocity of the tool origin, then angular velocity, in base-frame axes (Pinocchio's LOCAL_WORLD_ALIGNED). (20 operations in C.)
 jacobian_dot_qd(q, qd) -> a (6,)
-    dJ/dt qd (6): classical acceleration of the tool origin, then angular acceleration, at qdd = 0, in base-frame axes. (70 operations in C.)
+    dJ/dt qd (6): classical acceleration of the tool origin, then angular acceleration, at qdd = 0, in base-frame axes. (62 operations in C.)
 """
 
 from __future__ import annotations
@@ -99,13 +99,12 @@ def M(q):
     x8 = 1.5*q_2 - 0.375
     x9 = x1*x8
     x10 = 0.15*x9
-    x11 = -1.5*x0
-    x12 = 0.15*x11
-    x13 = x2 + 0.13375
+    x11 = -0.22499999999999998*x0
+    x12 = x2 + 0.13375
     return _array(q, batch, (3, 3), [  # M
-        x7, -x10, x12,
-        -x10, x13, 0.0,
-        x12, 0.0, 1.5,
+        x7, -x10, x11,
+        -x10, x12, 0.0,
+        x11, 0.0, 1.5,
     ])
 
 
@@ -120,108 +119,105 @@ def C(q, qd):
     x3 = -0.01303125*qd_1 + x2
     x4 = qd_1*x1
     x5 = x1*x3 + 0.01203125*x4
-    x6 = -0.062875*qd_1
-    x7 = -0.001*qd_1 - x6
-    x8 = 0.15*qd_0
-    x9 = 2.0*x8
-    x10 = -q_2*qd_1
-    x11 = q_2*x4
-    x12 = -x1*x10 + x11 - x9
-    x13 = -qd_2*x0
-    x14 = -x12 + 2.0*x13
-    x15 = 0.1875*x14
-    x16 = x1*x7 + x15 + 0.062875*x4
-    x17 = 0.1875*qd_1
-    x18 = 0.1875*x4
-    x19 = x1*x17 + 0.75*x14 + x18
-    x20 = -q_2*x19
-    x21 = x16 + x20
-    x22 = x21 + x5
-    x23 = 0.01203125*qd_1 - x2
-    x24 = -qd_1*x0
-    x25 = x0*x23 + 0.01303125*x24
-    x26 = 0.001*x24
-    x27 = x25 + x26
-    x28 = -0.09375*qd_1
-    x29 = -0.09375*x24
-    x30 = x0*x28 + x29
-    x31 = qd_0*x0
-    x32 = 0.1875*x31
-    x33 = qd_0*x1
-    x34 = -0.1875*x33
-    x35 = q_2*x31
-    x36 = q_2*x33
-    x37 = x0*x36 + x1*x35
-    x38 = x0*x34 - x1*x32 + 0.75*x37
-    x39 = x30 + x38
-    x40 = 0.09375*x4
-    x41 = x1*x28 + x40
-    x42 = 2.0*x32
-    x43 = -2.0*x35
-    x44 = x0*x43
-    x45 = x0*x42 + 0.75*x44
-    x46 = x41 + x45
-    x47 = -x0*x46 + x1*x39
-    x48 = 0.15*x47
-    x49 = x0*x22 + x1*x27 + x48
-    x50 = 0.01203125*x33
-    x51 = 0.01303125*x33
-    x52 = 0.004*x33 - x51
-    x53 = x50 + x52
-    x54 = 0.062875*x33
-    x55 = 0.001*x33
-    x56 = -x54 + x55
-    x57 = 2.0*x36
-    x58 = -0.1875*x57
-    x59 = x54 - x56 + x58
-    x60 = -2.0*x34 - 0.75*x57
-    x61 = -q_2*x60
-    x62 = x59 + x61
-    x63 = x53 + x62
-    x64 = -0.01303125*x31
-    x65 = 0.01203125*x31
-    x66 = -0.004*x31 + x65
-    x67 = x64 + x66
-    x68 = -0.001*x31
-    x69 = x67 + x68
-    x70 = -2.0*qd_2
-    x71 = 0.75*x70
-    x72 = 2.0*x10
-    x73 = -2.0*x17
-    x74 = 0.75*x72 - x73
-    x75 = -x0*x74 + x1*x71
-    x76 = 0.15*x75
-    x77 = x0*x63 + x1*x69 + x76
-    x78 = -2.0*x31
-    x79 = 0.1875*x78
-    x80 = 0.75*x78
-    x81 = -q_2*x80
-    x82 = x79 + x81
-    x83 = -2.0*qd_1
-    x84 = 0.75*x83
-    x85 = x1*x84
-    x86 = 0.15*x85
-    x87 = x0*x82 + x86
-    x88 = -x50 + x51
-    x89 = -x64 - x65
-    x90 = x0*x88 + x1*x89
-    x91 = 0.062875*x31
-    x92 = x68 + x91
-    x93 = -0.1875*x37
-    x94 = -x0*x56 + x1*x92 + x93
-    x95 = -q_2*x38
-    x96 = -x94 + x95
-    x97 = x90 + x96
-    x98 = -0.1875*x70
-    x99 = -q_2*x71
+    x6 = 0.061875*qd_1
+    x7 = 0.3*qd_0
+    x8 = -q_2*qd_1
+    x9 = q_2*x4
+    x10 = -x1*x8 - x7 + x9
+    x11 = -qd_2*x0
+    x12 = -x10 + 2.0*x11
+    x13 = 0.1875*x12
+    x14 = x1*x6 + x13 + 0.062875*x4
+    x15 = 0.1875*qd_1
+    x16 = 0.1875*x4
+    x17 = x1*x15 + 0.75*x12 + x16
+    x18 = -q_2*x17
+    x19 = x14 + x18
+    x20 = x19 + x5
+    x21 = 0.01203125*qd_1 - x2
+    x22 = -qd_1*x0
+    x23 = x0*x21 + 0.01303125*x22
+    x24 = 0.001*x22
+    x25 = x23 + x24
+    x26 = -0.09375*qd_1
+    x27 = -0.09375*x22
+    x28 = x0*x26 + x27
+    x29 = qd_0*x0
+    x30 = 0.1875*x29
+    x31 = qd_0*x1
+    x32 = -0.1875*x31
+    x33 = q_2*x29
+    x34 = q_2*x31
+    x35 = x0*x34 + x1*x33
+    x36 = x0*x32 - x1*x30 + 0.75*x35
+    x37 = x28 + x36
+    x38 = 0.09375*x4
+    x39 = x1*x26 + x38
+    x40 = 2.0*x30
+    x41 = -2.0*x33
+    x42 = x0*x41
+    x43 = x0*x40 + 0.75*x42
+    x44 = x39 + x43
+    x45 = -x0*x44 + x1*x37
+    x46 = 0.15*x45
+    x47 = x0*x20 + x1*x25 + x46
+    x48 = 0.01203125*x31
+    x49 = 0.01303125*x31
+    x50 = 0.004*x31 - x49
+    x51 = x48 + x50
+    x52 = 0.062875*x31
+    x53 = 0.001*x31
+    x54 = -x52 + x53
+    x55 = 2.0*x34
+    x56 = -0.1875*x55
+    x57 = x52 - x54 + x56
+    x58 = -2.0*x32 - 0.75*x55
+    x59 = -q_2*x58
+    x60 = x57 + x59
+    x61 = x51 + x60
+    x62 = -0.01303125*x29
+    x63 = 0.01203125*x29
+    x64 = -0.004*x29 + x63
+    x65 = x62 + x64
+    x66 = -0.001*x29
+    x67 = x65 + x66
+    x68 = -2.0*qd_2
+    x69 = 0.75*x68
+    x70 = -2.0*x15
+    x71 = -x70 + 1.5*x8
+    x72 = -x0*x71 + x1*x69
+    x73 = 0.15*x72
+    x74 = x0*x61 + x1*x67 + x73
+    x75 = -2.0*x29
+    x76 = 0.1875*x75
+    x77 = 0.75*x75
+    x78 = -q_2*x77
+    x79 = x76 + x78
+    x80 = -2.0*qd_1
+    x81 = 0.75*x80
+    x82 = x1*x81
+    x83 = 0.15*x82
+    x84 = x0*x79 + x83
+    x85 = -x48 + x49
+    x86 = -x62 - x63
+    x87 = x0*x85 + x1*x86
+    x88 = 0.062875*x29
+    x89 = x66 + x88
+    x90 = -0.1875*x35
+    x91 = -x0*x54 + x1*x89 + x90
+    x92 = -q_2*x36
+    x93 = -x91 + x92
+    x94 = x87 + x93
+    x95 = -0.1875*x68
+    x96 = -q_2*x69
+    x97 = -x95 + x96
+    x98 = -0.1875*x80
+    x99 = -q_2*x81
     x100 = -x98 + x99
-    x101 = -0.1875*x83
-    x102 = -q_2*x84
-    x103 = -x101 + x102
     return _array(q, batch, (3, 3), [  # C
-        x49, x77, x87,
-        x97, x100, x103,
-        x45, x74, 0.0,
+        x47, x74, x84,
+        x94, x97, x100,
+        x43, x71, 0.0,
     ])
 
 
@@ -234,10 +230,9 @@ def g(q):
     x2 = 1.5*q_2 - 0.375
     x3 = -x1*x2
     x4 = torch.cos(q_1)
-    x5 = 9.81*x4
-    x6 = 1.5*x5
+    x5 = 14.715*x4
     return _array(q, batch, (3,), [  # g
-        0.0, x3, x6,
+        0.0, x3, x5,
     ])
 
 
@@ -397,32 +392,30 @@ def forward_dynamics(q, qd, tau):
     x63 = x1*x62
     x64 = 0.15*x63
     x65 = -x61*x64
-    x66 = -1.5*x0
-    x67 = 0.15*x66
-    x68 = x61*x67
-    x69 = -x65*x67
-    x70 = x55 + 0.13375
-    x71 = x64*x65 + x70
-    x72 = 1.0/(x71)
-    x73 = x69*x72
-    x74 = -x67*x68 - x69*x73 + 1.5
-    x75 = 1.0/(x74)
-    x76 = tau_2 - x49
-    x77 = x14*x4 - x2*x28
-    x78 = -x11*x14 + x2*x33
-    x79 = -0.375*x41
-    x80 = x78 + x79
-    x81 = -q_2*x42
-    x82 = -x80 + x81
-    x83 = x77 + x82
-    x84 = tau_1 - x83
-    x85 = -x54*x65 + x84
-    x86 = -x54*x68 - x73*x85 + x76
-    x87 = x75*x86
-    x88 = x72*x85 - x73*x87
-    x89 = x54*x61 - x65*x88 - x68*x87
+    x66 = -0.22499999999999998*x0
+    x67 = x61*x66
+    x68 = -x65*x66
+    x69 = x55 + 0.13375
+    x70 = x64*x65 + x69
+    x71 = 1.0/(x70)
+    x72 = x68*x71
+    x73 = -x66*x67 - x68*x72 + 1.5
+    x74 = tau_2 - x49
+    x75 = x14*x4 - x2*x28
+    x76 = -x11*x14 + x2*x33
+    x77 = -0.375*x41
+    x78 = x76 + x77
+    x79 = -q_2*x42
+    x80 = -x78 + x79
+    x81 = x75 + x80
+    x82 = tau_1 - x81
+    x83 = -x54*x65 + x82
+    x84 = -x54*x67 - x72*x83 + x74
+    x85 = x84/x73
+    x86 = x71*x83 - x72*x85
+    x87 = x54*x61 - x65*x86 - x67*x85
     return _array(q, batch, (3,), [  # qdd
-        x89, x88, x87,
+        x87, x86, x85,
     ])
 
 
@@ -431,38 +424,37 @@ def kinetic_energy(q, qd):
     batch, (q, qd) = _inputs(("q", "qd"), q, qd)
     q_0, q_1, q_2 = q.unbind(-1)
     qd_0, qd_1, qd_2 = qd.unbind(-1)
-    x0 = 0.02*qd_0
-    x1 = 0.5*qd_0*x0
-    x2 = torch.cos(q_1)
-    x3 = qd_0*x2
-    x4 = 0.5*x3
-    x5 = torch.sin(q_1)
-    x6 = qd_0*x5
-    x7 = 0.5*x6
-    x8 = 0.5*qd_1
-    x9 = 0.0240625*x6
-    x10 = 0.0260625*x3
-    x11 = 0.008*qd_1
-    x12 = 0.1875*x6
-    x13 = -0.1875*x3
-    x14 = 0.15*qd_0
-    x15 = x14*x2
-    x16 = -x14*x5
-    x17 = x10*x4 + x11*x8 + x12*x16 + x13*x15 + 1.25*x15*x15 + 1.25*x16*x16 + x7*x9
-    x18 = x1 + x17
-    x19 = 0.12575*x6
-    x20 = -0.12575*qd_1
-    x21 = 0.002*x3
-    x22 = q_2*x6
-    x23 = -q_2*qd_1
-    x24 = x15 + x23
-    x25 = qd_2 + x16
-    x26 = 0.375*qd_1
-    x27 = 0.375*x6
-    x28 = x19*x7 - x20*x8 + x21*x4 + 0.75*x22*x22 - x22*x27 + 0.75*x24*x24 + x24*x26 + 0.75*x25*x25
-    x29 = x18 + x28
+    x0 = 0.01*qd_0*qd_0
+    x1 = torch.cos(q_1)
+    x2 = qd_0*x1
+    x3 = 0.5*x2
+    x4 = torch.sin(q_1)
+    x5 = qd_0*x4
+    x6 = 0.5*x5
+    x7 = 0.5*qd_1
+    x8 = 0.0240625*x5
+    x9 = 0.0260625*x2
+    x10 = 0.008*qd_1
+    x11 = 0.1875*x5
+    x12 = -0.1875*x2
+    x13 = 0.15*qd_0
+    x14 = x1*x13
+    x15 = -x13*x4
+    x16 = x10*x7 + x11*x15 + x12*x14 + 1.25*x14*x14 + 1.25*x15*x15 + x3*x9 + x6*x8
+    x17 = x0 + x16
+    x18 = 0.12575*x5
+    x19 = -0.12575*qd_1
+    x20 = 0.002*x2
+    x21 = q_2*x5
+    x22 = -q_2*qd_1
+    x23 = x14 + x22
+    x24 = qd_2 + x15
+    x25 = 0.375*qd_1
+    x26 = 0.375*x5
+    x27 = x18*x6 - x19*x7 + x20*x3 + 0.75*x21*x21 - x21*x26 + 0.75*x23*x23 + x23*x25 + 0.75*x24*x24
+    x28 = x17 + x27
     return _array(q, batch, (), [  # T
-        x29,
+        x28,
     ])
 
 
@@ -471,11 +463,9 @@ def potential_energy(q):
     batch, (q,) = _inputs(("q",), q)
     q_0, q_1, q_2 = q.unbind(-1)
     x0 = torch.cos(q_1)
-    x1 = q_2*x0 + 0.4
-    x2 = -0.375*x0 + 1.5*x1 + 1.8
-    x3 = 9.81*x2
+    x1 = 14.715*q_2*x0 - 3.67875*x0 + 23.544000000000004
     return _array(q, batch, (), [  # P
-        x3,
+        x1,
     ])
 
 
@@ -552,20 +542,19 @@ def jacobian(q):
     x4 = -x2*x3
     x5 = q_2*x4 + x1
     x6 = torch.cos(q_1)
-    x7 = q_2*x6 + 0.4
-    x8 = x7 - 0.4
-    x9 = -x0*x8
-    x10 = -x0*x3
-    x11 = 0.15*x2
-    x12 = q_2*x10 + x11
-    x13 = -x2*x8
-    x14 = -x11 + x12
-    x15 = -x1 + x5
-    x16 = x0*x14 + x15*x2
+    x7 = q_2*x6
+    x8 = -x0*x7
+    x9 = -x0*x3
+    x10 = 0.15*x2
+    x11 = q_2*x9 + x10
+    x12 = -x2*x7
+    x13 = -x10 + x11
+    x14 = -x1 + x5
+    x15 = x0*x13 + x14*x2
     return _array(q, batch, (6, 3), [  # J
-        -x5, x9, x10,
-        x12, x13, x4,
-        0.0, x16, x6,
+        -x5, x8, x9,
+        x11, x12, x4,
+        0.0, x15, x6,
         0.0, x2, 0.0,
         0.0, -x0, 0.0,
         1.0, 0.0, 0.0,
@@ -589,29 +578,24 @@ def jacobian_dot_qd(q, qd):
     x9 = qd_0*x0
     x10 = -x1*x9 - x2*x5
     x11 = q_2*x10 + qd_2*x7 + x8
-    x12 = q_2*x4 + 0.4
-    x13 = x12 - 0.4
-    x14 = -qd_1*x1
-    x15 = q_2*x14 + qd_2*x4
-    x16 = -x0*x15 - x13*x3
-    x17 = qd_2*x6 - qd_0*x11 + qd_1*x16
-    x18 = -x0*x1
-    x19 = 0.15*x9
-    x20 = q_2*x6 + qd_2*x18 + x19
-    x21 = -x13*x9 - x15*x2
-    x22 = qd_2*x10 + qd_0*x20 + qd_1*x21
-    x23 = 0.15*x2
-    x24 = q_2*x18 + x23
-    x25 = -x23 + x24
-    x26 = -0.15*x0
-    x27 = q_2*x7 + x26
-    x28 = -x26 + x27
-    x29 = -x19 + x20
-    x30 = x11 - x8
-    x31 = x0*x29 + x2*x30 + x25*x3 + x28*x9
-    x32 = qd_2*x14 + qd_1*x31
-    x33 = qd_1*x9
-    x34 = -qd_1*x3
+    x12 = q_2*x4
+    x13 = -qd_1*x1
+    x14 = q_2*x13 + qd_2*x4
+    x15 = -x0*x14 - x12*x3
+    x16 = qd_2*x6 - qd_0*x11 + qd_1*x15
+    x17 = -x0*x1
+    x18 = 0.15*x9
+    x19 = q_2*x6 + qd_2*x17 + x18
+    x20 = -x12*x9 - x14*x2
+    x21 = qd_2*x10 + qd_0*x19 + qd_1*x20
+    x22 = q_2*x17
+    x23 = q_2*x7
+    x24 = -x18 + x19
+    x25 = x11 - x8
+    x26 = x0*x24 + x2*x25 + x22*x3 + x23*x9
+    x27 = qd_2*x13 + qd_1*x26
+    x28 = qd_1*x9
+    x29 = -qd_1*x3
     return _array(q, batch, (6,), [  # a
-        x17, x22, x32, x33, x34, 0.0,
+        x16, x21, x27, x28, x29, 0.0,
     ])

@@ -2,8 +2,9 @@
 
 For each public function of the generated module, the statements its outputs need (dead code is
 dropped), one ``sympy.cse`` pass over them to share what the tape's hash-consing missed, then the
-temps that are copies, constants or negated atoms written into their uses (where ``x + (-x)``
-cancels), temps renumbered ``x0, x1, ...`` in a dependency order, and operation counts before and
+temps that cost nothing (copies, constants, negated atoms) and those that one expression alone
+reads written into their readers where that saves operations (``x + (-x)`` and ``(a + b) - b``
+cancel), temps renumbered ``x0, x1, ...`` in a dependency order, and operation counts before and
 after sharing.
 """
 
@@ -12,6 +13,7 @@ from __future__ import annotations
 import functools
 import math
 import re
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -132,8 +134,9 @@ def _kernel(dynamics: Dynamics, spec: KernelSpec, shared: bool) -> Kernel:
 
 def program(tape: Tape, outputs: list[Expr], shared: bool = True) -> tuple[list[tuple[sympy.Symbol, Expr]], list[Expr]]:
     """The straight-line program of ``outputs``: the tape's statements they need (dead code
-    dropped), one ``sympy.cse`` pass over them unless ``shared`` is off, the free temps folded
-    (``folded``), each statement after the ones it uses; returns (statements, outputs in terms of them)."""
+    dropped), one ``sympy.cse`` pass over them unless ``shared`` is off, temps written into their
+    readers where that saves (``merged``), each statement after the ones it uses; returns
+    (statements, outputs in terms of them)."""
     definitions = {symbol: tape.definitions[symbol] for symbol in tape.dependencies(outputs)}
     if shared and definitions:
         symbols = list(definitions)
@@ -141,30 +144,42 @@ def program(tape: Tape, outputs: list[Expr], shared: bool = True) -> tuple[list[
         replacements, reduced = sympy.cse([definitions[s] for s in symbols] + outputs, symbols=generator, order="none")
         definitions = dict(replacements) | dict(zip(symbols, reduced[: len(symbols)]))
         outputs = reduced[len(symbols):]
-    ordered, outputs = folded(_order(definitions, outputs), outputs)
+    ordered, outputs = merged(_order(definitions, outputs), outputs)
     return _order(dict(ordered), outputs), outputs
 
 
-def folded(ordered: list[tuple[sympy.Symbol, Expr]], outputs: list[Expr]) -> tuple[list[tuple[sympy.Symbol, Expr]], list[Expr]]:
-    """``ordered`` (statements in a dependency order) and ``outputs`` with every temp whose value is
-    free (``is_free``: a copy, a constant, a negated atom, as ``sympy.cse`` leaves some) written into
-    the expressions that use it, in order, so that what becomes free in turn (``x + (-x)``) is folded
-    too: sympy's sums and products cancel and combine what meets.  An expression that would cost
-    more so (a constant that distributes over a sum) keeps its temps; a free temp that nothing reads
-    any more is left for ``_order`` to drop."""
-    values: dict[sympy.Symbol, Expr] = {}
+def merged(ordered: list[tuple[sympy.Symbol, Expr]], outputs: list[Expr]) -> tuple[list[tuple[sympy.Symbol, Expr]], list[Expr]]:
+    """``ordered`` (statements in a dependency order, none dead) and ``outputs`` with temps written
+    into the expressions that read them, in order, so that sympy's sums and products combine and
+    cancel what meets: a temp whose value is free (``is_free``: a copy, a constant, a negated atom,
+    as ``sympy.cse`` leaves some) wherever that costs no more (``x + (-x)`` is 0, and what becomes
+    free so is written on in turn), and a temp that one expression alone reads where that costs
+    fewer operations than the two apart (``(a + b) - b`` is ``a``, ``0.75 (-2 x)`` is ``-1.5 x``).
+    Only the temps an expression read at first are written in, so that no temp is written into
+    two expressions; a temp written in is left for ``_order`` to drop."""
+    readers = Counter(s for _, expr in ordered for s in expr.free_symbols)
+    readers.update(s for expr in outputs for s in sympy.sympify(expr).free_symbols)
+    values: dict[sympy.Symbol, tuple[Expr, int]] = {}  # the single reader's temps and the free ones, with their ops
 
-    def fold(expr: Expr) -> Expr:
-        substituted = expr.xreplace(values)
-        return substituted if count_ops(substituted) <= count_ops(expr) else expr
+    def merge(expr: Expr) -> Expr:
+        ops = None
+        for symbol in sorted(expr.free_symbols & values.keys(), key=lambda symbol: symbol.name):
+            value, cost = values[symbol]
+            free = is_free(value)
+            candidate = expr.xreplace({symbol: value})
+            ops = count_ops(expr) if ops is None else ops
+            merged_ops = count_ops(candidate)
+            if merged_ops < ops + cost or (free and merged_ops <= ops):
+                expr, ops = candidate, merged_ops
+        return expr
 
     statements = []
     for symbol, expr in ordered:
-        expr = fold(expr) if values else expr
-        if is_free(expr):
-            values[symbol] = expr
+        expr = merge(expr)
+        if readers[symbol] == 1 or is_free(expr):
+            values[symbol] = (expr, count_ops(expr))
         statements.append((symbol, expr))
-    return statements, [fold(sympy.sympify(e)) for e in outputs] if values else outputs
+    return statements, [merge(sympy.sympify(e)) for e in outputs]
 
 
 def renamed(expr: Expr, renaming: dict[Expr, Expr]) -> Expr:

@@ -1,6 +1,7 @@
-"""The optimizer's folding (``optimize.folded``): temps that are copies, constants or negated atoms
-are written into their uses, what cancels then is folded in turn, nothing costs more, and every
-kernel of the example arms computes what the tape computes, with no free temp left."""
+"""The optimizer's last pass (``optimize.merged``): temps that are copies, constants or negated
+atoms written into their readers, what cancels then folded in turn, a temp that one expression
+alone reads written into it where that saves operations; nothing costs more, and every kernel of
+the example arms computes what the tape computes, with no free temp left."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from rrpgen.derive.dynamics import derive
 from rrpgen.derive.tape import is_free
 from rrpgen.frontends.robot import load_robot
 from rrpgen.kernels.catalogue import KERNEL_SPECS
-from rrpgen.kernels.optimize import folded, program
+from rrpgen.kernels.optimize import merged, program
 
 a, b, c, d, e = sympy.symbols("a b c d e", real=True)
 t = sympy.symbols("t1:8", real=True)
@@ -23,7 +24,7 @@ t = sympy.symbols("t1:8", real=True)
 def test_copies_negations_and_what_cancels_are_folded():
     ordered = [(t[0], a * b), (t[1], -t[0]), (t[2], t[0] + t[1]), (t[3], c * t[2] + d), (t[4], t[3]),
                (t[5], e * t[4] + t[1] * c)]
-    statements, outputs = folded(ordered, [t[5], t[1], t[4] + a])
+    statements, outputs = merged(ordered, [t[5], t[1], t[4] + a])
     values = dict(statements)
     assert values[t[1]] == -t[0] and values[t[2]] == 0 and values[t[3]] == d and values[t[4]] == d
     assert values[t[5]] == d * e - c * t[0]  # t1 + (-t1) cancelled, c t3 + d became d, copies written in
@@ -33,10 +34,27 @@ def test_copies_negations_and_what_cancels_are_folded():
 def test_a_constant_that_would_distribute_keeps_its_temp():
     """0.5 (a + b) is 0.5 a + 0.5 b to sympy, one operation more than t (a + b): t stays."""
     ordered = [(t[0], sympy.Float(0.5)), (t[1], t[0] * (a + b)), (t[2], t[0] * c + t[1])]
-    statements, outputs = folded(ordered, [t[2]])
+    statements, outputs = merged(ordered, [t[2]])
     values = dict(statements)
     assert values[t[1]] == t[0] * (a + b) and values[t[2]] == 0.5 * c + t[1]
     assert sum(map(count_ops, values.values())) <= sum(count_ops(expr) for _, expr in ordered)
+
+
+def test_a_temp_one_expression_reads_is_merged_where_that_saves():
+    ordered = [(t[0], a + b), (t[1], t[0] - b), (t[2], -2.0 * c), (t[3], 0.75 * t[2] + d), (t[4], a * c),
+               (t[5], 2 * t[4]), (t[6], t[4] * d)]
+    statements, outputs = merged(ordered, [t[1] * t[3], t[5] + t[6]])
+    values = dict(statements)
+    assert values[t[1]] == a  # (a + b) - b, then free: folded into the output
+    assert values[t[3]] == -1.5 * c + d  # 0.75 (-2 c)
+    assert values[t[5]] == 2 * t[4] and values[t[6]] == t[4] * d  # t4 has two readers: it stays
+    assert outputs == [a * t[3], t[5] + t[6]]  # a (-1.5 c + d) and 2 t5 + t5 d would cost more
+
+
+def test_a_merge_that_costs_more_keeps_the_temp():
+    """2 (a + b) is 2 a + 2 b to sympy: three operations for two."""
+    statements, outputs = merged([(t[0], a + b), (t[1], 2 * t[0])], [t[1]])
+    assert dict(statements)[t[1]] == 2 * t[0] and outputs == [t[1]]
 
 
 @pytest.fixture(scope="module", params=["rrp.yaml", pytest.param("twin_rrp.yaml", marks=pytest.mark.slow)])
@@ -46,7 +64,7 @@ def dynamics(request):
 
 
 def test_every_kernel_computes_what_the_tape_computes(dynamics):
-    """Each kernel's program (cse, then folding) against the tape's own values of its outputs, at
+    """Each kernel's program (cse, then merging) against the tape's own values of its outputs, at
     random inputs; no statement of it is free (a copy, constant or negated atom left in place)."""
     tape = dynamics.tape
     coordinates = dynamics.coordinates
