@@ -4,7 +4,6 @@ with numpy (for the numeric checks of built kernels)."""
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Mapping
 
 import numpy as np
@@ -56,10 +55,8 @@ def split_mul(expr: Expr) -> tuple[Expr, list[Expr], list[Expr]]:
     return coefficient, numerator, denominator
 
 
-@functools.lru_cache(maxsize=1 << 16)
 def count_ops(expr: Expr) -> int:
-    """Operations in one expression as the C printer writes it (memoized: the optimizer counts the
-    same subexpressions again and again).
+    """Operations in one expression as the C printer writes it.
 
     Binary ``+ - * /`` and math-function calls count one each; unary minus, signs of
     coefficients and copies count nothing; ``x**k`` for integer k is written as products.

@@ -105,11 +105,12 @@ def test_cli_fast_math_builds_the_c_target_only(tmp_path, capsys):
     assert not (tmp_path / "jax").exists()
 
 
-def every_result(module, seed: int) -> dict[str, np.ndarray]:
-    """Each function of ``module`` (each part of a function's tuple) on a batch of 301 random states:
-    one state at a time (" singles"), as a batch on one thread (" batch") and on three (" threads")."""
+def every_result(module, seed: int) -> dict[tuple[str, str, int], np.ndarray]:
+    """Each function of ``module`` (each part of a function's tuple) on a batch of 301 random states,
+    keyed (function, how, part): one state at a time ("singles"), as a batch on one thread ("batch")
+    and on three ("threads")."""
     rng = np.random.default_rng(seed)
-    results: dict[str, np.ndarray] = {}
+    results: dict[tuple[str, str, int], np.ndarray] = {}
     params = rng.uniform(0.5, 2, (301, len(module.parameter_names)))
     given = (lambda k: {"params": params[k]}) if module.parameter_names else (lambda k: {})
     for name in module.__all__:
@@ -121,11 +122,11 @@ def every_result(module, seed: int) -> dict[str, np.ndarray]:
         batch = [rng.uniform(-2, 2, (301, module.n)) for _ in inputs]
         singles = [function(*[b[k] for b in batch], **given(k)) for k in range(301)]
         singles = tuple(map(np.stack, zip(*singles))) if isinstance(singles[0], tuple) else np.stack(singles)
-        for label, value in ((" singles", singles),
-                             (" batch", function(*batch, **given(slice(None)), threads=1)),
-                             (" threads", function(*batch, **given(slice(None)), threads=3))):
+        for how, value in (("singles", singles),
+                           ("batch", function(*batch, **given(slice(None)), threads=1)),
+                           ("threads", function(*batch, **given(slice(None)), threads=3))):
             parts = value if isinstance(value, tuple) else (value,)
-            results.update({f"{name}{label} {k}": np.asarray(part) for k, part in enumerate(parts)})
+            results.update({(name, how, k): np.asarray(part) for k, part in enumerate(parts)})
     return results
 
 
@@ -142,9 +143,9 @@ def test_every_optimization_level_gives_the_same_bits(spec, options):
     for level in (0, 1):
         results = every_result(rrpgen.build(spec, optimize=level, **options), seed=4)
         assert results.keys() == reference.keys()
-        for name, value in results.items():
-            expected = reference[name if level else name.rsplit(" ", 2)[0] + " singles " + name.rsplit(" ", 1)[1]]
-            assert np.array_equal(value, expected, equal_nan=True), (level, name)
+        for (name, how, part), value in results.items():
+            expected = reference[name, how if level else "singles", part]
+            assert np.array_equal(value, expected, equal_nan=True), (level, name, how, part)
 
 
 @pytest.mark.parametrize("text, options, size", [
