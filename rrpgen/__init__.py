@@ -30,7 +30,7 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
           derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
           xacro_args: Mapping[str, str | float] | None = None,
           package_paths: Sequence[str | Path] | str | Path = (), frames: Sequence[str] | None = None,
-          fast_math: bool = False, optimize: int | None = None) -> ModuleType:
+          floating_base: bool = False, fast_math: bool = False, optimize: int | None = None) -> ModuleType:
     """Compile ``robot`` (a YAML spec, URDF, xacro or MJCF file, a ``Robot`` or a ``RobotSpec``) and
     return the generated module.
 
@@ -40,7 +40,9 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
     for a xacro file (``pip install 'rrpgen[xacro]'``), ``xacro_args`` gives ``$(arg name)`` values
     and ``package_paths`` the folders searched for ``$(find pkg)``, before ``$ROS_PACKAGE_PATH``;
     for a URDF, ``frames`` names the links whose frames the kinematics give (default: the tip, or a
-    tree's leaves);
+    tree's leaves), and ``floating_base`` sets its root link free (q: position and quaternion x, y,
+    z, w of the base, then the joints; v: the base's linear and angular velocity in its own frame, then
+    the joint rates; as Pinocchio's free flyer);
     ``regressor`` adds ``regressor(q, qd, qdd)``, the Y of τ = Y π, and the base regressor;
     ``derivatives`` adds the derivatives of inverse and forward dynamics and ``mass_matrix_inverse``;
     ``terms`` adds ``terms(q, qd)``, M, C and g in one call;
@@ -63,7 +65,7 @@ def build(robot: Robot | RobotSpec | str | Path, method: str = "newton_euler", f
     from .packages import load_package
 
     choices = {"base": base, "tip": tip, "lock": lock, "name": name, "strict": strict, "xacro_args": xacro_args,
-               "package_paths": package_paths, "frames": frames}
+               "package_paths": package_paths, "frames": frames, "floating_base": floating_base}
     options = Options(method=method, regressor=regressor, derivatives=derivatives, terms=terms,
                       runtime=(runtime,) if isinstance(runtime, str) else tuple(runtime), fast_math=fast_math,
                       optimize=optimize)

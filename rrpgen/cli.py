@@ -185,6 +185,9 @@ def _frontend_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--frames", type=_names, metavar="LINK,LINK",
                        help="URDF: the links whose frames forward_kinematics and jacobian give (default: the tip, or "
                             "each leaf of a tree)")
+    group.add_argument("--floating-base", action="store_true",
+                       help="URDF: the root link flies free (q: base position and quaternion x y z w, then the joints; "
+                            "v: base velocity, linear then angular, in its own frame, then the joint rates)")
     group.add_argument("--lock", action="append", default=[], metavar="JOINT=VALUE",
                        help="hold a joint at VALUE (rad or m); joints off the chain are held at 0 "
                             "(MJCF: at qpos0) unless given")
@@ -218,7 +221,8 @@ def _choices(args: argparse.Namespace) -> dict:
                              "not a digit first")
         xacro_args[argument] = value
     return {"base": args.base, "tip": args.tip, "lock": lock, "name": args.name, "strict": args.strict,
-            "xacro_args": xacro_args, "package_paths": tuple(args.package_path), "frames": args.frames}
+            "xacro_args": xacro_args, "package_paths": tuple(args.package_path), "frames": args.frames,
+            "floating_base": args.floating_base}
 
 
 def _load(args: argparse.Namespace):

@@ -20,6 +20,12 @@ import sympy
 from sympy import ImmutableMatrix as Matrix
 
 JOINT_KINDS = ("revolute", "prismatic")
+BASE_POSITION = ("x", "y", "z", "qx", "qy", "qz", "qw")
+"""The floating base's coordinates in q: its origin in the world, then its orientation as a
+quaternion x, y, z, w (Pinocchio's ``JointModelFreeFlyer``)."""
+BASE_VELOCITY = ("vx", "vy", "vz", "wx", "wy", "wz")
+"""The floating base's coordinates in v: the velocity of its origin, then its angular velocity, both
+in its own frame."""
 
 
 @dataclass(frozen=True)
@@ -68,11 +74,24 @@ class Joint:
 
 
 @dataclass(frozen=True)
+class FloatingBase:
+    """A free-flying root body: ``name`` (its link's), ``mass``, ``com`` and ``inertia`` (about the
+    centre of mass), in its own frame, the base frame.  Its pose in the world is the first seven
+    entries of q (``BASE_POSITION``), its velocity the first six of v (``BASE_VELOCITY``)."""
+
+    name: str
+    mass: sympy.Expr
+    com: Matrix
+    inertia: Matrix
+
+
+@dataclass(frozen=True)
 class Coordinates:
     """The generalized coordinates in which the dynamics are given: one per joint but the mimic
-    joints.  ``names`` and the symbols of q, q̇ and q̈; ``revolute``: whether each is an angle;
-    ``parents``: the tree whose branch sparsity M has in these coordinates, as ``Chain.parents``
-    (empty: serial, M taken as dense)."""
+    joints, after the floating base's seven (q) and six (v) where the robot has one.  ``names``
+    the joints' (the base is not a joint), the symbols of q, of v = q̇ and of v̇ = q̈; ``revolute``:
+    whether each joint's is an angle; ``parents``: the tree whose branch sparsity M has in the
+    velocity coordinates, as ``Chain.parents`` (empty: serial, M taken as dense)."""
 
     names: tuple[str, ...]
     q: tuple[sympy.Symbol, ...]
@@ -80,10 +99,17 @@ class Coordinates:
     qdd: tuple[sympy.Symbol, ...]
     revolute: tuple[bool, ...]
     parents: tuple[int, ...] = ()
+    floating: bool = False
 
     @property
     def n(self) -> int:
-        return len(self.names)
+        """The number of velocity coordinates, nv: the size of M."""
+        return len(self.qd)
+
+    @property
+    def nq(self) -> int:
+        """The number of position coordinates (nv + 1 with a floating base, for its quaternion)."""
+        return len(self.q)
 
 
 @dataclass(frozen=True)
@@ -99,8 +125,9 @@ class Chain:
     their exact values; ``source`` says which front end and format it came from
     (``"modified DH"``, ``"URDF"``); ``source_hash`` is the SHA-256 of what was read; ``tool`` is
     the tool frame as (R, p) in the last body frame; ``frames`` the named frames of kinematics (name,
-    body, (R, p) in that body's frame): a tree's leaves or those a spec names, empty for the one tool
-    frame of a chain.
+    body, (R, p) in that body's frame; body -1 is a floating base): a tree's leaves or those a spec
+    names, empty for the one tool frame of a chain.  ``floating``: the free-flying root body, None
+    for a fixed base (then the joints hang from the base frame, which ``base`` places).
     """
 
     name: str
@@ -113,6 +140,7 @@ class Chain:
     parents: tuple[int, ...] = ()
     frames: tuple[tuple[str, int, tuple[Matrix, Matrix]], ...] = ()
     base: tuple[Matrix, Matrix] = (Matrix.eye(3), Matrix.zeros(3, 1))
+    floating: FloatingBase | None = None
 
     @property
     def n(self) -> int:
@@ -132,6 +160,11 @@ class Chain:
     def children(self) -> tuple[tuple[int, ...], ...]:
         """The bodies that hang from each body, in order."""
         return tuple(tuple(k for k in range(self.n) if self.parent[k] == i) for i in range(self.n))
+
+    @cached_property
+    def roots(self) -> tuple[int, ...]:
+        """The bodies that hang from the base."""
+        return tuple(k for k in range(self.n) if self.parent[k] == -1)
 
     def ancestors(self, i: int) -> tuple[int, ...]:
         """Body ``i`` and the bodies it hangs from, down to the base: i, λ(i), λ(λ(i)), ..."""
@@ -154,8 +187,23 @@ class Chain:
     def coordinates(self) -> Coordinates:
         """The coordinates of the dynamics: every joint's own, but a mimic joint's."""
         own = [i for i, joint in enumerate(self.joints) if joint.follows is None]
-        return Coordinates(tuple(self.joints[i].name for i in own), *(tuple(symbols[i] for i in own) for symbols in self._symbols),
-                           tuple(self.joints[i].revolute for i in own), () if self.coupled else self.parents)
+        names = tuple(self.joints[i].name for i in own)
+        revolute = tuple(self.joints[i].revolute for i in own)
+        if not self.floating:
+            return Coordinates(names, *(tuple(symbols[i] for i in own) for symbols in self._symbols), revolute,
+                               () if self.coupled else self.parents)
+        parents = (-1, 0, 1, 2, 3, 4, *(p + 6 if p >= 0 else 5 for p in self.parent)) if self.parents else ()
+        return Coordinates(names, *(base + joints for base, joints in zip(self.base_symbols, self._symbols)), revolute,
+                           parents, True)
+
+    @cached_property
+    def base_symbols(self) -> tuple[tuple[sympy.Symbol, ...], ...]:
+        """The floating base's symbols in q (7), v (6) and v̇ (6); empty tuples for a fixed base."""
+        if not self.floating:
+            return (), (), ()
+        return (tuple(sympy.Symbol(f"base({name})", real=True) for name in BASE_POSITION),
+                tuple(sympy.Symbol(f"base({name})", real=True) for name in BASE_VELOCITY),
+                tuple(sympy.Symbol(f"base({name})_dot", real=True) for name in BASE_VELOCITY))
 
     @cached_property
     def coupling(self) -> tuple[tuple[sympy.Expr, ...], ...]:
@@ -188,9 +236,9 @@ class Chain:
 
     @property
     def placed(self) -> bool:
-        """Whether the base frame is placed in the world other than at the identity."""
+        """Whether the base frame is placed in the world other than at the identity (or moves)."""
         rotation, translation = self.base
-        return rotation != Matrix.eye(3) or translation != Matrix.zeros(3, 1)
+        return bool(self.floating) or rotation != Matrix.eye(3) or translation != Matrix.zeros(3, 1)
 
     @property
     def base_gravity(self) -> Matrix:
@@ -230,7 +278,9 @@ class Chain:
                     link_frame=tuple(sub(part) for part in joint.link_frame))
             for joint in self.joints
         )
-        return replace(self, joints=joints, gravity=sub(self.gravity), parameters=(),
+        floating = self.floating and replace(self.floating, **{field: sub(getattr(self.floating, field))
+                                                                 for field in ("mass", "com", "inertia")})
+        return replace(self, joints=joints, gravity=sub(self.gravity), parameters=(), floating=floating or None,
                        tool=tuple(sub(part) for part in self.tool), base=tuple(sub(part) for part in self.base),
                        frames=tuple((name, body, tuple(sub(part) for part in frame)) for name, body, frame in self.frames))
 

@@ -234,6 +234,9 @@ def context(kernels: Kernels, text_hash: str, literal: Callable[[float], str]) -
     return {
         "name": kernels.name,
         "n": kernels.n,
+        "nq": kernels.size("q"),
+        "floating": kernels.floating,
+        "sizes": {name: kernels.size(name) for name in ("q", "qd", "qdd", "tau", "params")},
         "bodies": kernels.bodies,
         "joint_names": kernels.joint_names,
         "frame_names": kernels.frame_names,

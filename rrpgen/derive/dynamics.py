@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import sympy
 
+from ..errors import SpecError
 from ..model import Chain
 from . import (
     base_parameters,
@@ -29,7 +30,7 @@ from . import (
     regressor,
 )
 from .coupling import Coupling
-from .frames import frames
+from .frames import floating_base, frames
 from .linalg import solve_spd
 from .tape import Tape
 from .types import Dynamics
@@ -46,14 +47,23 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     derivations = {"newton_euler": newton_euler.derive, "lagrange": lagrange.derive}
     if method not in derivations:
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
+    if chain.floating:
+        refused = [what for what, asked in (("method lagrange", method == "lagrange"), ("mimic joints", chain.coupled),
+                                            ("the regressor", with_regressor), ("derivatives", with_derivatives)) if asked]
+        if refused:
+            raise SpecError(f"a floating base does not support {' or '.join(refused)} yet; build it on a fixed base "
+                            "or leave them out")
     tape = Tape()
     derived = derivations[method](chain, tape)
     joints, qd, qdd = chain.joints, chain.qd, chain.qdd
-    M = tuple(tuple(tape.let(entry + joints[i].armature) if i == j else entry for j, entry in enumerate(row))
-              for i, row in enumerate(derived.M))
+    offset = 6 if chain.floating else 0  # the floating base's entries come first; armature and friction are the joints'
+    M = tuple(tuple(tape.let(entry + joints[i - offset].armature) if i == j and i >= offset else entry
+                    for j, entry in enumerate(row)) for i, row in enumerate(derived.M))
     friction = tuple(tape.let(joint.friction(rate)) for joint, rate in zip(joints, qd))
-    tau = tuple(tape.let(t + joint.armature * a + f) for t, joint, a, f in zip(derived.tau, joints, qdd, friction))
-    bias = tuple(tape.let(b + f) for b, f in zip(derived.bias, friction))
+    tau = (*derived.tau[:offset], *(tape.let(t + joint.armature * a + f)
+                                    for t, joint, a, f in zip(derived.tau[offset:], joints, qdd, friction)))
+    bias = (*derived.bias[:offset], *(tape.let(b + f) for b, f in zip(derived.bias[offset:], friction)))
+    friction = (sympy.S.Zero,) * offset + friction
     kinetic = tape.let(derived.kinetic + sum((joint.armature * rate**2 for joint, rate in zip(joints, qd)), sympy.S.Zero) / 2)
     potential = derived.potential
     if any(v != 0 for v in chain.base[1]):  # the base's own height in the field, for every mass
@@ -79,7 +89,8 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
         derived_derivatives = (*dtau, *derivatives.forward_dynamics_derivatives(coordinates, tape, M, dtau, solution))
     else:
         derived_derivatives = None
-    poses = kinematics.body_poses(chain, tape, kin)
+    floating = floating_base(chain, tape)
+    poses = kinematics.body_poses(chain, tape, kin, floating and (floating.rotation, floating.position))
     tools = kinematics.tool_poses(chain, tape, poses)
     tool_pose = tuple(entry for tool in tools for entry in kinematics.flat(tool))
     link_poses = kinematics.link_poses(chain, tape, poses)
@@ -89,4 +100,4 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
         J = coupling.columns(coupling.substitute_rows(J))
     return Dynamics(chain, coordinates, method, tape, tau_in, M, C, g, friction, tau, bias, tuple(solution),
                     kinetic, potential, Y, base, derived_derivatives, names, values, tool_pose,
-                    link_poses, J, kinematics.jacobian_dot_qd(coordinates, tape, J))
+                    link_poses, J, kinematics.jacobian_dot_qd(coordinates, tape, J, poses[-1]))

@@ -1,6 +1,7 @@
 """The frames and bodies every derivation starts from, recorded on the tape: each joint's
 rotation and origin in its parent's frame (``frames``), each body's inertial data about its frame
-origin (``bodies``), and the vector helpers they are built with."""
+origin (``bodies``), a floating base's pose, velocity and body (``floating_base``), and the vector
+helpers they are built with."""
 
 from __future__ import annotations
 
@@ -45,12 +46,56 @@ def frames(chain: Chain, tape: Tape) -> Frames:
 
 def bodies(chain: Chain, tape: Tape, scale: sympy.Expr = sympy.S.One) -> list[Body]:
     """Inertial data about the body-frame origins, multiplied by ``scale``."""
-    result = []
-    for joint in chain.joints:
-        m, c = joint.mass * scale, joint.com
-        shift = (c.T * c)[0] * Matrix.eye(3) - c * c.T
-        result.append(Body(tape.let(m), column(tape, m * c), column(tape, joint.inertia * scale + m * shift)))
-    return result
+    return [body(tape, joint.mass, joint.com, joint.inertia, scale) for joint in chain.joints]
+
+
+def body(tape: Tape, mass: sympy.Expr, com: Matrix, inertia: Matrix, scale: sympy.Expr = sympy.S.One) -> Body:
+    """The inertial data about the frame origin of a body of ``mass``, centre of mass ``com`` and
+    ``inertia`` about it, multiplied by ``scale``."""
+    m = mass * scale
+    shift = (com.T * com)[0] * Matrix.eye(3) - com * com.T
+    return Body(tape.let(m), column(tape, m * com), column(tape, inertia * scale + m * shift))
+
+
+@dataclass(frozen=True)
+class Base:
+    """A floating base on the tape: its ``rotation`` and ``position`` in the world (from q, the
+    quaternion normalised), ``gravity`` in its frame, its velocity (``linear``, ``angular``) and
+    acceleration (``linear_rate``, ``angular_rate``, the symbols of v̇) in its frame, and its body
+    (``body``; ``half`` with the inertial data halved, for the Coriolis matrix)."""
+
+    rotation: Matrix
+    position: Matrix
+    gravity: Matrix
+    linear: Matrix
+    angular: Matrix
+    linear_rate: Matrix
+    angular_rate: Matrix
+    body: Body
+    half: Body
+
+
+def floating_base(chain: Chain, tape: Tape) -> Base | None:
+    """The floating base of ``chain`` on the tape, None for a fixed base."""
+    if not chain.floating:
+        return None
+    position, velocity, acceleration = chain.base_symbols
+    rotation = column(tape, quaternion_rotation(tape, *position[3:]))
+    root = chain.floating
+    return Base(rotation, Matrix(position[:3]), column(tape, rotation.T * chain.gravity), Matrix(velocity[:3]),
+                Matrix(velocity[3:]), Matrix(acceleration[:3]), Matrix(acceleration[3:]),
+                body(tape, root.mass, root.com, root.inertia), body(tape, root.mass, root.com, root.inertia, sympy.S.Half))
+
+
+def quaternion_rotation(tape: Tape, x: sympy.Expr, y: sympy.Expr, z: sympy.Expr, w: sympy.Expr) -> Matrix:
+    """The rotation of the quaternion (x, y, z, w) normalised: that of q/|q| for any q ≠ 0, with
+    s = 2/|q|² (the unit quaternion's formula when |q| = 1)."""
+    s = tape.let(2 / (x**2 + y**2 + z**2 + w**2))
+    sx, sy, sz = tape.let(s * x), tape.let(s * y), tape.let(s * z)
+    xx, yy, zz = tape.let(sx * x), tape.let(sy * y), tape.let(sz * z)
+    xy, xz, yz = tape.let(sx * y), tape.let(sx * z), tape.let(sy * z)
+    wx, wy, wz = tape.let(sx * w), tape.let(sy * w), tape.let(sz * w)
+    return Matrix([[1 - yy - zz, xy - wz, xz + wy], [xy + wz, 1 - xx - zz, yz - wx], [xz - wy, yz + wx, 1 - xx - yy]])
 
 
 def column(tape: Tape, matrix: Matrix) -> Matrix:

@@ -22,14 +22,15 @@ from .tape import Tape
 Pose = tuple[Matrix, Matrix]
 
 
-def body_poses(chain: Chain, tape: Tape, kin: Frames) -> list[Pose]:
-    """(R, p) of every body frame in the world frame."""
-    base: Pose = chain.base
+def body_poses(chain: Chain, tape: Tape, kin: Frames, base: Pose | None = None) -> list[Pose]:
+    """(R, p) of every body frame in the world frame, then the base's (``base``: a floating base's
+    pose; ``chain.base`` when None), so that index -1 is the base."""
+    base = chain.base if base is None else base
     poses: list[Pose] = []
     for i in range(chain.n):
         rotation, origin = poses[chain.parent[i]] if chain.parent[i] >= 0 else base
         poses.append((column(tape, rotation * kin.rotations[i]), column(tape, origin + rotation * kin.origins[i])))
-    return poses
+    return [*poses, base]
 
 
 def flat(pose: Pose) -> tuple[sympy.Expr, ...]:
@@ -41,24 +42,32 @@ def flat(pose: Pose) -> tuple[sympy.Expr, ...]:
 
 def link_poses(chain: Chain, tape: Tape, poses: list[Pose]) -> tuple[sympy.Expr, ...]:
     """The base frame and every link frame, (n + 1) 4x4 transforms, row-major."""
-    frames = [chain.base] + [_recorded(tape, compose(pose, joint.link_frame)) for pose, joint in zip(poses, chain.joints)]
+    frames = [poses[-1]] + [_recorded(tape, compose(pose, joint.link_frame)) for pose, joint in zip(poses, chain.joints)]
     return tuple(entry for frame in frames for entry in flat(frame))
 
 
 def tool_poses(chain: Chain, tape: Tape, poses: list[Pose]) -> list[Pose]:
     """The pose of each of ``chain.tool_frames`` in the base frame."""
-    return [_recorded(tape, compose(poses[body], frame)) for _, body, frame in chain.tool_frames]
+    return [_recorded(tape, compose(poses[body], frame)) for _, body, frame in chain.tool_frames]  # body -1: the base
 
 
 def jacobians(chain: Chain, tape: Tape, poses: list[Pose], tools: list[Pose]) -> tuple[tuple[sympy.Expr, ...], ...]:
     """J of each tool frame (6 rows each, one below another, n columns): column i is
     (z_i × (p_tool - p_i), z_i) for a revolute joint that carries the frame, (z_i, 0) for a
-    prismatic one, zero for a joint that does not carry it, with z_i the joint axis in world-frame axes."""
+    prismatic one, zero for a joint that does not carry it, with z_i the joint axis in world-frame
+    axes; a floating base's six columns first, (R_b e_k, 0) and ((R_b e_k) × (p_tool - p_b), R_b e_k)."""
     axes = {}
     rows = []
     for (_, body, _), tool in zip(chain.tool_frames, tools):
         carriers = set(chain.ancestors(body))
         columns = []
+        if chain.floating:
+            rotation, origin = poses[-1]
+            arm = column(tape, tool[1] - origin)
+            for k in range(3):
+                columns.append([*rotation[:, k], sympy.S.Zero, sympy.S.Zero, sympy.S.Zero])
+            for k in range(3):
+                columns.append([*column(tape, rotation[:, k].cross(arm)), *rotation[:, k]])
         for i, joint in enumerate(chain.joints):
             if i not in carriers:
                 columns.append([sympy.S.Zero] * 6)
@@ -73,11 +82,21 @@ def jacobians(chain: Chain, tape: Tape, poses: list[Pose], tools: list[Pose]) ->
     return tuple(rows)
 
 
-def jacobian_dot_qd(coordinates: Coordinates, tape: Tape, J) -> tuple[sympy.Expr, ...]:
-    """J̇ q̇ = Σ_k ∂(J q̇)/∂q_k q̇_k (6 entries a tool frame), exactly, on the tape."""
+def jacobian_dot_qd(coordinates: Coordinates, tape: Tape, J, base: Pose | None = None) -> tuple[sympy.Expr, ...]:
+    """J̇ q̇ = Σ_k ∂(J q̇)/∂q_k q̇_k (6 entries a tool frame), exactly, on the tape; a floating base
+    (``base``: its world pose) moves its q at ṗ = R_b v and, for the quaternion, ½ q ⊗ (ω, 0)."""
     qd = coordinates.qd
     velocity = [tape.let(sum((row[i] * qd[i] for i in range(coordinates.n)), sympy.S.Zero)) for row in J]
-    return tuple(tape.derivative(velocity, dict(zip(coordinates.q, qd))))
+    rates = dict(zip(coordinates.q, qd))
+    if coordinates.floating:
+        rotation = base[0]
+        x, y, z, w = coordinates.q[3:7]
+        vector, omega = Matrix([x, y, z]), Matrix(qd[3:6])
+        turning = (w * omega + vector.cross(omega)) / 2
+        rates = dict(zip(coordinates.q, [*column(tape, rotation * Matrix(qd[:3])), *column(tape, turning),
+                                          tape.let(-(vector.T * omega)[0] / 2)]))
+        rates |= dict(zip(coordinates.q[7:], qd[6:]))
+    return tuple(tape.derivative(velocity, rates))
 
 
 def _recorded(tape: Tape, pose: Pose) -> Pose:

@@ -11,6 +11,12 @@ tip to base; every intermediate vector is recorded on the tape, never expanded.
 - C(q, q̇): the velocity product terms h(q̇) = τ(q, q̇, 0)|_{gravity = 0} are a quadratic form
   Γ(q̇, q̇) of a symmetric bilinear Γ, and the Christoffel matrix is C e_j = Γ(q̇, e_j).  Each column
   is a Newton-Euler pass with the two velocities q̇ and e_j (``coriolis_matrix``).
+
+A floating base (``frames.Base``) is body -1 with six coordinates, velocity v_b = (v, ω) and
+acceleration v̇_b in its own frame: its generalized force is the whole wrench (force, then moment)
+that holds the tree at its origin; gravity in its frame follows its orientation.  Its velocity is
+not the derivative of a coordinate, so the Christoffel construction gains a term: Pinocchio's
+C = Γ(v, ·) + ½ M[:, base] (v_b×) in the base's columns (Ṁ - 2C stays skew, C v stays the bias).
 """
 
 from __future__ import annotations
@@ -19,7 +25,7 @@ import sympy
 from sympy import ImmutableMatrix as Matrix
 
 from ..model import Chain, skew
-from .frames import ZERO3, Body, Frames, bodies, column, cross, frames
+from .frames import ZERO3, Base, Body, Frames, bodies, column, cross, floating_base, frames
 from .tape import Tape
 from .types import Derived
 
@@ -28,27 +34,42 @@ def derive(chain: Chain, tape: Tape) -> Derived:
     """All quantities by Newton-Euler (τ, b, C), composite bodies (M, g) and energy sums."""
     kin = frames(chain, tape)
     full = bodies(chain, tape)
+    base = floating_base(chain, tape)
     zeros = [sympy.S.Zero] * chain.n
-    gravity = -chain.base_gravity
-    tau = rne(chain, tape, kin, full, chain.qd, chain.qdd, gravity)
-    bias = rne(chain, tape, kin, full, chain.qd, zeros, gravity)
-    C = coriolis_matrix(chain, tape, kin, bodies(chain, tape, sympy.S.Half))
-    masses, moments, inertias = composite(chain, tape, kin, full)
+    gravity = -chain.base_gravity if base is None else -base.gravity
+    tau = rne(chain, tape, kin, full, chain.qd, chain.qdd, gravity, base)
+    bias = rne(chain, tape, kin, full, chain.qd, zeros, gravity, base and base_at_rest(base))
+    C = coriolis_matrix(chain, tape, kin, bodies(chain, tape, sympy.S.Half), base)
+    masses, moments, inertias = composite(chain, tape, kin, full, base)
+    M = mass_matrix(chain, tape, kin, masses, moments, inertias, base)
+    if base is not None:
+        C = coriolis_base_columns(tape, C, M, base)
     return Derived(
-        M=mass_matrix(chain, tape, kin, masses, moments, inertias),
+        M=M,
         C=C,
-        g=gravity_vector(chain, tape, kin, masses, moments),
+        g=gravity_vector(chain, tape, kin, masses, moments, base),
         tau=tuple(tau),
         bias=tuple(bias),
-        kinetic=kinetic_energy(chain, tape, kin, full),
-        potential=potential_energy(chain, tape, kin, full),
+        kinetic=kinetic_energy(chain, tape, kin, full, base),
+        potential=potential_energy(chain, tape, kin, full, base),
     )
 
 
-def rne(chain: Chain, tape: Tape, kin: Frames, body: list[Body], qd, qdd, base_acceleration: Matrix) -> list:
+def base_at_rest(base: Base) -> Base:
+    """``base`` with no acceleration of its own (v̇_b = 0), for the bias."""
+    return Base(base.rotation, base.position, base.gravity, base.linear, base.angular, ZERO3, ZERO3, base.body, base.half)
+
+
+def rne(chain: Chain, tape: Tape, kin: Frames, body: list[Body], qd, qdd, base_acceleration: Matrix,
+        base: Base | None = None) -> list:
     """Joint forces of recursive Newton-Euler over the tree; the base accelerates linearly at
-    ``base_acceleration``."""
+    ``base_acceleration`` (gravity's reaction), a floating ``base`` moves as well and its six
+    forces come first."""
     states = {-1: (ZERO3, ZERO3, Matrix(base_acceleration), Matrix.zeros(3, 3))}  # ω, ω̇, a, [ω̇]× + [ω]×²
+    if base is not None:
+        w, wd = base.angular, base.angular_rate
+        a = column(tape, base.linear_rate + cross(tape, w, base.linear) + base_acceleration)
+        states[-1] = (w, wd, a, spin(tape, w, wd))
     wrenches = []
     for i, joint in enumerate(chain.joints):
         w, wd, a, turn = states[chain.parent[i]]
@@ -75,7 +96,14 @@ def rne(chain: Chain, tape: Tape, kin: Frames, body: list[Body], qd, qdd, base_a
         f, n = gathered(tape, kin, chain.children[i], totals)
         totals[i] = (column(tape, wrenches[i][0] + f), column(tape, wrenches[i][1] + n))
         tau[i] = along(tape, chain.joints[i], *totals[i])
-    return tau
+    if base is None:
+        return tau
+    w, wd, a, turn = states[-1]
+    b = base.body
+    f, n = gathered(tape, kin, chain.roots, totals)
+    force = column(tape, b.mass * a + turn * b.moment + f)
+    moment = column(tape, b.inertia * wd + cross(tape, w, column(tape, b.inertia * w)) + cross(tape, b.moment, a) + n)
+    return [*force, *moment, *tau]
 
 
 def gathered(tape: Tape, kin: Frames, children, totals: dict[int, tuple[Matrix, Matrix]]) -> tuple[Matrix, Matrix]:
@@ -108,9 +136,10 @@ def spin(tape: Tape, w: Matrix, wd: Matrix) -> Matrix:
     return Matrix(entries)
 
 
-def coriolis_matrix(chain: Chain, tape: Tape, kin: Frames, half: list[Body]) -> tuple:
+def coriolis_matrix(chain: Chain, tape: Tape, kin: Frames, half: list[Body], base: Base | None = None) -> tuple:
     """C(q, q̇) column by column, C e_j = Γ(q̇, e_j) for the symmetric bilinear form Γ of the velocity
-    product terms (Γ(q̇, q̇) = C q̇): Newton-Euler with one velocity q̇ and one unit joint rate.
+    product terms (Γ(q̇, q̇) = C q̇): Newton-Euler with one velocity q̇ and one unit joint rate (or,
+    for a floating ``base``, one unit base velocity; its rows and columns come first).
 
     Every product of the two velocities is written out in both orders (twice Γ), and the inertial
     data are halved, so no ½ costs an operation.  The maps that carry a unit rate into a link's
@@ -118,19 +147,25 @@ def coriolis_matrix(chain: Chain, tape: Tape, kin: Frames, half: list[Body]) -> 
     are computed once per link, shared by all columns.
     """
     n = chain.n
-    w_in, velocity = [], {-1: ZERO3}
-    spins, moments, carries = [], [], {}
+    w_in, velocity = [], {-1: ZERO3 if base is None else base.angular}
+    spins, moments, carries = {}, {}, {}
+    if base is not None:
+        spins[-1] = column(tape, skew(base.angular) * base.half.inertia - skew(column(tape, base.half.inertia * base.angular)))
+        moments[-1] = _transfer(tape, base.angular, base.half.moment)
+        for child in chain.roots:
+            carries[child] = _transfer(tape, base.angular, kin.origins[child])
     for i, joint in enumerate(chain.joints):
         R = kin.rotations[i]
         w_in.append(column(tape, R.T * velocity[chain.parent[i]]))
         w = column(tape, w_in[i] + joint.axis * chain.qd[i]) if joint.revolute else w_in[i]
         velocity[i] = w
         b = half[i]
-        spins.append(column(tape, skew(w) * b.inertia - skew(column(tape, b.inertia * w))))
-        moments.append(_transfer(tape, w, b.moment))
+        spins[i] = column(tape, skew(w) * b.inertia - skew(column(tape, b.inertia * w)))
+        moments[i] = _transfer(tape, w, b.moment)
         for child in chain.children[i]:
             carries[child] = _transfer(tape, w, kin.origins[child])
-    C = [[sympy.S.Zero] * n for _ in range(n)]
+    offset = 0 if base is None else 6
+    C = [[sympy.S.Zero] * (n + offset) for _ in range(n + offset)]
     for j in range(n):
         states = {}
         wrenches = {}
@@ -138,39 +173,88 @@ def coriolis_matrix(chain: Chain, tape: Tape, kin: Frames, half: list[Body]) -> 
             joint = chain.joints[i]
             z = joint.axis
             if i > j:
-                rate, angular, linear = states[chain.parent[i]]
-                R, p = kin.rotations[i], kin.origins[i]
-                at_origin = column(tape, linear + cross(tape, angular, p) + carries[i] * rate)
-                rate_in = column(tape, R.T * rate)
-                angular = column(tape, R.T * angular)
-                linear = column(tape, R.T * at_origin)
+                rate_in, angular, linear = _carried(tape, kin, i, states[chain.parent[i]], carries[i])
             else:
                 rate_in, angular, linear = ZERO3, ZERO3, ZERO3
             source = cross(tape, w_in[i], z) if i == j else ZERO3
-            source = column(tape, source + cross(tape, rate_in, z * chain.qd[i]))
-            if joint.revolute:
-                rate = column(tape, rate_in + (z if i == j else ZERO3))
-                angular = column(tape, angular + source)
-            else:
-                rate = rate_in
-                linear = column(tape, linear + 2 * source)
-            states[i] = (rate, angular, linear)
-            b = half[i]
-            force = column(tape, b.mass * linear + cross(tape, angular, b.moment) + moments[i] * rate)
-            moment = column(tape, b.inertia * angular + spins[i] * rate + cross(tape, b.moment, linear))
-            wrenches[i] = (force, moment)
-        totals: dict[int, tuple[Matrix, Matrix]] = {}
+            states[i] = _joint_state(tape, joint, chain.qd[i], i == j, rate_in, angular, linear, source)
+            wrenches[i] = _wrench(tape, half[i], states[i], moments[i], spins[i])
         above = set(chain.ancestors(j))
-        for k in reversed(range(n)):
-            if k not in wrenches and k not in above:
-                continue
-            f, m = gathered(tape, kin, chain.children[k], totals)
-            if k in wrenches:
-                f = column(tape, wrenches[k][0] + f)
-                m = column(tape, wrenches[k][1] + m)
-            totals[k] = (f, m)
-            C[k][j] = along(tape, chain.joints[k], f, m)
+        totals = _totals(chain, tape, kin, wrenches, above, C, j + offset, offset)
+        if base is not None:
+            f, m = gathered(tape, kin, chain.roots, totals)
+            for r, entry in enumerate([*f, *m]):
+                C[r][j + offset] = tape.let(entry)
+    for d in range(offset):
+        unit = Matrix.eye(3)[:, d % 3]
+        rate = unit if d >= 3 else ZERO3
+        linear = cross(tape, base.angular, unit) if d < 3 else cross(tape, unit, base.linear)
+        states = {-1: (rate, ZERO3, linear)}
+        wrenches = {}
+        for i, joint in enumerate(chain.joints):
+            rate_in, angular, linear = _carried(tape, kin, i, states[chain.parent[i]], carries[i])
+            states[i] = _joint_state(tape, joint, chain.qd[i], False, rate_in, angular, linear, ZERO3)
+            wrenches[i] = _wrench(tape, half[i], states[i], moments[i], spins[i])
+        totals = _totals(chain, tape, kin, wrenches, set(), C, d, offset)
+        f, m = gathered(tape, kin, chain.roots, totals)
+        own = _wrench(tape, base.half, states[-1], moments[-1], spins[-1])
+        for r, entry in enumerate([*(own[0] + f), *(own[1] + m)]):
+            C[r][d] = tape.let(entry)
     return tuple(tuple(row) for row in C)
+
+
+def _carried(tape: Tape, kin: Frames, i: int, state: tuple[Matrix, Matrix, Matrix], carry: Matrix):
+    """The unit rate, angular and linear terms of the parent's ``state`` carried into body frame i."""
+    rate, angular, linear = state
+    R, p = kin.rotations[i], kin.origins[i]
+    at_origin = column(tape, linear + cross(tape, angular, p) + carry * rate)
+    return column(tape, R.T * rate), column(tape, R.T * angular), column(tape, R.T * at_origin)
+
+
+def _joint_state(tape: Tape, joint, qd, unit: bool, rate_in: Matrix, angular: Matrix, linear: Matrix, source: Matrix):
+    """Body i's (rate, angular, linear) after its joint, with ``unit`` the joint of the column."""
+    z = joint.axis
+    source = column(tape, source + cross(tape, rate_in, z * qd))
+    if joint.revolute:
+        return column(tape, rate_in + (z if unit else ZERO3)), column(tape, angular + source), linear
+    return rate_in, angular, column(tape, linear + 2 * source)
+
+
+def _wrench(tape: Tape, b: Body, state: tuple[Matrix, Matrix, Matrix], moment_map: Matrix, spin_map: Matrix):
+    """The wrench of one body's (halved) inertia under a column's (rate, angular, linear) terms."""
+    rate, angular, linear = state
+    force = column(tape, b.mass * linear + cross(tape, angular, b.moment) + moment_map * rate)
+    moment = column(tape, b.inertia * angular + spin_map * rate + cross(tape, b.moment, linear))
+    return force, moment
+
+
+def _totals(chain: Chain, tape: Tape, kin: Frames, wrenches: dict, above: set, C: list, j: int, offset: int) -> dict:
+    """The wrenches of ``wrenches``' bodies summed down the tree to the bodies ``above`` the column's
+    joint (and to every body with a wrench); writes each joint's share into column ``j`` of ``C``."""
+    totals: dict[int, tuple[Matrix, Matrix]] = {}
+    for k in reversed(range(chain.n)):
+        if k not in wrenches and k not in above:
+            continue
+        f, m = gathered(tape, kin, chain.children[k], totals)
+        if k in wrenches:
+            f = column(tape, wrenches[k][0] + f)
+            m = column(tape, wrenches[k][1] + m)
+        totals[k] = (f, m)
+        C[k + offset][j] = along(tape, chain.joints[k], f, m)
+    return totals
+
+
+def coriolis_base_columns(tape: Tape, C: tuple, M: tuple, base: Base) -> tuple:
+    """``C`` with ½ M[:, base] (v_b×) added in the floating base's columns: the C of Pinocchio's
+    ``computeCoriolisMatrix``, for which Ṁ - 2C is skew (v_b× acts on motions, linear part first)."""
+    rows = [list(row) for row in C]
+    v, w = base.linear, base.angular
+    for d in range(6):
+        unit = Matrix.eye(3)[:, d % 3]
+        motion = [*w.cross(unit), 0, 0, 0] if d < 3 else [*v.cross(unit), *w.cross(unit)]
+        for r, row in enumerate(rows):
+            row[d] = tape.let(row[d] + sum((M[r][k] * motion[k] for k in range(6)), sympy.S.Zero) / 2)
+    return tuple(tuple(row) for row in rows)
 
 
 def _transfer(tape: Tape, w: Matrix, x: Matrix) -> Matrix:
@@ -186,14 +270,19 @@ def transmit(tape: Tape, kin: Frames, i: int, f: Matrix, n: Matrix) -> tuple[Mat
     return f, n
 
 
-def composite(chain: Chain, tape: Tape, kin: Frames, body: list[Body]):
-    """Composite masses, first moments and origin inertias of each body and those below it, in its frame."""
+def composite(chain: Chain, tape: Tape, kin: Frames, body: list[Body], base: Base | None = None):
+    """Composite masses, first moments and origin inertias of each body and those below it, in its
+    frame; a floating ``base``'s (the whole robot's, in the base frame) at index -1, after the others."""
     masses = [b.mass for b in body]
     moments = [b.moment for b in body]
     inertias = [b.inertia for b in body]
+    if base is not None:
+        masses.append(base.body.mass)
+        moments.append(base.body.moment)
+        inertias.append(base.body.inertia)
     for i in reversed(range(chain.n)):
         up = chain.parent[i]
-        if up < 0:
+        if up < 0 and base is None:
             continue
         R, p = kin.rotations[i], kin.origins[i]
         moment = column(tape, R * moments[i])
@@ -206,28 +295,47 @@ def composite(chain: Chain, tape: Tape, kin: Frames, body: list[Body]):
     return masses, moments, inertias
 
 
-def mass_matrix(chain: Chain, tape: Tape, kin: Frames, masses, moments, inertias):
+def mass_matrix(chain: Chain, tape: Tape, kin: Frames, masses, moments, inertias, base: Base | None = None):
     """M by carrying the wrench of each composite body under a unit joint acceleration to the base;
-    the entries of joints on different branches are structural zeros (never computed)."""
+    the entries of joints on different branches are structural zeros (never computed).  With a
+    floating ``base`` its six rows and columns come first: the wrenches carried on into its frame,
+    and the whole robot's spatial inertia at its origin."""
     n = chain.n
-    M = [[sympy.S.Zero] * n for _ in range(n)]
+    offset = 0 if base is None else 6
+    M = [[sympy.S.Zero] * (n + offset) for _ in range(n + offset)]
     for i, joint in enumerate(chain.joints):
         z = joint.axis
         if joint.revolute:
             f, m = column(tape, z.cross(moments[i])), column(tape, inertias[i] * z)
         else:
             f, m = z * masses[i], column(tape, moments[i].cross(z))
-        M[i][i] = along(tape, joint, f, m)
+        M[i + offset][i + offset] = along(tape, joint, f, m)
         for below, k in zip(chain.ancestors(i), chain.ancestors(i)[1:]):
             f, m = transmit(tape, kin, below, f, m)
-            M[i][k] = M[k][i] = along(tape, chain.joints[k], f, m)
+            M[i + offset][k + offset] = M[k + offset][i + offset] = along(tape, chain.joints[k], f, m)
+        if base is not None:
+            f, m = transmit(tape, kin, chain.ancestors(i)[-1], f, m)
+            for r, entry in enumerate([*f, *m]):
+                M[r][i + offset] = M[i + offset][r] = entry
+    if base is not None:
+        mass, moment, inertia = masses[-1], moments[-1], inertias[-1]
+        for k in range(3):
+            unit = Matrix.eye(3)[:, k]
+            linear = [*(mass * unit), *column(tape, moment.cross(unit))]  # the wrench of a unit linear, then angular, acceleration
+            angular = [*column(tape, unit.cross(moment)), *inertia[:, k]]
+            for r in range(6):
+                M[r][k], M[r][k + 3] = linear[r], angular[r]
     return tuple(tuple(row) for row in M)
 
 
-def gravity_vector(chain: Chain, tape: Tape, kin: Frames, masses, moments):
-    """g_i from the composite first moment of body i and those below it, and gravity in frame i."""
-    accelerations = {-1: -chain.base_gravity}
+def gravity_vector(chain: Chain, tape: Tape, kin: Frames, masses, moments, base: Base | None = None):
+    """g_i from the composite first moment of body i and those below it, and gravity in frame i; a
+    floating ``base``'s six entries first, the wrench that holds the whole robot against gravity."""
+    accelerations = {-1: -chain.base_gravity if base is None else column(tape, -base.gravity)}
     g = []
+    if base is not None:
+        a = accelerations[-1]
+        g = [*column(tape, masses[-1] * a), *column(tape, moments[-1].cross(a))]
     for i, joint in enumerate(chain.joints):
         a = accelerations[i] = column(tape, kin.rotations[i].T * accelerations[chain.parent[i]])
         if joint.revolute:
@@ -237,10 +345,12 @@ def gravity_vector(chain: Chain, tape: Tape, kin: Frames, masses, moments):
     return tuple(g)
 
 
-def kinetic_energy(chain: Chain, tape: Tape, kin: Frames, body: list[Body]):
-    """T = Σ ½ m v·v + v·(ω × h) + ½ ω·I_o ω with body-frame origin velocities."""
-    velocities = {-1: (ZERO3, ZERO3)}
+def kinetic_energy(chain: Chain, tape: Tape, kin: Frames, body: list[Body], base: Base | None = None):
+    """T = Σ ½ m v·v + v·(ω × h) + ½ ω·I_o ω with body-frame origin velocities (the floating base's too)."""
+    velocities = {-1: (ZERO3, ZERO3) if base is None else (base.angular, base.linear)}
     total = sympy.S.Zero
+    if base is not None:
+        total = _kinetic(tape, base.body, base.angular, base.linear)
     for i, joint in enumerate(chain.joints):
         w, v = velocities[chain.parent[i]]
         R, p = kin.rotations[i], kin.origins[i]
@@ -251,20 +361,25 @@ def kinetic_energy(chain: Chain, tape: Tape, kin: Frames, body: list[Body]):
         else:
             v = column(tape, v + joint.axis * chain.qd[i])
         velocities[i] = (w, v)
-        b = body[i]
-        own = b.mass * (v.T * v)[0] / 2 + (v.T * cross(tape, w, b.moment))[0] + (w.T * column(tape, b.inertia * w))[0] / 2
-        total = tape.let(total + tape.let(own))
+        total = tape.let(total + _kinetic(tape, body[i], w, v))
     return total
 
 
-def potential_energy(chain: Chain, tape: Tape, kin: Frames, body: list[Body]):
-    """P = -gᵀ Σ (m p_i + R_i h) with base-frame origins p_i and orientations R_i."""
-    poses = {-1: (Matrix.eye(3), ZERO3)}
-    weighted = ZERO3
+def _kinetic(tape: Tape, b: Body, w: Matrix, v: Matrix) -> sympy.Expr:
+    """½ m v·v + v·(ω × h) + ½ ω·I_o ω of one body."""
+    return tape.let(b.mass * (v.T * v)[0] / 2 + (v.T * cross(tape, w, b.moment))[0] + (w.T * column(tape, b.inertia * w))[0] / 2)
+
+
+def potential_energy(chain: Chain, tape: Tape, kin: Frames, body: list[Body], base: Base | None = None):
+    """P = -gᵀ Σ (m p_i + R_i h) with base-frame origins p_i and orientations R_i (world-frame ones
+    and the base's own body for a floating ``base``)."""
+    poses = {-1: (Matrix.eye(3), ZERO3) if base is None else (base.rotation, base.position)}
+    weighted = ZERO3 if base is None else column(tape, base.body.mass * base.position + base.rotation * base.body.moment)
     for i in range(chain.n):
         R, p = poses[chain.parent[i]]
         p = column(tape, p + R * kin.origins[i])
         R = column(tape, R * kin.rotations[i])
         poses[i] = (R, p)
         weighted = column(tape, weighted + body[i].mass * p + R * body[i].moment)
-    return tape.let(-(chain.base_gravity.T * weighted)[0])
+    gravity = chain.base_gravity if base is None else chain.gravity
+    return tape.let(-(gravity.T * weighted)[0])

@@ -84,7 +84,7 @@ def from_spec(spec: RobotSpec, name: str | None = None, strict: bool = False) ->
 def as_robot(robot: Robot | RobotSpec | str | Path, **choices) -> Robot:
     """``robot`` as a ``Robot``: a ``RobotSpec`` is turned into one, a description file is read
     with the front-end ``choices`` of ``load_robot`` (base, tip, lock, name, strict, xacro_args,
-    package_paths, frames)."""
+    package_paths, frames, floating_base)."""
     if isinstance(robot, Robot):
         return robot
     if isinstance(robot, RobotSpec):
@@ -95,7 +95,8 @@ def as_robot(robot: Robot | RobotSpec | str | Path, **choices) -> Robot:
 def load_robot(path: str | Path, *, base: str | None = None, tip: str | Sequence[str] | None = None,
                lock: dict[str, float] | None = None, name: str | None = None, strict: bool = False,
                xacro_args: Mapping[str, str | float] | None = None,
-               package_paths: Sequence[str | Path] | str | Path = (), frames: Sequence[str] | None = None) -> Robot:
+               package_paths: Sequence[str | Path] | str | Path = (), frames: Sequence[str] | None = None,
+               floating_base: bool = False) -> Robot:
     """Read the description at ``path``: a xacro file (``.xacro``), XML (``.urdf``/``.xml``, or text
     that starts with ``<``: MJCF if its root element is ``<mujoco>``, else URDF) or a YAML spec.
     ``base``, ``tip`` (a link, or several: the branches of a tree that lead to them) and ``lock``
@@ -103,7 +104,7 @@ def load_robot(path: str | Path, *, base: str | None = None, tip: str | Sequence
     ``strict`` refuses physically impossible inertias; ``xacro_args`` (``$(arg name)`` values, over a
     spec's) and ``package_paths`` (folders, or one folder, searched for ``$(find pkg)``) expand a
     xacro file; ``frames`` names the URDF links that are the frames of kinematics (default: the tip,
-    or a tree's leaves)."""
+    or a tree's leaves); ``floating_base`` sets a URDF's root link free (``Chain.floating``)."""
     path = Path(path)
     if name is not None:
         check_name(name, "--name")
@@ -111,31 +112,34 @@ def load_robot(path: str | Path, *, base: str | None = None, tip: str | Sequence
     data = _read(path)
     frames = tuple(frames) if frames else None
     if is_xacro(path):
-        return _from_xacro(path, data, dict(xacro[0]), xacro[1], base, tip, lock or {}, name, None, strict, frames)
+        return _from_xacro(path, data, dict(xacro[0]), xacro[1], base, tip, lock or {}, name, None, strict, frames,
+                           floating_base)
     if path.suffix.lower() in (".urdf", ".xml") or data.lstrip()[:1] == b"<":
         _no_xacro(path, xacro, "this is a URDF or MJCF file")
-        return _from_xml(data, path, base, tip, lock or {}, name, None, strict, frames)
+        return _from_xml(data, path, base, tip, lock or {}, name, None, strict, frames, floating_base)
     spec = parse_spec(data, source=str(path))
     if isinstance(spec, RobotSpec):
         if frames:
             raise SpecError(f"{path}: frames (links) apply to URDF and xacro files; a spec of DH rows names its "
                             "frames with frames:")
-        chosen = [option for option, value in (("base", base), ("tip", tip), ("lock", lock)) if value]
+        chosen = [option for option, value in (("base", base), ("tip", tip), ("lock", lock),
+                                               ("floating_base", floating_base)) if value]
         if chosen:
             raise SpecError(f"{path}: {', '.join(chosen)} apply to URDF and MJCF robots; this spec has DH rows")
         _no_xacro(path, xacro, "this spec has DH rows")
         return from_spec(spec, name, strict)
-    return _from_reference(spec, path, base, tip, lock, name, strict, xacro, frames)
+    return _from_reference(spec, path, base, tip, lock, name, strict, xacro, frames, floating_base)
 
 
-def _from_reference(reference: UrdfReference, path: Path, base, tip, lock, name, strict, xacro, frames) -> Robot:
+def _from_reference(reference: UrdfReference, path: Path, base, tip, lock, name, strict, xacro, frames,
+                    floating_base) -> Robot:
     target = path.parent / reference.urdf
     if target.suffix.lower() not in (".urdf", ".xml", ".xacro"):
         raise SpecError(f"{path}: urdf: expected a .urdf, .xml or .xacro file, got {reference.urdf!r}")
     data = _read(target)
     locked = dict(reference.lock) | dict(lock or {})
     choices = (base or reference.base, tip or reference.tip, locked, name or reference.name, reference.gravity,
-               strict or reference.strict, frames or reference.frames or None)
+               strict or reference.strict, frames or reference.frames or None, floating_base or reference.floating_base)
     if is_xacro(target):
         return _from_xacro(target, data, dict(reference.xacro_args) | dict(xacro[0]), xacro[1], *choices)
     _no_xacro(path, xacro, f"urdf: names an XML file, {reference.urdf!r}")
@@ -157,18 +161,20 @@ def _no_xacro(path: Path, xacro: tuple, what: str) -> None:
         raise SpecError(f"{path}: {', '.join(given)} apply to .xacro files; {what}")
 
 
-def _from_urdf(data: bytes, source: str, base, tip, lock, name, gravity, strict, frames) -> Robot:
+def _from_urdf(data: bytes, source: str, base, tip, lock, name, gravity, strict, frames, floating_base) -> Robot:
     read = parse_urdf(data, source, base=base, tip=tip, lock=lock, name=name, gravity=gravity, strict=strict,
-                      frames=frames)
+                      frames=frames, floating_base=floating_base)
     return Robot(read.chain, None, read.notes, read.warnings)
 
 
-def _from_xml(data: bytes, path: Path, base, tip, lock, name, gravity, strict, frames) -> Robot:
+def _from_xml(data: bytes, path: Path, base, tip, lock, name, gravity, strict, frames, floating_base) -> Robot:
     """The robot of the URDF or MJCF (root ``<mujoco>``) text ``data`` read from ``path``."""
     if root_tag(data) != "mujoco":
-        return _from_urdf(data, str(path), base, tip, lock, name, gravity, strict, frames)
+        return _from_urdf(data, str(path), base, tip, lock, name, gravity, strict, frames, floating_base)
     if frames:
         raise SpecError(f"{path}: frames apply to URDF and xacro files; an MJCF robot's frames are its tip bodies")
+    if floating_base:
+        raise SpecError(f"{path}: a floating base applies to URDF and xacro files; MJCF free joints are not read yet")
     read = parse_mjcf(data, str(path), path=path, base=base, tip=tip, lock=lock, name=name, gravity=gravity, strict=strict)
     return Robot(read.chain, None, read.notes, read.warnings)
 

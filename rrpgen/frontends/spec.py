@@ -39,7 +39,7 @@ INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
 _TOP_KEYS = ("name", "convention", "gravity", "parameters", "runtime", "links", "strict", "tool", "frames", "base")
 _PLACEMENT_KEYS = ("xyz", "rpy")
 _FRAME_KEYS = ("name", "link", "xyz", "rpy")
-_URDF_KEYS = ("urdf", "name", "base", "tip", "lock", "gravity", "strict", "xacro_args", "frames")
+_URDF_KEYS = ("urdf", "name", "base", "tip", "lock", "gravity", "strict", "xacro_args", "frames", "floating_base")
 _LINK_KEYS = ("name", "parent", "joint", "gamma", "b", "placement", "a", "alpha", "d", "theta", "mass", "com", "inertia",
               "friction", "armature", "motor")
 _FRICTION_KEYS = ("viscous", "coulomb")
@@ -177,7 +177,8 @@ class UrdfReference:
     """A YAML spec that points at a URDF (or xacro) file: the path as written (relative to the
     spec), the choices that make a serial chain of it (``lock`` maps joint names to the values they
     are held at; ``frames`` the links of the frames of kinematics, empty for the default) and, for
-    a xacro file, the ``xacro_args`` it is expanded with, as (name, text)."""
+    a xacro file, the ``xacro_args`` it is expanded with, as (name, text); ``floating_base``: the
+    root link flies free."""
 
     urdf: str
     name: str | None
@@ -189,6 +190,7 @@ class UrdfReference:
     text_hash: str
     xacro_args: tuple[tuple[str, str], ...] = ()
     frames: tuple[str, ...] = ()
+    floating_base: bool = False
 
 
 def load_spec(path: str | Path) -> RobotSpec | UrdfReference:
@@ -407,7 +409,8 @@ class _Validator:
             raise SpecError(f"frames: expected a non-empty list of URDF link names, got {shown(frames)}")
         frames = tuple(self.link_name(item, f"frames[{k}]") for k, item in enumerate(frames))
         return UrdfReference(path, name, links.get("base"), links.get("tip"), locked, gravity,
-                             self.flag(top.get("strict", False), "strict"), self.text_hash, arguments, frames)
+                             self.flag(top.get("strict", False), "strict"), self.text_hash, arguments, frames,
+                             self.flag(top.get("floating_base", False), "floating_base"))
 
     def placement(self, value: Any, path: str) -> tuple[tuple[sympy.Expr, ...], tuple[sympy.Expr, ...]]:
         """A frame given as ``{xyz: [x, y, z], rpy: [roll, pitch, yaw]}`` (each defaults to zeros)."""

@@ -37,7 +37,7 @@ import sympy
 from sympy import ImmutableMatrix as Matrix
 
 from ..errors import SpecError
-from ..model import Chain, Joint, axis_rotation, compose, inertia_matrix, rpy_rotation
+from ..model import Chain, FloatingBase, Joint, axis_rotation, compose, inertia_matrix, rpy_rotation
 from .bodies import Body, angle, exact, merge, unit
 from .checks import capped, check_inertia, check_mass, robot_identifier
 from .xml import Element, read_xml
@@ -94,12 +94,13 @@ class UrdfChain:
 def parse_urdf(data: bytes | str, source: str = "<urdf>", *, base: str | None = None,
                tip: str | Sequence[str] | None = None, lock: dict[str, float] | None = None, name: str | None = None,
                gravity: tuple[float, float, float] | None = None, strict: bool = False,
-               frames: Sequence[str] | None = None) -> UrdfChain:
+               frames: Sequence[str] | None = None, floating_base: bool = False) -> UrdfChain:
     """The model of the URDF text ``data``: the serial chain from ``base`` to ``tip``; without a
     ``tip``, the only chain below ``base`` or, where several chains branch, the whole tree of
     movable joints; with several tips (a sequence), the branches that lead to them, a frame at
     each; ``frames`` (links) replace those frames (the tip's, the leaves' or the tips');
-    ``SpecError`` if the file or the choices cannot give one."""
+    ``floating_base``: the root link flies free (``Chain.floating``); ``SpecError`` if the file or
+    the choices cannot give one."""
     tips = () if tip is None or isinstance(tip, str) else tuple(tip)
     tip = tips[0] if len(tips) == 1 else None if tips else tip
     tips = tips if len(tips) > 1 else ()
@@ -115,9 +116,11 @@ def parse_urdf(data: bytes | str, source: str = "<urdf>", *, base: str | None = 
     lock = {joint: float(value) for joint, value in (lock or {}).items()}
     frames = tuple(frames or ())
     choices = repr((base, tip, sorted(lock.items()), name, gravity) + ((tuple(tips),) if tips else ())
-                   + (("frames", frames) if frames else ()))
+                   + (("frames", frames) if frames else ()) + (("floating",) if floating_base else ()))
     digest = hashlib.sha256(raw + b"\0" + choices.encode()).hexdigest()
     read = reader.chain(robot, base, tip, lock, name, gravity, digest, tuple(tips))
+    if floating_base:
+        read = reader.floated(read, base, lock)
     if not frames:
         return read
     return replace(read, chain=reader.named_frames(read.chain, base, frames, lock),
@@ -291,6 +294,19 @@ class _Reader:
         model_joints, tool = self.model_joints(path, movable, values, lock)
         chain = Chain(robot_name, tuple(model_joints), Matrix([exact(v) for v in gravity]), self.FORMAT, digest, tool=tool)
         return UrdfChain(chain, tuple(notes), tuple(self.warnings))
+
+    def floated(self, read: UrdfChain, base: str | None, lock: dict[str, float]) -> UrdfChain:
+        """``read`` on a floating base: the root link, with the links rigid with it, free in the world."""
+        if base not in (None, self.root):
+            raise SpecError(f"{self.source}: a floating base is the root link {self.root!r}, not {base!r}; "
+                            "leave out the base link")
+        moving = set(read.chain.joint_names)
+        links = self.rigid(self.root, moving, self.held_values(self.root, moving, lock))
+        self.check_body([link for link, _ in links], moves=True)
+        body = merge([self.transform_body(link, frame) for link, frame in links])
+        floating = FloatingBase(self.root, body.mass, body.com, body.inertia)
+        return replace(read, chain=replace(read.chain, floating=floating),
+                       notes=(*read.notes, f"floating base {self.root!r}: q has 7 more entries, v 6"))
 
     def chain_ends(self, base: str, lock: dict[str, float], tips: tuple[str, ...]) -> dict[tuple[str, ...], list[str]]:
         """The chains of movable joints (not in ``lock``) below ``base`` that end at a leaf (or at

@@ -50,8 +50,8 @@ class Kernel:
 
 @dataclass(frozen=True)
 class Kernels:
-    """All kernels of one robot of ``n`` coordinates and ``bodies`` bodies (more than n with mimic
-    joints), and the C name of each input symbol (``q[0]``, ``qd[2]``, ``params[1]``...);
+    """All kernels of one robot of ``n`` velocity coordinates (``nq`` positions) and ``bodies``
+    bodies (more than n with mimic joints, fewer on a floating base), and the C name of each input symbol (``q[0]``, ``qd[2]``, ``params[1]``...);
     ``runtime_names``/``runtime_values`` the parameters every kernel takes in ``params`` and their
     spec values; ``parameter_values`` the inertial parameters π at those."""
 
@@ -69,6 +69,19 @@ class Kernels:
     runtime_names: tuple[str, ...] = ()
     runtime_values: tuple[float, ...] = ()
     frame_names: tuple[str, ...] = ("tool",)
+    nq: int | None = None  # entries of q: n, or n + 1 on a floating base (its quaternion)
+
+    @property
+    def floating(self) -> bool:
+        """Whether the robot has a floating base (then q has nq = n + 1 entries)."""
+        return self.nq is not None and self.nq != self.n
+
+    def size(self, name: str) -> int:
+        """The entries of one state of input ``name``: q has nq, qd, qdd and tau n (nv), params
+        the runtime parameters."""
+        if name == "params":
+            return len(self.runtime_names)
+        return self.nq if name == "q" and self.nq is not None else self.n
 
     def __post_init__(self) -> None:
         for kernel in self.kernels:
@@ -106,7 +119,7 @@ def optimize(dynamics: Dynamics, shared: bool = True, terms: bool = False,
                    dynamics.parameter_names, tuple(float(v.xreplace(defaults)) for v in dynamics.parameter_values),
                    base.names if base else (), base.map if base else (),
                    tuple(symbol.name for symbol, _ in chain.parameters), tuple(float(v) for _, v in chain.parameters),
-                   tuple(name for name, _, _ in chain.tool_frames))
+                   tuple(name for name, _, _ in chain.tool_frames), coordinates.nq)
 
 
 def _kernel(dynamics: Dynamics, spec: KernelSpec, shared: bool) -> Kernel:

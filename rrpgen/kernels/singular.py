@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..arithmetic import evaluate_expression
+from ..model import BASE_VELOCITY
 from .optimize import Kernels
 
 TOLERANCE = 1e-12
@@ -16,13 +17,14 @@ def massless_joints(module, states: int = 16) -> list[str]:
     """The joints that span the null space of M(q) of the compiled ``module`` if M is singular at
     every one of ``states`` random states; none if it is regular somewhere."""
     rng = np.random.default_rng(0)
-    return _null_joints(module.M(rng.uniform(-np.pi, np.pi, (states, module.n))), module.joint_names)
+    nq = getattr(module, "nq", module.n)
+    return _null_joints(module.M(rng.uniform(-np.pi, np.pi, (states, nq))), _names(module.joint_names, module.n))
 
 
 def massless_joints_of(kernels: Kernels, states: int = 16) -> list[str]:
     """``massless_joints`` from the kernel ``M`` itself, evaluated with numpy at the same states."""
     rng = np.random.default_rng(0)
-    arrays = {"q": rng.uniform(-np.pi, np.pi, (states, kernels.n)), "params": np.array(kernels.runtime_values)}
+    arrays = {"q": rng.uniform(-np.pi, np.pi, (states, kernels.size("q"))), "params": np.array(kernels.runtime_values)}
     kernel = next(k for k in kernels.kernels if k.name == "M")
     values = {}
     for symbol, name in kernels.input_names.items():
@@ -32,7 +34,13 @@ def massless_joints_of(kernels: Kernels, states: int = 16) -> list[str]:
     for symbol, expr in kernel.temps:
         values[symbol] = evaluate_expression(expr, values)
     entries = [np.broadcast_to(evaluate_expression(expr, values), (states,)) for expr in kernel.results]
-    return _null_joints(np.stack(entries, axis=-1).reshape(states, kernels.n, kernels.n), kernels.joint_names)
+    matrices = np.stack(entries, axis=-1).reshape(states, kernels.n, kernels.n)
+    return _null_joints(matrices, _names(kernels.joint_names, kernels.n))
+
+
+def _names(joint_names: tuple[str, ...], n: int) -> tuple[str, ...]:
+    """The name of each velocity coordinate: a floating base's six (``base vx`` ...), then the joints'."""
+    return tuple(f"base {name}" for name in BASE_VELOCITY[:n - len(joint_names)]) + joint_names
 
 
 def _null_joints(matrices: np.ndarray, joint_names: tuple[str, ...]) -> list[str]:

@@ -44,11 +44,17 @@ class Pinocchio:
     offsets: np.ndarray | None = None
 
     def configuration(self, q) -> np.ndarray:
-        q = self.joints(q, self.offsets)
-        if self.model.nq == self.model.nv:
-            return q
+        """Pinocchio's q of rrpgen's: a free flyer's seven entries as they are (the quaternion
+        normalised), a continuous joint's angle as (cos, sin)."""
+        floating = self.model.joints[1].shortname() == "JointModelFreeFlyer"
+        q = np.asarray(q, float)
+        base, q = (q[:7], q[7:]) if floating else (q[:0], q)
+        q = np.concatenate([np.zeros(6 * floating), self.joints(q, self.offsets)])
         result = np.empty(self.model.nq)
         for joint in self.model.joints[1:]:
+            if joint.shortname() == "JointModelFreeFlyer":
+                result[:7] = [*base[:3], *(base[3:] / np.linalg.norm(base[3:]))]
+                continue
             angle = q[joint.idx_v]
             result[joint.idx_q:joint.idx_q + joint.nq] = [np.cos(angle), np.sin(angle)] if joint.nq == 2 else [angle]
         return result
@@ -116,8 +122,8 @@ class PinocchioUrdf(Pinocchio):
     def qdd(self, q, qd, tau):
         return super().qdd(q, qd, np.asarray(tau, float) - self.friction(qd))
 
-    def __init__(self, text: str, lock: dict[str, float] | None = None):
-        model = pin.buildModelFromXML(text)
+    def __init__(self, text: str, lock: dict[str, float] | None = None, floating_base: bool = False):
+        model = pin.buildModelFromXML(text, pin.JointModelFreeFlyer()) if floating_base else pin.buildModelFromXML(text)
         lock = lock or {}
         if lock:
             reference = pin.neutral(model)
@@ -128,7 +134,7 @@ class PinocchioUrdf(Pinocchio):
                 ids.append(model.getJointId(name))
             model = pin.buildReducedModel(model, ids, reference)
         self.model, self.data = model, model.createData()
-        names = list(model.names[1:])
+        names = list(model.names[2 if floating_base else 1:])
         mimic = {element.get("name"): element.find("mimic") for element in ElementTree.fromstring(text).findall("joint")}
         drivers = {}
         for name in names:

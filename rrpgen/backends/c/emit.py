@@ -285,7 +285,7 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
         simd_results=tuple(lane.doprint(e) for e in kernel.results) if whole else (),
         simd_check=check(lane) if whole else "",
         simd_doubles=(2 * len(kernel.results) + work
-                      + sum(len(kernels.runtime_names) if name == "params" else kernels.n for name in arrays)),
+                      + sum(kernels.size(name) for name in arrays)),
         cost=round(sum(c * x for c, x in zip(COST_MODEL, (kernel.ops, len(angles), len(kernel.results)))), 1),
         angles=tuple(plain.doprint(angle) for angle in table),
         angle_slots=-(-len(table) // ANGLE_LANES) * ANGLE_LANES,
