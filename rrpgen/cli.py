@@ -306,6 +306,7 @@ def _summary(result: Result, target: Path, timings: bool = False) -> str:
     spec = result.robot
     mimic = spec.chain.n - spec.n
     coupled = f" and {mimic} mimic joint{'s' * (mimic > 1)}" if mimic else ""
+    coupled += f" on a floating base ({spec.chain.floating.name!r})" if spec.chain.floating else ""
     lines = [f"{spec.name}: {spec.n} joint{'s' * (spec.n != 1)} ({', '.join(spec.joint_names)}){coupled}, {spec.chain.source}"]
     lines += [f"  {note}" for note in spec.notes]
     if result.cached:

@@ -83,20 +83,24 @@ def jacobians(chain: Chain, tape: Tape, poses: list[Pose], tools: list[Pose]) ->
 
 
 def jacobian_dot_qd(coordinates: Coordinates, tape: Tape, J, base: Pose | None = None) -> tuple[sympy.Expr, ...]:
-    """J̇ q̇ = Σ_k ∂(J q̇)/∂q_k q̇_k (6 entries a tool frame), exactly, on the tape; a floating base
-    (``base``: its world pose) moves its q at ṗ = R_b v and, for the quaternion, ½ q ⊗ (ω, 0)."""
+    """J̇ q̇ = Σ_k ∂(J q̇)/∂q_k q̇_k (6 entries a tool frame), exactly, on the tape (``base``: a
+    floating base's world pose, see ``configuration_rates``)."""
     qd = coordinates.qd
     velocity = [tape.let(sum((row[i] * qd[i] for i in range(coordinates.n)), sympy.S.Zero)) for row in J]
-    rates = dict(zip(coordinates.q, qd))
-    if coordinates.floating:
-        rotation = base[0]
-        x, y, z, w = coordinates.q[3:7]
-        vector, omega = Matrix([x, y, z]), Matrix(qd[3:6])
-        turning = (w * omega + vector.cross(omega)) / 2
-        rates = dict(zip(coordinates.q, [*column(tape, rotation * Matrix(qd[:3])), *column(tape, turning),
-                                          tape.let(-(vector.T * omega)[0] / 2)]))
-        rates |= dict(zip(coordinates.q[7:], qd[6:]))
-    return tuple(tape.derivative(velocity, rates))
+    return tuple(tape.derivative(velocity, configuration_rates(coordinates, tape, qd, base)))
+
+
+def configuration_rates(coordinates: Coordinates, tape: Tape, v, base: Pose | None = None) -> dict:
+    """q̇ at velocity ``v`` (n entries), by q's symbols: v itself, but on a floating base (``base``:
+    its world pose) ṗ = R_b v[:3] and, for its quaternion, ½ q ⊗ (v[3:6], 0)."""
+    if not coordinates.floating:
+        return dict(zip(coordinates.q, v))
+    rotation = base[0]
+    x, y, z, w = coordinates.q[3:7]
+    vector, omega = Matrix([x, y, z]), Matrix(v[3:6])
+    turning = (w * omega + vector.cross(omega)) / 2
+    rates = [*column(tape, rotation * Matrix(v[:3])), *column(tape, turning), tape.let(-(vector.T * omega)[0] / 2)]
+    return dict(zip(coordinates.q, [*rates, *v[6:]]))
 
 
 def _recorded(tape: Tape, pose: Pose) -> Pose:

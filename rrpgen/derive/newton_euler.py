@@ -322,7 +322,7 @@ def mass_matrix(chain: Chain, tape: Tape, kin: Frames, masses, moments, inertias
         for k in range(3):
             unit = Matrix.eye(3)[:, k]
             linear = [*(mass * unit), *column(tape, moment.cross(unit))]  # the wrench of a unit linear, then angular, acceleration
-            angular = [*column(tape, unit.cross(moment)), *inertia[:, k]]
+            angular = [*column(tape, unit.cross(moment)), *(inertia[min(r, k), max(r, k)] for r in range(3))]  # symmetric
             for r in range(6):
                 M[r][k], M[r][k + 3] = linear[r], angular[r]
     return tuple(tuple(row) for row in M)

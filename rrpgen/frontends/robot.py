@@ -36,8 +36,9 @@ class Robot:
 
     @property
     def n(self) -> int:
-        """The number of coordinates: of joints, but the mimic joints."""
-        return self.chain.coordinates.n
+        """The number of joint coordinates: of joints, but the mimic joints (a floating base's six
+        more are ``chain.coordinates.n``)."""
+        return len(self.chain.coordinates.names)
 
     @property
     def joint_names(self) -> tuple[str, ...]:

@@ -40,6 +40,7 @@ from ..errors import SpecError
 from ..model import Chain, FloatingBase, Joint, axis_rotation, compose, inertia_matrix, rpy_rotation
 from .bodies import Body, angle, exact, merge, unit
 from .checks import capped, check_inertia, check_mass, robot_identifier
+from .mimic import HeldJoints
 from .xml import Element, read_xml
 
 MAX_BYTES = 16 * 2**20
@@ -127,7 +128,7 @@ def parse_urdf(data: bytes | str, source: str = "<urdf>", *, base: str | None = 
                    notes=(*read.notes, f"frames ({len(frames)}): {capped(list(frames))}"))
 
 
-class _Reader:
+class _Reader(HeldJoints):
     FORMAT = "URDF"
     """The format's name in messages and in ``Chain.source``."""
 
@@ -306,7 +307,8 @@ class _Reader:
         body = merge([self.transform_body(link, frame) for link, frame in links])
         floating = FloatingBase(self.root, body.mass, body.com, body.inertia)
         return replace(read, chain=replace(read.chain, floating=floating),
-                       notes=(*read.notes, f"floating base {self.root!r}: q has 7 more entries, v 6"))
+                       notes=(*read.notes, f"floating base {self.root!r} ({float(body.mass):g} kg): q starts with its "
+                              "position and quaternion x y z w, v with its linear and angular velocity in its frame"))
 
     def chain_ends(self, base: str, lock: dict[str, float], tips: tuple[str, ...]) -> dict[tuple[str, ...], list[str]]:
         """The chains of movable joints (not in ``lock``) below ``base`` that end at a leaf (or at
@@ -403,45 +405,6 @@ class _Reader:
             frame = compose(compose(joint.origin, self.held(joint, values)), frame)
             link = joint.parent
         return link, frame
-
-    def held_values(self, base: str, moving: set[str], lock: dict[str, float]) -> dict[str, float]:
-        """Every movable joint below ``base`` that the model does not move, with its ``held_value``."""
-        held = sorted((self.parents[link] for link in self.descendants(base) - {base}), key=lambda joint: joint.name)
-        return {joint.name: self.held_value(joint, moving, lock, "its link to --tips (tips= in Python)")
-                for joint in held if joint.kind != "fixed" and joint.name not in moving}
-
-    def held_value(self, joint: _Joint, moving: set[str], lock: dict[str, float], remedy: str) -> float:
-        """The value of a movable joint the model does not move: its ``lock`` value, 0, or a mimic
-        joint's of its held driver; an error if its driver moves (``remedy`` says what to do)."""
-        driver, multiplier, offset = self.driver(joint, lock)
-        if driver in moving:
-            raise SpecError(f"{self.where(joint.line)}: joint {joint.name!r} mimics {driver!r}, which the model moves, "
-                            f"but is not in the model itself: add {remedy}, or hold it with --lock (lock= in Python)")
-        return multiplier * lock.get(driver, self.rest(driver)) + offset
-
-    def rest(self, joint: str) -> float:
-        """The value of a held joint that ``lock`` does not name: 0 (the pose the file draws)."""
-        return 0.0
-
-    def driver(self, joint: _Joint, lock: dict[str, float]) -> tuple[str, float, float]:
-        """The joint whose variable moves ``joint`` (itself, unless it is a mimic joint not in ``lock``;
-        mimics of mimics followed) and m, o with joint = m·driver + o."""
-        multiplier, offset, seen = 1.0, 0.0, [joint.name]
-        while joint.mimic is not None and joint.name not in lock:
-            leader, m, o = joint.mimic
-            multiplier, offset = multiplier * m, offset + multiplier * o
-            if leader in seen:
-                raise SpecError(f"{self.where(joint.line)}: the mimic joints {capped(seen)} mimic one another in a "
-                                "cycle; a mimic joint must lead to a joint that moves on its own")
-            seen.append(leader)
-            joint = self.joints[leader]
-        return joint.name, multiplier, offset
-
-    def driven(self, candidates: list[_Joint], lock: dict[str, float]) -> list[_Joint]:
-        """The ``candidates`` the model moves: those with a variable of their own, and the mimic joints
-        whose drivers are among them (another is held by its driver)."""
-        own = {joint.name for joint in candidates if self.driver(joint, lock)[0] == joint.name}
-        return [joint for joint in candidates if self.driver(joint, lock)[0] in own]
 
     def model_joint(self, joint: _Joint, placement: tuple[Matrix, Matrix], body: Body, order: list[str],
                     lock: dict[str, float]) -> Joint:

@@ -47,16 +47,27 @@ def relative_error(value, reference) -> float:
     return float(np.max(np.abs(value - reference)) / max(1.0, float(np.max(np.abs(reference)))))
 
 
-def random_tree_urdf(seed: int, n: int, mimic: int = 0) -> str:
+def random_tree_urdf(seed: int, n: int, mimic: int = 0, heavy_base: bool = False) -> str:
     """URDF of a random tree of ``n`` movable joints (revolute, continuous, prismatic) on a fixed
     base: each joint hangs from a random earlier body or the base, through a fixed link now and
     then (massless or not), with random axes, placements and full inertia tensors, and damping on
     some joints; every leaf link is a frame.  The last ``mimic`` joints mimic a random earlier one
-    (a mimic joint too, now and then) with a random multiplier and offset."""
+    (a mimic joint too, now and then) with a random multiplier and offset.  ``heavy_base`` gives
+    the base link inertial data too (a body for a floating base)."""
     rng = np.random.default_rng(seed)
     coupling = np.random.default_rng([seed, n, mimic])
     lines = ['<robot name="tree">', '<link name="base"/>']
     ends = ["base"]
+    body = np.random.default_rng([seed, n, 7])
+
+    def base_inertial() -> str:
+        mass, (a, b, c), com = body.uniform(2, 8), body.uniform(0.1, 0.5, 3), body.uniform(-0.1, 0.1, 3)
+        return (f'<inertial><origin xyz="{" ".join(f"{v:.4f}" for v in com)}"/><mass value="{mass:.4f}"/>'
+                f'<inertia ixx="{mass * (b * b + c * c) / 12:.6f}" iyy="{mass * (a * a + c * c) / 12:.6f}" '
+                f'izz="{mass * (a * a + b * b) / 12:.6f}" ixy="0" ixz="0" iyz="0"/></inertial>')
+
+    if heavy_base:
+        lines[1] = f'<link name="base">{base_inertial()}</link>'
 
     def origin() -> str:
         xyz = " ".join(f"{v:.4f}" for v in rng.uniform(-0.4, 0.4, 3))

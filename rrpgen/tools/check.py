@@ -14,6 +14,8 @@ import numpy as np
 import sympy
 
 from ..derive.dynamics import Dynamics, derive
+from ..derive.frames import floating_base
+from ..derive.kinematics import configuration_rates
 from ..frontends.robot import Robot
 
 TOLERANCE = 1e-9
@@ -33,12 +35,16 @@ class Finding:
 def check(robot: Robot, states: int = 50, seed: int = 0) -> list[Finding]:
     """Derive ``robot`` both ways and check agreement and the structural properties."""
     chain = robot.numeric()
-    fast, paper = derive(chain, "newton_euler"), derive(chain, "lagrange")
+    fast = derive(chain, "newton_euler")
+    paper = None if chain.floating else derive(chain, "lagrange")  # Lagrange-Euler has no floating base
     coordinates = fast.coordinates
     n = coordinates.n
     rng = np.random.default_rng(seed)
     inputs = {s: rng.uniform(-np.pi, np.pi, states) for s in coordinates.q}
-    inputs |= {s: rng.uniform(-2, 2, states) for s in (*coordinates.qd, *coordinates.qdd, *fast.tau_in, *paper.tau_in)}
+    inputs |= {s: rng.uniform(-2, 2, states) for s in (*coordinates.qd, *coordinates.qdd, *fast.tau_in,
+                                                         *(paper.tau_in if paper else ()))}
+    base = floating_base(chain, fast.tape)
+    pose = base and (base.rotation, base.position)
     where = f"{states} random states"
 
     def values(dynamics: Dynamics, exprs) -> np.ndarray:
@@ -49,17 +55,8 @@ def check(robot: Robot, states: int = 50, seed: int = 0) -> list[Finding]:
 
     M, C, g = values(fast, flat(fast.M)), values(fast, flat(fast.C)), values(fast, fast.g)
     findings = []
-    symbolic = _symbolic_difference(fast, paper)
-    if symbolic is not None:
-        findings.append(Finding("M, g: Lagrange-Euler = Newton-Euler", symbolic, symbolic <= 1e-12,
-                                "symbolic, expanded and reduced by sin² + cos² = 1"))
-    for label, left, right in [
-        ("M: Lagrange-Euler = Newton-Euler", fast.M, paper.M),
-        ("C: Lagrange-Euler = Newton-Euler", fast.C, paper.C),
-    ]:
-        findings.append(_compare(label, values(fast, flat(left)), values(paper, flat(right)), where))
-    findings.append(_compare("g: Lagrange-Euler = Newton-Euler", g, values(paper, paper.g), where))
-    findings.append(_compare("tau: Lagrange-Euler = Newton-Euler", values(fast, fast.tau), values(paper, paper.tau), where))
+    if paper is not None:
+        findings += _lagrange_findings(fast, paper, values, where)
 
     matrices = M.T.reshape(states, n, n)
     asymmetry = float(np.max(np.abs(matrices - matrices.transpose(0, 2, 1))))
@@ -68,7 +65,7 @@ def check(robot: Robot, states: int = 50, seed: int = 0) -> list[Finding]:
     findings.append(Finding("M positive definite (smallest eigenvalue)", smallest, smallest > 0, where))
 
     qd = np.stack([inputs[s] for s in coordinates.qd])
-    rate = values(fast, fast.tape.derivative(flat(fast.M), dict(zip(coordinates.q, coordinates.qd))))
+    rate = values(fast, fast.tape.derivative(flat(fast.M), configuration_rates(coordinates, fast.tape, coordinates.qd, pose)))
     skew = (rate - 2 * C).T.reshape(states, n, n)
     findings.append(_compare("dM/dt - 2C skew-symmetric", skew + skew.transpose(0, 2, 1), 0 * skew, where + ", dM/dt exact"))
 
@@ -81,10 +78,34 @@ def check(robot: Robot, states: int = 50, seed: int = 0) -> list[Finding]:
         findings.append(_compare("tau - (M qdd + C qd + g) = Ia qdd + Fv qd + Fc sign(qd)" + offset,
                                  _joint_terms(fast, inputs, M, coriolis, g),
                                  _friction_and_armature(chain, inputs), where))
-    gradient = values(fast, [fast.tape.derivative([fast.potential], {q: 1})[0] for q in coordinates.q])
-    findings.append(_compare("g = dP/dq", g, gradient, where + ", dP/dq exact"))
+    units = np.eye(n, dtype=int).tolist()
+    gradient = values(fast, [fast.tape.derivative([fast.potential], configuration_rates(coordinates, fast.tape, unit, pose))[0]
+                             for unit in units])
+    findings.append(_compare("g = dP/dq", g, gradient, where + ", dP/dq exact" + " (the base's along its twists)" * bool(base)))
     findings.append(_compare("forward dynamics inverts inverse dynamics",
                              _forward_of_inverse(fast, inputs), np.stack([inputs[s] for s in coordinates.qdd]), where))
+    return findings
+
+
+def _lagrange_findings(fast: Dynamics, paper: Dynamics, values, where: str) -> list[Finding]:
+    """Newton-Euler against Lagrange-Euler: M and g symbolically where they are small enough, M, C,
+    g and τ at the states."""
+
+    def flat(matrix) -> list:
+        return [e for row in matrix for e in row]
+
+    findings = []
+    symbolic = _symbolic_difference(fast, paper)
+    if symbolic is not None:
+        findings.append(Finding("M, g: Lagrange-Euler = Newton-Euler", symbolic, symbolic <= 1e-12,
+                                "symbolic, expanded and reduced by sin² + cos² = 1"))
+    for label, left, right in [
+        ("M: Lagrange-Euler = Newton-Euler", fast.M, paper.M),
+        ("C: Lagrange-Euler = Newton-Euler", fast.C, paper.C),
+    ]:
+        findings.append(_compare(label, values(fast, flat(left)), values(paper, flat(right)), where))
+    findings.append(_compare("g: Lagrange-Euler = Newton-Euler", values(fast, fast.g), values(paper, paper.g), where))
+    findings.append(_compare("tau: Lagrange-Euler = Newton-Euler", values(fast, fast.tau), values(paper, paper.tau), where))
     return findings
 
 
@@ -93,7 +114,8 @@ def _joint_terms(dynamics: Dynamics, inputs: dict, M: np.ndarray, coriolis: np.n
     chain, n = dynamics.chain, dynamics.coordinates.n
     qdd = np.stack([inputs[s] for s in dynamics.coordinates.qdd])
     G = np.array(chain.coupling, dtype=float)
-    armature = G.T @ np.diag([float(j.armature) for j in chain.joints]) @ G
+    armature = np.zeros((n, n))
+    armature[n - G.shape[1]:, n - G.shape[1]:] = G.T @ np.diag([float(j.armature) for j in chain.joints]) @ G  # the joints'
     rigid = M.reshape(n, n, -1) - armature[:, :, None]
     tau = np.stack(dynamics.tape.evaluate(list(dynamics.tau), inputs))
     return tau - np.einsum("ijs,js->is", rigid, qdd) - coriolis - g
@@ -104,9 +126,11 @@ def _friction_and_armature(chain, inputs: dict) -> np.ndarray:
     rates and accelerations G q̇, G q̈, with numpy."""
     G = np.array(chain.coupling, dtype=float)
     coordinates = chain.coordinates
-    rates, accelerations = (G @ np.stack([inputs[s] for s in symbols]) for symbols in (coordinates.qd, coordinates.qdd))
-    return G.T @ np.stack([float(j.armature) * a + float(j.viscous) * v + float(j.coulomb) * np.sign(v)
-                           + float(j.coulomb_offset) * np.sign(v) ** 2 for j, v, a in zip(chain.joints, rates, accelerations)])
+    base = coordinates.n - G.shape[1]  # a floating base's six entries first: no friction, no armature
+    rates, accelerations = (G @ np.stack([inputs[s] for s in symbols[base:]]) for symbols in (coordinates.qd, coordinates.qdd))
+    joints = G.T @ np.stack([float(j.armature) * a + float(j.viscous) * v + float(j.coulomb) * np.sign(v)
+                             + float(j.coulomb_offset) * np.sign(v) ** 2 for j, v, a in zip(chain.joints, rates, accelerations)])
+    return np.concatenate([np.zeros((base, joints.shape[1])), joints])
 
 
 def _compare(name: str, value: np.ndarray, reference: np.ndarray, how: str) -> Finding:
@@ -153,6 +177,7 @@ def report(robot: Robot, findings: list[Finding]) -> str:
     width = max(len(f.name) for f in findings)
     mimic = robot.chain.n - robot.n
     coupled = f" and {mimic} mimic joint{'s' * (mimic > 1)}" if mimic else ""
+    coupled += f" on a floating base ({robot.chain.floating.name!r})" if robot.chain.floating else ""
     lines = [f"{robot.name}: {robot.n} joints{coupled}, {robot.chain.source}; tolerance {TOLERANCE:g} relative",
              f"  {'property':<{width}}  {'worst deviation':>15}  result  how"]
     for f in findings:

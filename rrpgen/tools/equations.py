@@ -117,7 +117,7 @@ def model(robot: Robot | RobotSpec, tau: bool = False, method: str = "lagrange",
     robot = Robot(chain_from_dh(robot), robot) if isinstance(robot, RobotSpec) else robot
     spec = robot.spec.numeric() if numeric and robot.spec else robot.spec
     chain = chain_from_dh(spec) if spec else robot.chain.numeric()
-    dynamics = derive(chain, method)
+    dynamics = derive(chain, "newton_euler" if chain.floating else method)  # Lagrange-Euler has no floating base
     if spec:
         transforms = tuple(Matrix(dh_transform(link, spec.convention, q)).applyfunc(sympy.simplify)
                            for link, q in zip(spec.links, chain.q))
@@ -133,7 +133,7 @@ def model(robot: Robot | RobotSpec, tau: bool = False, method: str = "lagrange",
     pending: dict[str, list[Expr]] = {}
     for key in keys:
         entries = _entries(dynamics, key)
-        if key == "C" and "M" in simplified:
+        if key == "C" and "M" in simplified and not chain.floating:  # a floating base's C is not M's Christoffel
             done = _tidy_each(_christoffel(simplified["M"], coordinates), masses, rates, deadline)
         elif key == "tau" and simplified.keys() >= {"M", "C", "g"}:
             done = _tidy_each(_inverse_dynamics(simplified, dynamics), masses, rates, deadline)

@@ -127,9 +127,10 @@ def scene(robot: Robot | RobotSpec | str | Path, q: Sequence[float] | np.ndarray
     poses = body_poses(chain, tape, frames(chain, tape))
     links = link_poses(chain, tape, poses)
     tools = [entry for pose in tool_poses(chain, tape, poses) for entry in flat(pose)]
-    bodies = [entry for rotation, origin in poses for entry in (*rotation, *origin)]
+    bodies = [entry for rotation, origin in poses[:-1] for entry in (*rotation, *origin)]  # poses[-1]: the base
     joint_values = np.array(chain.coupling, dtype=float) @ values  # a mimic joint's is its driver's times the multiplier
-    numbers = tape.evaluate([*links, *tools, *bodies], dict(zip(chain.q, joint_values)))
+    at_rest = dict(zip(chain.base_symbols[0], (0, 0, 0, 0, 0, 0, 1)))  # a floating base at the world's origin
+    numbers = tape.evaluate([*links, *tools, *bodies], dict(zip(chain.q, joint_values)) | at_rest)
     numbers = np.array([float(value) for value in numbers])
     n, k = chain.n, len(chain.tool_frames)
     link_frames = numbers[:16 * (n + 1)].reshape(n + 1, 4, 4)

@@ -76,7 +76,7 @@ def _index(i: int, j: int | None, n: int) -> str:
 
 def _cells(model: Model, quantity: Quantity) -> list[tuple[str, Expr]]:
     """(subscript, expression) for each entry shown: the upper triangle of a symmetric matrix."""
-    value, n = quantity.value, len(model.q)
+    value, n = quantity.value, quantity.value.rows
     if value.cols == 1:
         return [(_index(i, None, n), value[i, 0]) for i in range(n)]
     return [(_index(i, j, n), value[i, j]) for i in range(n) for j in range(n) if j >= i or not quantity.symmetric]
