@@ -96,7 +96,7 @@ def build_casadi(robot: Robot | RobotSpec | str | Path, out: str | Path = "gener
                  derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
                  xacro_args: Mapping[str, str | float] | None = None,
                  package_paths: Sequence[str | Path] | str | Path = (),
-                 frames: Sequence[str] | None = None) -> ModuleType:
+                 frames: Sequence[str] | None = None, floating_base: bool = False) -> ModuleType:
     """Generate the CasADi package of ``robot`` into ``out/<name>_casadi/`` and return it imported.
 
     The options are those of ``build``.  The package needs only casadi: every kernel is a
@@ -109,7 +109,8 @@ def build_casadi(robot: Robot | RobotSpec | str | Path, out: str | Path = "gener
     """
     return _build_python("casadi", robot, out, method, base=base, tip=tip, lock=lock, name=name, strict=strict,
                          regressor=regressor, derivatives=derivatives, terms=terms, runtime=runtime,
-                         xacro_args=xacro_args, package_paths=package_paths, frames=frames)
+                         xacro_args=xacro_args, package_paths=package_paths, frames=frames,
+                         floating_base=floating_base)
 
 
 def build_jax(robot: Robot | RobotSpec | str | Path, out: str | Path = "generated", method: str = "newton_euler", *,
@@ -118,7 +119,7 @@ def build_jax(robot: Robot | RobotSpec | str | Path, out: str | Path = "generate
               derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
               xacro_args: Mapping[str, str | float] | None = None,
               package_paths: Sequence[str | Path] | str | Path = (),
-              frames: Sequence[str] | None = None) -> ModuleType:
+              frames: Sequence[str] | None = None, floating_base: bool = False) -> ModuleType:
     """Generate the JAX package of ``robot`` into ``out/<name>_jax/`` and return it imported.
 
     The options are those of ``build``.  The package needs only jax: every kernel is a Python
@@ -129,7 +130,8 @@ def build_jax(robot: Robot | RobotSpec | str | Path, out: str | Path = "generate
     """
     return _build_python("jax", robot, out, method, base=base, tip=tip, lock=lock, name=name, strict=strict,
                          regressor=regressor, derivatives=derivatives, terms=terms, runtime=runtime,
-                         xacro_args=xacro_args, package_paths=package_paths, frames=frames)
+                         xacro_args=xacro_args, package_paths=package_paths, frames=frames,
+                         floating_base=floating_base)
 
 
 def build_torch(robot: Robot | RobotSpec | str | Path, out: str | Path = "generated", method: str = "newton_euler", *,
@@ -138,7 +140,7 @@ def build_torch(robot: Robot | RobotSpec | str | Path, out: str | Path = "genera
                 derivatives: bool = False, terms: bool = False, runtime: tuple[str, ...] | list[str] | str = (),
                 xacro_args: Mapping[str, str | float] | None = None,
                 package_paths: Sequence[str | Path] | str | Path = (),
-                frames: Sequence[str] | None = None) -> ModuleType:
+                frames: Sequence[str] | None = None, floating_base: bool = False) -> ModuleType:
     """Generate the PyTorch package of ``robot`` into ``out/<name>_torch/`` and return it imported.
 
     The options are those of ``build``.  The package needs only torch: every kernel is a Python
@@ -149,7 +151,8 @@ def build_torch(robot: Robot | RobotSpec | str | Path, out: str | Path = "genera
     """
     return _build_python("torch", robot, out, method, base=base, tip=tip, lock=lock, name=name, strict=strict,
                          regressor=regressor, derivatives=derivatives, terms=terms, runtime=runtime,
-                         xacro_args=xacro_args, package_paths=package_paths, frames=frames)
+                         xacro_args=xacro_args, package_paths=package_paths, frames=frames,
+                         floating_base=floating_base)
 
 
 def _build_python(target: str, robot: Robot | RobotSpec | str | Path, out: str | Path, method: str, *,

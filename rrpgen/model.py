@@ -192,9 +192,9 @@ class Chain:
         if not self.floating:
             return Coordinates(names, *(tuple(symbols[i] for i in own) for symbols in self._symbols), revolute,
                                () if self.coupled else self.parents)
-        parents = (-1, 0, 1, 2, 3, 4, *(p + 6 if p >= 0 else 5 for p in self.parent)) if self.parents else ()
-        return Coordinates(names, *(base + joints for base, joints in zip(self.base_symbols, self._symbols)), revolute,
-                           parents, True)
+        parents = (-1, 0, 1, 2, 3, 4, *(p + 6 if p >= 0 else 5 for p in self.parent)) if self.parents and not self.coupled else ()
+        return Coordinates(names, *(base + tuple(joints[i] for i in own) for base, joints in zip(self.base_symbols, self._symbols)),
+                           revolute, parents, True)
 
     @cached_property
     def base_symbols(self) -> tuple[tuple[sympy.Symbol, ...], ...]:
@@ -207,8 +207,8 @@ class Chain:
 
     @cached_property
     def coupling(self) -> tuple[tuple[sympy.Expr, ...], ...]:
-        """G, n × (number of coordinates): the joint variables are G q + the joints' offsets (row
-        i: joint i's share of each coordinate; the identity without mimic joints)."""
+        """G, n × (number of joint coordinates): the joint variables are G q + the joints' offsets
+        (row i: joint i's share of each coordinate; the identity without mimic joints)."""
         column = {i: k for k, i in enumerate(i for i, joint in enumerate(self.joints) if joint.follows is None)}
         rows = []
         for i, joint in enumerate(self.joints):

@@ -109,8 +109,7 @@ def _function(kernels: Kernels, kernel: Kernel, module: str) -> Function:
         outputs.append(Output(name, kind, shape, tuple(results[start:start + size])))
         start += size
     inputs = (*kernel.inputs, *("params",) * bool(kernels.runtime_names))
-    sizes = {"params": len(kernels.runtime_names)}
-    unpack = tuple((label, tuple(f"{label}_{k}" for k in range(sizes.get(label, kernels.n)))) for label in inputs)
+    unpack = tuple((label, tuple(f"{label}_{k}" for k in range(kernels.size(label)))) for label in inputs)
     return Function(
         name=kernel.name,
         inputs=inputs,

@@ -310,7 +310,7 @@ def strings(items) -> str:
 def exported(kernels: Kernels, names: list[str]) -> str:
     """``__all__`` of a Python package: the functions ``names``, then the robot's constants, quoted
     and wrapped at 100 columns under ``__all__ = [``."""
-    items = [*names, "n", "joint_names", *(("frame_names",) if len(kernels.frame_names) > 1 else ()),
+    items = [*names, *(("nq", "nv") if kernels.floating else ()), "n", "joint_names", *(("frame_names",) if len(kernels.frame_names) > 1 else ()),
              "parameter_names", "parameter_values", "inertial_parameter_names", "inertial_parameters",
              *(("base_parameter_names", "base_parameter_map") if kernels.base_parameter_names else ())]
     return "\n           ".join(textwrap.wrap(", ".join(json.dumps(name) for name in items), 88))

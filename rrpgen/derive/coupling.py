@@ -4,7 +4,8 @@ A mimic joint moves as m·q_leader (plus its offset, as any joint), so the joint
 q_joints = G q + offsets, q̇_joints = G q̇ and q̈_joints = G q̈ with G constant (``Chain.coupling``).
 The derivations run over the joints, each with a variable of its own; here a mimic joint's
 variables become its leader's, and what is in joint space is carried into the coordinates by the
-principle of virtual work: M ← GᵀMG, C ← GᵀCG, g, τ, the bias, the friction and Y ← Gᵀ(·), J ← J G.
+principle of virtual work: M ← GᵀMG, C ← GᵀCG, g, τ, the bias, the friction and Y ← Gᵀ(·), J ← J G
+(a floating base's six velocities pass through G unchanged).
 G is constant, so the coupled C is the Christoffel matrix of the coupled M (Ṁ − 2C stays skew) and
 the coupled g is ∂P/∂q.
 """
@@ -26,6 +27,11 @@ class Coupling:
     def __init__(self, chain: Chain, tape: Tape):
         self.tape = tape
         self.G = chain.coupling
+        if chain.floating:  # a floating base's six velocities come first, each its own coordinate
+            one, zero = sympy.S.One, sympy.S.Zero
+            width = len(self.G[0])
+            self.G = (*(tuple(one if i == k else zero for k in range(6 + width)) for i in range(6)),
+                      *((zero,) * 6 + row for row in self.G))
         self.values = chain.mimic_values()
 
     def substitute(self, exprs: Sequence[sympy.Expr]) -> list[sympy.Expr]:

@@ -48,8 +48,8 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     if method not in derivations:
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
     if chain.floating:
-        refused = [what for what, asked in (("method lagrange", method == "lagrange"), ("mimic joints", chain.coupled),
-                                            ("the regressor", with_regressor), ("derivatives", with_derivatives)) if asked]
+        refused = [what for what, asked in (("method lagrange", method == "lagrange"), ("the regressor", with_regressor),
+                                            ("derivatives", with_derivatives)) if asked]
         if refused:
             raise SpecError(f"a floating base does not support {' or '.join(refused)} yet; build it on a fixed base "
                             "or leave them out")

@@ -21,6 +21,7 @@ from sympy import ImmutableMatrix as Matrix
 
 from ..model import (
     Chain,
+    FloatingBase,
     Joint,
     compose,
     homogeneous,
@@ -71,13 +72,17 @@ def chain_from_dh(spec: RobotSpec) -> Chain:
 
     tool = placed(len(joints) - 1, *spec.tool)
     named = tuple((name, k, placed(k, *placement)) for name, k, placement in spec.frames)
+    floating = None
+    if spec.floating is not None:
+        mass, com, entries = spec.floating
+        floating = FloatingBase("base", mass, Matrix(com), inertia_matrix(entries))
     if parents == list(range(-1, len(parents) - 1)):
         return Chain(spec.name, tuple(joints), Matrix(spec.gravity), f"{spec.convention} DH", spec.text_hash,
-                     spec.parameters, tool, frames=named, base=_placement(*spec.base))
+                     spec.parameters, tool, frames=named, base=_placement(*spec.base), floating=floating)
     leaves = [k for k in range(len(joints)) if k not in parents]
     frames = named or tuple((spec.links[k].name, k, joints[k].link_frame) for k in leaves)
     return Chain(spec.name, tuple(joints), Matrix(spec.gravity), f"{spec.convention} DH tree", spec.text_hash,
-                 spec.parameters, parents=tuple(parents), frames=frames, base=_placement(*spec.base))
+                 spec.parameters, parents=tuple(parents), frames=frames, base=_placement(*spec.base), floating=floating)
 
 
 def _placement(xyz: tuple[sympy.Expr, ...], rpy: tuple[sympy.Expr, ...]) -> tuple[Matrix, Matrix]:

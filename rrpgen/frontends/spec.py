@@ -38,6 +38,7 @@ CONVENTIONS = ("standard", "modified")
 INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
 _TOP_KEYS = ("name", "convention", "gravity", "parameters", "runtime", "links", "strict", "tool", "frames", "base")
 _PLACEMENT_KEYS = ("xyz", "rpy")
+_FLOATING_KEYS = ("floating", "mass", "com", "inertia")
 _FRAME_KEYS = ("name", "link", "xyz", "rpy")
 _URDF_KEYS = ("urdf", "name", "base", "tip", "lock", "gravity", "strict", "xacro_args", "frames", "floating_base")
 _LINK_KEYS = ("name", "parent", "joint", "gamma", "b", "placement", "a", "alpha", "d", "theta", "mass", "com", "inertia",
@@ -88,7 +89,8 @@ class RobotSpec:
     generated preambles and used in cache keys.  ``tool`` (in DH frame n) and ``base`` (the base
     frame in the world) are placements as (xyz, roll-pitch-yaw); ``frames`` the named frames of
     kinematics, each (name, link index, placement in that link's DH frame), empty for the default
-    (the tool of a chain, the leaves of a tree); ``gravity`` is in the world frame.
+    (the tool of a chain, the leaves of a tree); ``gravity`` is in the world frame; ``floating``:
+    a floating base's body (mass, com, inertia entries as a link's), None for a fixed base.
     """
 
     name: str
@@ -103,6 +105,7 @@ class RobotSpec:
     uses: tuple[tuple[str, tuple[str, ...]], ...] = ()
     base: tuple[tuple[sympy.Expr, ...], tuple[sympy.Expr, ...]] = ((0, 0, 0), (0, 0, 0))
     frames: tuple[tuple[str, int, tuple[tuple[sympy.Expr, ...], tuple[sympy.Expr, ...]]], ...] = ()
+    floating: tuple[sympy.Expr, tuple[sympy.Expr, ...], tuple[sympy.Expr, ...]] | None = None
 
     @property
     def n(self) -> int:
@@ -169,6 +172,8 @@ class RobotSpec:
             base=tuple(tuple(sub(v) for v in part) for part in self.base),
             frames=tuple((name, link, tuple(tuple(sub(v) for v in part) for part in placement))
                          for name, link, placement in self.frames),
+            floating=None if self.floating is None else (sub(self.floating[0]), *(tuple(sub(v) for v in part)
+                                                                                  for part in self.floating[1:])),
         )
 
 
@@ -371,10 +376,12 @@ class _Validator:
         if "tool" in top and any(link.parent is not None for link in parsed):
             raise SpecError("tool: a tree has a frame at each leaf link (its DH frame), or those of frames; "
                             "tool is for a serial chain")
-        tool, base = (self.placement(top.get(key, {}), key) for key in ("tool", "base"))
+        floating = self.floating_base(top["base"]) if "base" in top else None
+        tool, base = (self.placement(top.get(key, {}) if not (key == "base" and floating) else {}, key)
+                      for key in ("tool", "base"))
         frames = self.frames(top["frames"], names) if "frames" in top else ()
         spec = RobotSpec(name, convention, gravity, tuple(self.values.items()), parsed, self.text_hash,
-                         tuple(self.warnings), tool, (), tuple(self.uses.items()), base, frames)
+                         tuple(self.warnings), tool, (), tuple(self.uses.items()), base, frames, floating)
         runtime = top.get("runtime", [])
         if runtime != "all" and not (isinstance(runtime, list) and all(isinstance(item, str) for item in runtime)):
             raise SpecError(f"runtime: expected a list of parameter names or all, got {shown(runtime)}")
@@ -416,6 +423,23 @@ class _Validator:
         """A frame given as ``{xyz: [x, y, z], rpy: [roll, pitch, yaw]}`` (each defaults to zeros)."""
         table = self.mapping(value, path, _PLACEMENT_KEYS, ())
         return tuple(self.vector(table.get(key, [0, 0, 0]), f"{path}.{key}") for key in _PLACEMENT_KEYS)
+
+    def floating_base(self, value: Any) -> tuple | None:
+        """``base: floating`` (a massless base body) or ``base: {floating: true, mass, com, inertia}``:
+        the floating base's body; None for a placement (``{xyz, rpy}``) of a fixed base."""
+        if value == "floating":
+            return sympy.S.Zero, (sympy.S.Zero,) * 3, (sympy.S.Zero,) * 6
+        if not isinstance(value, dict) or not set(value) & set(_FLOATING_KEYS):
+            return None
+        table = self.mapping(value, "base", _FLOATING_KEYS, ("floating",))
+        if table["floating"] is not True:
+            raise SpecError(f"base.floating: expected true (a fixed base is placed with xyz and rpy), "
+                            f"got {shown(table['floating'])}")
+        mass = self.scalar(table.get("mass", 0), "base.mass")
+        check_mass(self.evaluate(mass, "base.mass"), "base.mass")
+        com = self.vector(table.get("com", [0, 0, 0]), "base.com")
+        inertia = self.inertia(table["inertia"], "base.inertia") if "inertia" in table else (sympy.S.Zero,) * 6
+        return mass, com, inertia
 
     def frames(self, value: Any, names: list[str]) -> tuple:
         """``frames``: a non-empty list of ``{name, link, xyz, rpy}``, each a frame named ``name`` (an

@@ -49,7 +49,7 @@ class Pinocchio:
         floating = self.model.joints[1].shortname() == "JointModelFreeFlyer"
         q = np.asarray(q, float)
         base, q = (q[:7], q[7:]) if floating else (q[:0], q)
-        q = np.concatenate([np.zeros(6 * floating), self.joints(q, self.offsets)])
+        q = self.joints(np.concatenate([np.zeros(6 * floating), q]), self.offsets)  # in v's indices
         result = np.empty(self.model.nq)
         for joint in self.model.joints[1:]:
             if joint.shortname() == "JointModelFreeFlyer":
@@ -147,8 +147,10 @@ class PinocchioUrdf(Pinocchio):
             drivers[name] = (driver, multiplier, offset)
         own = [name for name in names if drivers[name][0] == name]
         if len(own) < len(names):
-            self.coupling = np.array([[drivers[name][1] * (drivers[name][0] == column) for column in own] for name in names])
-            self.offsets = np.array([drivers[name][2] for name in names])
+            coupling = np.array([[drivers[name][1] * (drivers[name][0] == column) for column in own] for name in names])
+            base = 6 * floating_base  # a floating base's velocities pass through the coupling
+            self.coupling = np.block([[np.eye(base), np.zeros((base, len(own)))], [np.zeros((len(names), base)), coupling]])
+            self.offsets = np.concatenate([np.zeros(base), [drivers[name][2] for name in names]])
         self.n = len(own)
         self.joint_names = tuple(own)
 
@@ -164,6 +166,12 @@ class PinocchioArm(Pinocchio):
         spec = spec.numeric()
         model = pin.Model()
         ids, bodies = [], []
+        root = 0
+        if spec.floating is not None:  # the free flyer, carrying the base's body
+            mass, com, (xx, yy, zz, xy, xz, yz) = spec.floating
+            root = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root_joint")
+            inertia = np.array([[_f(xx), _f(xy), _f(xz)], [_f(xy), _f(yy), _f(yz)], [_f(xz), _f(yz), _f(zz)]])
+            model.appendBodyToJoint(root, pin.Inertia(_f(mass), np.array([_f(c) for c in com]), inertia), pin.SE3.Identity())
         xyz, rpy = spec.base
         self.base = _se3(pin.rpy.rpyToMatrix(*(_f(v) for v in rpy)), [_f(v) for v in xyz])
         for index, link in enumerate(spec.links):
@@ -186,7 +194,7 @@ class PinocchioArm(Pinocchio):
             if previous is None:
                 placement = self.base * placement
             joint = pin.JointModelRZ() if link.joint == "revolute" else pin.JointModelPZ()
-            parent = model.addJoint(ids[up] if up >= 0 else 0, joint, placement, link.name)
+            parent = model.addJoint(ids[up] if up >= 0 else root, joint, placement, link.name)
             ids.append(parent)
             xx, yy, zz, xy, xz, yz = (_f(v) for v in link.inertia)
             inertia = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])

@@ -7,16 +7,20 @@ the motion, C v the bias); the quaternion normalised; one-line refusals of what 
 
 from __future__ import annotations
 
+import pickle
+
 import numpy as np
 import pinocchio as pin
 import pytest
-from support import relative_error
+from support import assert_refused, relative_error
 
 import rrpgen
+from rrpgen.cli import main
 from rrpgen.errors import SpecError
 from rrpgen.frontends.robot import load_robot
-from rrpgen.testing import random_tree_urdf
-from rrpgen.testing.pinocchio import PinocchioUrdf
+from rrpgen.frontends.spec import load_spec
+from rrpgen.testing import random_tree_arm, random_tree_urdf
+from rrpgen.testing.pinocchio import PinocchioArm, PinocchioUrdf
 
 SEEDS = (0, 1)
 
@@ -160,7 +164,75 @@ def test_the_choice_is_part_of_the_model(tmp_path):
     path.write_text(random_tree_urdf(0, 3, heavy_base=True))
     fixed, free = load_robot(path), load_robot(path, floating_base=True)
     assert fixed.key != free.key and free.chain.floating.name == "base" and fixed.chain.floating is None
-    assert free.n == fixed.n + 6 and free.joint_names == fixed.joint_names
+    assert free.chain.coordinates.n == free.n + 6 and free.n == fixed.n and free.joint_names == fixed.joint_names
     spec = tmp_path / "robot.yaml"
     spec.write_text("urdf: tree.urdf\nfloating_base: true\n")
     assert load_robot(spec).key == free.key
+
+
+FLOATING_BASE = "base:\n  floating: true\n  mass: 3.5\n  com: [0.02, -0.01, 0.05]\n  inertia: {xx: 0.05, yy: 0.07, zz: 0.04, xy: 0.003}\n"
+
+
+@pytest.mark.parametrize("convention", ["modified", "standard"])
+def test_dh_trees_on_a_floating_base_agree_with_pinocchio(convention, tmp_path):
+    """``base: {floating: true, mass, com, inertia}`` in a YAML spec of DH rows (a tree here)."""
+    path = tmp_path / "tree.yaml"
+    path.write_text(random_tree_arm(3, 4, convention) + FLOATING_BASE)
+    module, oracle = rrpgen.build(path), PinocchioArm(load_spec(path))
+    model, data = oracle.model, oracle.model.createData()
+    assert module.nq == module.nv + 1 == 6 + 4 + 1
+    for q, v, a in states(module, 3):
+        x = oracle.configuration(q)
+        assert relative_error(module.M(q), oracle.M(q)) < 1e-12
+        assert relative_error(module.C(q, v), pin.computeCoriolisMatrix(model, data, x, v)) < 1e-12
+        assert relative_error(module.inverse_dynamics(q, v, a), oracle.tau(q, v, a)) < 1e-12
+        assert relative_error(module.potential_energy(q), oracle.potential(q)) < 1e-12
+
+
+def test_mimic_joints_on_a_floating_base(tmp_path):
+    text = random_tree_urdf(2, 6, mimic=2, heavy_base=True)
+    path = tmp_path / "mimic.urdf"
+    path.write_text(text)
+    module, oracle = rrpgen.build(path, floating_base=True), PinocchioUrdf(text, floating_base=True)
+    G = oracle.coupling
+    for q, v, a in states(module, 3):
+        C = G.T @ pin.computeCoriolisMatrix(oracle.model, oracle.model.createData(), oracle.configuration(q), G @ v) @ G
+        assert relative_error(module.M(q), oracle.M(q)) < 1e-12
+        assert relative_error(module.C(q, v), C) < 1e-12
+        assert relative_error(module.inverse_dynamics(q, v, a), oracle.tau(q, v, a)) < 1e-12
+
+
+def test_a_massless_floating_base_and_bad_ones_in_yaml(tmp_path, capsys):
+    spec = tmp_path / "robot.yaml"
+    spec.write_text(random_tree_arm(3, 4, "modified") + "base: floating\n")
+    assert load_robot(spec).chain.floating.mass == 0
+    for base, message in [("{floating: false}", "base.floating: expected true"),
+                          ("{floating: true, mass: -1}", "base.mass"),
+                          ("{floating: true, xyz: [0, 0, 1]}", "base.xyz: unknown key")]:
+        spec.write_text(random_tree_arm(3, 4, "modified") + f"base: {base}\n")
+        assert_refused(capsys, spec, message)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("target", ["casadi", "jax", "torch"])
+def test_the_python_back_ends_on_a_floating_base(target, floating, tmp_path):
+    module, _, path = floating
+    framework = pytest.importorskip({"casadi": "casadi", "jax": "jax", "torch": "torch"}[target])
+    if target == "jax":
+        framework.config.update("jax_enable_x64", True)
+    package = getattr(rrpgen, f"build_{target}")(path, tmp_path, floating_base=True)
+    assert (package.nq, package.nv) == (module.nq, module.nv)
+    for q, v, a in states(module, 2):
+        args = [framework.tensor(x) for x in (q, v, a)] if target == "torch" else (q, v, a)
+        result = np.asarray(package.inverse_dynamics(*args)).ravel()
+        assert relative_error(result, module.inverse_dynamics(q, v, a)) < 1e-12
+
+
+def test_a_floating_module_pickles_and_builds_from_the_command_line(floating, tmp_path, capsys):
+    module, _, path = floating
+    copy = pickle.loads(pickle.dumps(module))
+    q, v, a = next(states(module, 1))
+    assert np.array_equal(copy.inverse_dynamics(q, v, a), module.inverse_dynamics(q, v, a))
+    assert main(["build", str(path), "--floating-base", "-o", str(tmp_path)]) == 0
+    assert "on a floating base ('base')" in capsys.readouterr().out
+    assert main(["check", str(path), "--floating-base", "--states", "5"]) == 0
