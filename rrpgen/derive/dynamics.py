@@ -10,7 +10,9 @@ Two derivations give the same quantities on a shared ``Tape``:
 
 ``derive`` adds what both share: the joints' armature on M's diagonal, their friction
 (``Joint.friction``: Fv q̇ + Fc sign(q̇), + Fo sign(q̇)² where the Coulomb force is asymmetric) in τ
-and the bias, forward dynamics by an LDLᵀ solve of M q̈ = τ - b, on the tape, and the kinematics.
+and the bias, forward dynamics by an LDLᵀ solve of M q̈ = τ - b (from the leaves on a tree, and
+where mimic joints leave M sparse without a parents array, wherever that does less work), on the
+tape, and the kinematics.
 Both derivations work in the base frame, with gravity in it; the potential energy gains the base's
 height in the world and the kinematics are reported in the world frame (``Chain.base``).
 """
@@ -31,7 +33,7 @@ from . import (
 )
 from .coupling import Coupling
 from .frames import floating_base, frames
-from .linalg import solve_spd
+from .linalg import reversed_pays, solve_sparse, solve_spd
 from .tape import Tape
 from .types import Dynamics
 
@@ -77,7 +79,11 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
         kinetic, potential = coupling.substitute([kinetic, potential])
     coordinates = chain.coordinates
     tau_in = tuple(sympy.Symbol(f"_tau{i}", real=True) for i in range(coordinates.n))
-    solution = solve_spd(tape, M, [tape.let(t - b) for t, b in zip(tau_in, bias)], coordinates.parents)
+    rhs = [tape.let(t - b) for t, b in zip(tau_in, bias)]
+    if coupling and reversed_pays(M):  # mimic joints: M keeps most of the tree's zeros, not its parents array
+        solution = solve_sparse(tape, M, rhs)
+    else:
+        solution = solve_spd(tape, M, rhs, coordinates.parents)
     names, values = regressor.inertial_parameters(chain)
     kin = frames(chain, tape)
     Y = regressor.regressor(chain, tape, kin) if with_regressor else None

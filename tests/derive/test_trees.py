@@ -15,6 +15,8 @@ from support import assert_refused, random_arm, relative_error
 
 import rrpgen
 from rrpgen.compiler import derive_kernels
+from rrpgen.derive.dynamics import derive
+from rrpgen.derive.linalg import solve_sparse
 from rrpgen.frontends.dh import chain_from_dh
 from rrpgen.frontends.spec import parse_spec
 from rrpgen.frontends.urdf import parse_urdf
@@ -118,6 +120,24 @@ def test_branches_are_structural_zeros_never_computed():
             assert entry == 0
     assert len(related) < n * n
     assert kernels["forward_dynamics"].ops < kernels["M"].ops + kernels["inverse_dynamics"].ops + n * n * 4
+
+
+def test_the_sparse_factorisation_is_the_trees_and_solves_coupled_ones():
+    """``solve_sparse`` (LᵀDL over M's own nonzeros) is ``solve_tree`` statement for statement on a
+    tree's M, and on a coupled tree's M (mimic joints: no parents array) solves M x = b."""
+    chain = parse_urdf(random_tree_urdf(1, 6), "tree.urdf").chain
+    dynamics = derive(chain)
+    rhs = [dynamics.tape.let(t - b) for t, b in zip(dynamics.tau_in, dynamics.bias)]
+    assert solve_sparse(dynamics.tape, dynamics.M, rhs) == list(dynamics.qdd)  # the same temps: nothing new recorded
+    coupled = derive(parse_urdf(random_tree_urdf(2, 6, mimic=2), "mimic.urdf").chain)
+    rng = np.random.default_rng(0)
+    coordinates = coupled.coordinates
+    inputs = {s: rng.uniform(-1, 1, 4) for s in (*coordinates.q, *coordinates.qd, *coupled.tau_in)}
+    rhs = [coupled.tape.let(t - b) for t, b in zip(coupled.tau_in, coupled.bias)]
+    M = np.array(coupled.tape.evaluate([e for row in coupled.M for e in row], inputs)).T.reshape(4, coordinates.n, coordinates.n)
+    x = np.array(coupled.tape.evaluate(solve_sparse(coupled.tape, coupled.M, rhs), inputs)).T
+    b = np.array(coupled.tape.evaluate(rhs, inputs)).T
+    np.testing.assert_allclose(np.einsum("sij,sj->si", M, x), b, rtol=0, atol=1e-12 * np.abs(b).max())
 
 
 @pytest.mark.slow
