@@ -82,7 +82,11 @@ def _stacked(coordinates: Coordinates, tape: Tape, Y: Sequence[Sequence[sympy.Ex
     states = -(-3 * p // n) + 8
     rng = np.random.default_rng(seed)
     inputs = {}
-    for revolute, q, qd, qdd in zip(coordinates.revolute, coordinates.q, coordinates.qd, coordinates.qdd):
+    positions, velocities = (7, 6) if coordinates.floating else (0, 0)  # a floating base's pose and twist first
+    for symbol in (*coordinates.q[:positions], *coordinates.qd[:velocities], *coordinates.qdd[:velocities]):
+        inputs[symbol] = rng.normal(size=states)
+    for revolute, q, qd, qdd in zip(coordinates.revolute, coordinates.q[positions:], coordinates.qd[velocities:],
+                                    coordinates.qdd[velocities:]):
         inputs[q] = rng.uniform(-np.pi, np.pi, states) if revolute else rng.uniform(-1, 1, states)
         inputs[qd], inputs[qdd] = rng.normal(size=states), rng.normal(size=states)
     values = tape.evaluate([entry for row in Y for entry in row], inputs)

@@ -1,7 +1,9 @@
 """Exact derivatives of the dynamics, on the tape: what trajectory optimisation and MPC call.
 
 - ∂τ/∂q and ∂τ/∂q̇ of inverse dynamics (∂τ/∂q̈ is M): each column is the forward-mode derivative
-  of τ along one joint coordinate or rate.  Coulomb friction's sign(q̇) counts as constant.
+  of τ along one joint coordinate or rate (on a floating base, along one of the base's six
+  tangent directions, as Pinocchio's: the pose moved by a unit twist in its own frame).  Coulomb
+  friction's sign(q̇) counts as constant.
 - ∂q̈/∂q, ∂q̈/∂q̇ of forward dynamics and ∂q̈/∂τ = M⁻¹, as Pinocchio's ABA derivatives (Carpentier
   and Mansard, RSS 2018) give them: differentiating M(q) q̈ + b(q, q̇) = τ at the solution
   q̈ = FD(q, q̇, τ) gives ∂q̈/∂x = -M⁻¹ ∂τ/∂x |_{q̈ = FD}, solved with the LDLᵀ factors of forward
@@ -13,6 +15,7 @@ from __future__ import annotations
 import sympy
 
 from ..model import Coordinates
+from .kinematics import Pose, configuration_rates
 from .linalg import solve_spd
 from .tape import Tape
 from .types import Rows, Vector
@@ -24,9 +27,14 @@ def jacobian_columns(tape: Tape, outputs: Vector, inputs: Vector) -> Rows:
     return tuple(tuple(column[i] for column in columns) for i in range(len(outputs)))
 
 
-def inverse_dynamics_derivatives(coordinates: Coordinates, tape: Tape, tau: Vector) -> tuple[Rows, Rows]:
-    """(∂τ/∂q, ∂τ/∂q̇), each n x n."""
-    return jacobian_columns(tape, tau, coordinates.q), jacobian_columns(tape, tau, coordinates.qd)
+def inverse_dynamics_derivatives(coordinates: Coordinates, tape: Tape, tau: Vector,
+                                 base: Pose | None = None) -> tuple[Rows, Rows]:
+    """(∂τ/∂q, ∂τ/∂q̇), each n x n (``base``: a floating base's world pose)."""
+    if not coordinates.floating:
+        return jacobian_columns(tape, tau, coordinates.q), jacobian_columns(tape, tau, coordinates.qd)
+    units = [[int(i == k) for i in range(coordinates.n)] for k in range(coordinates.n)]
+    columns = [tape.derivative(tau, configuration_rates(coordinates, tape, unit, base)) for unit in units]
+    return tuple(tuple(column[i] for column in columns) for i in range(len(tau))), jacobian_columns(tape, tau, coordinates.qd)
 
 
 def mass_matrix_inverse(tape: Tape, M: Rows, parents: tuple[int, ...] = ()) -> Rows:

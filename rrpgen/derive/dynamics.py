@@ -49,12 +49,8 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     derivations = {"newton_euler": newton_euler.derive, "lagrange": lagrange.derive}
     if method not in derivations:
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
-    if chain.floating:
-        refused = [what for what, asked in (("method lagrange", method == "lagrange"), ("the regressor", with_regressor),
-                                            ("derivatives", with_derivatives)) if asked]
-        if refused:
-            raise SpecError(f"a floating base does not support {' or '.join(refused)} yet; build it on a fixed base "
-                            "or leave them out")
+    if chain.floating and method == "lagrange":
+        raise SpecError("a floating base does not support method lagrange yet; build it with newton_euler")
     tape = Tape()
     derived = derivations[method](chain, tape)
     joints, qd, qdd = chain.joints, chain.qd, chain.qdd
@@ -90,13 +86,14 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     if coupling and Y:
         Y = coupling.rows(coupling.substitute_rows(Y))
     base = base_parameters.find(chain, tape, Y, names) if with_regressor else None
+    floating = floating_base(chain, tape)
+    pose = floating and (floating.rotation, floating.position)
     if with_derivatives:
-        dtau = derivatives.inverse_dynamics_derivatives(coordinates, tape, tau)
+        dtau = derivatives.inverse_dynamics_derivatives(coordinates, tape, tau, pose)
         derived_derivatives = (*dtau, *derivatives.forward_dynamics_derivatives(coordinates, tape, M, dtau, solution))
     else:
         derived_derivatives = None
-    floating = floating_base(chain, tape)
-    poses = kinematics.body_poses(chain, tape, kin, floating and (floating.rotation, floating.position))
+    poses = kinematics.body_poses(chain, tape, kin, pose)
     tools = kinematics.tool_poses(chain, tape, poses)
     tool_pose = tuple(entry for tool in tools for entry in kinematics.flat(tool))
     link_poses = kinematics.link_poses(chain, tape, poses)

@@ -21,6 +21,8 @@ C = Γ(v, ·) + ½ M[:, base] (v_b×) in the base's columns (Ṁ - 2C stays skew
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import sympy
 from sympy import ImmutableMatrix as Matrix
 
@@ -57,7 +59,7 @@ def derive(chain: Chain, tape: Tape) -> Derived:
 
 def base_at_rest(base: Base) -> Base:
     """``base`` with no acceleration of its own (v̇_b = 0), for the bias."""
-    return Base(base.rotation, base.position, base.gravity, base.linear, base.angular, ZERO3, ZERO3, base.body, base.half)
+    return replace(base, linear_rate=ZERO3, angular_rate=ZERO3)
 
 
 def rne(chain: Chain, tape: Tape, kin: Frames, body: list[Body], qd, qdd, base_acceleration: Matrix,

@@ -22,10 +22,7 @@ from rrpgen.frontends.spec import load_spec
 from rrpgen.testing import random_tree_arm, random_tree_urdf
 from rrpgen.testing.pinocchio import PinocchioArm, PinocchioUrdf
 
-SEEDS = (0, 1)
-
-
-@pytest.fixture(scope="module", params=SEEDS, ids=[f"floating{s}" for s in SEEDS])
+@pytest.fixture(scope="module", params=[0, pytest.param(1, marks=pytest.mark.slow)], ids=["floating0", "floating1"])
 def floating(request, tmp_path_factory):
     text = random_tree_urdf(request.param, 5, heavy_base=True)
     path = tmp_path_factory.mktemp("floating") / "tree.urdf"
@@ -68,6 +65,7 @@ def test_dynamics_agree_with_pinocchio(floating):
         assert relative_error(module.potential_energy(q), oracle.potential(q)) < 1e-12
 
 
+@pytest.mark.slow
 def test_batches_equal_single_calls(floating):
     module, _, _ = floating
     q, v, a = (np.stack(x) for x in zip(*states(module, 9)))
@@ -93,6 +91,7 @@ def test_properties_hold_by_construction(floating):
                                    atol=1e-12)
 
 
+@pytest.mark.slow
 def test_frames_agree_with_pinocchio(floating):
     module, oracle, _ = floating
     model, data = oracle.model, oracle.model.createData()
@@ -131,6 +130,7 @@ def test_integrate_and_difference_are_pinocchios(floating):
     assert module.integrate(q, v, 0.1).shape == q.shape and module.difference(q, q).shape == v.shape
 
 
+@pytest.mark.slow
 def test_a_chain_flies_too(tmp_path):
     """A serial chain (the RRP arm's URDF) on a floating base: the same agreement, and its fixed-base
     build keeps its kernels."""
@@ -146,8 +146,6 @@ def test_a_chain_flies_too(tmp_path):
 
 
 @pytest.mark.parametrize("choice, message", [
-    ({"regressor": True}, "a floating base does not support the regressor yet"),
-    ({"derivatives": True}, "a floating base does not support derivatives yet"),
     ({"method": "lagrange"}, "a floating base does not support method lagrange yet"),
     ({"base": "l0"}, "a floating base is the root link 'base', not 'l0'"),
 ])
@@ -157,6 +155,34 @@ def test_what_is_not_supported_is_refused_in_one_line(choice, message, tmp_path)
     with pytest.raises(SpecError, match=message) as error:
         rrpgen.build(path, floating_base=True, **choice)
     assert "\n" not in str(error.value)
+
+
+@pytest.mark.slow
+def test_derivatives_and_the_regressor_agree_with_pinocchio(tmp_path):
+    """∂τ/∂q in Pinocchio's tangent (the base moved by a twist in its frame), ∂τ/∂v, ∂q̈, M⁻¹, and
+    the regressor (the base's ten parameters first) with its base parameters."""
+    text = random_tree_urdf(0, 4, heavy_base=True)
+    path = tmp_path / "tree.urdf"
+    path.write_text(text)
+    module = rrpgen.build(path, floating_base=True, derivatives=True, regressor=True)
+    oracle = PinocchioUrdf(text, floating_base=True)
+    model, data = oracle.model, oracle.model.createData()
+    damping = np.diag(model.damping)
+    for q, v, a in states(module, 3):
+        x = oracle.configuration(q)
+        dq, dv, _ = pin.computeRNEADerivatives(model, data, x, v, a)
+        tau_q, tau_v = module.inverse_dynamics_derivatives(q, v, a)
+        assert relative_error(tau_q, dq) < 1e-10 and relative_error(tau_v, dv + damping) < 1e-10
+        tau = pin.rnea(model, data, x, v, a)
+        ddq, ddv, Minv = pin.computeABADerivatives(model, data, x, v, tau)
+        qdd_q, qdd_v, qdd_tau = module.forward_dynamics_derivatives(q, v, tau + model.damping * v)
+        assert relative_error(qdd_q, ddq) < 1e-10 and relative_error(qdd_v, ddv - Minv @ damping) < 1e-10
+        assert relative_error(qdd_tau, np.triu(Minv) + np.triu(Minv, 1).T) < 1e-10
+        Y = module.regressor(q, v, a)
+        assert relative_error(Y[:, :10 * (model.njoints - 1)], pin.computeJointTorqueRegressor(model, data, x, v, a)) < 1e-12
+        assert relative_error(Y @ module.inertial_parameters, module.inverse_dynamics(q, v, a)) < 1e-12
+        assert relative_error(module.base_regressor(q, v, a) @ module.base_parameters(), Y @ module.inertial_parameters) < 1e-10
+    assert module.inertial_parameter_names[:2] == ("m_base", "mcx_base")
 
 
 def test_the_choice_is_part_of_the_model(tmp_path):
@@ -173,7 +199,7 @@ def test_the_choice_is_part_of_the_model(tmp_path):
 FLOATING_BASE = "base:\n  floating: true\n  mass: 3.5\n  com: [0.02, -0.01, 0.05]\n  inertia: {xx: 0.05, yy: 0.07, zz: 0.04, xy: 0.003}\n"
 
 
-@pytest.mark.parametrize("convention", ["modified", "standard"])
+@pytest.mark.parametrize("convention", ["modified", pytest.param("standard", marks=pytest.mark.slow)])
 def test_dh_trees_on_a_floating_base_agree_with_pinocchio(convention, tmp_path):
     """``base: {floating: true, mass, com, inertia}`` in a YAML spec of DH rows (a tree here)."""
     path = tmp_path / "tree.yaml"
@@ -189,6 +215,7 @@ def test_dh_trees_on_a_floating_base_agree_with_pinocchio(convention, tmp_path):
         assert relative_error(module.potential_energy(q), oracle.potential(q)) < 1e-12
 
 
+@pytest.mark.slow
 def test_mimic_joints_on_a_floating_base(tmp_path):
     text = random_tree_urdf(2, 6, mimic=2, heavy_base=True)
     path = tmp_path / "mimic.urdf"
