@@ -16,7 +16,9 @@ their own (44), as Pinocchio reads the file; the agreement check carries Pinocch
 rrpgen's coordinates.  Before timing, every function is checked against Pinocchio at random states.
 It also prints each robot's structure: the structural nonzeros of M (the entries between a joint
 and its ancestors) against the operations of rrpgen's M kernel, and the cold build's stages (from
-the build that made the module, when this run made it; ``--force`` rebuilds).
+the build that made the module, when this run made it; ``--force`` rebuilds); ``--chain`` adds a
+random serial chain of as many revolute joints on a floating base (``rrpgen.testing.random_arm``),
+whose M is dense, for the operations a nonzero costs without branches.
 
 Run from the repository root (the first run builds both robots: minutes)::
 
@@ -30,6 +32,7 @@ import argparse
 import re
 import statistics
 import sys
+import tempfile
 import time
 import timeit
 from importlib import metadata
@@ -57,6 +60,23 @@ def per_call(call, repeat: int, budget: float) -> float:
     return statistics.median(timeit.timeit(call, number=count) / count for _ in range(repeat))
 
 
+def chain_of(joints: int) -> list:
+    """The structure row of a random serial chain of ``joints`` revolute joints on a floating base."""
+    from rrpgen.compiler import Options, build
+    from rrpgen.testing import random_arm
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / f"chain{joints}.yaml"
+        path.write_text(random_arm(0, joints, "modified", "R" * joints)
+                        + "base: {floating: true, mass: 5, inertia: {xx: 0.1, yy: 0.1, zz: 0.1}}\n")
+        result = build(path, Options())
+    nv = joints + 6
+    source = (result.package / f"{result.robot.name}.c").read_text()
+    ops = int(re.search(r"Joint-space mass matrix[^*]*?([\d,]+) operations", source).group(1).replace(",", ""))
+    nonzeros = nv * (nv + 1) // 2
+    return [f"chain of {joints}", f"{joints} + 6", "-", nonzeros, ops, f"{ops / nonzeros:.1f}", "-", "-", "-"]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description="rrpgen vs Pinocchio on floating-base trees")
     parser.add_argument("--robots", nargs="+", default=list(ROBOTS), choices=list(ROBOTS))
@@ -64,6 +84,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeat", type=int, default=7, help="timing loops, median taken (default 7)")
     parser.add_argument("--quick", action="store_true", help="short loops: a smoke test")
     parser.add_argument("--force", action="store_true", help="rebuild (cold) instead of using the cache")
+    parser.add_argument("--chain", action="store_true", help="also build a serial chain of the same n (minutes)")
     args = parser.parse_args(argv)
     try:
         import pinocchio as pin
@@ -134,6 +155,8 @@ def main(argv: list[str] | None = None) -> int:
         structure.append([name, f"{len(coordinates.names)} + 6", f"{model.nv}", nonzeros, ops,
                           f"{ops / nonzeros:.1f}", f"{worst:.1e}",
                           f"{elapsed:.1f}" if not result.cached else "cached", stages])
+        if args.chain:
+            structure.append(chain_of(len(coordinates.names)))
     if structure:
         print(table(["robot", "rrpgen nv", "Pinocchio nv", "M nonzeros (upper)", "M ops", "ops per nonzero",
                      "worst rel. error", "build s", "stages"], structure, 1))
