@@ -10,7 +10,8 @@ chain of movable joints, with the fixed links below its last joint while they do
 Fixed joints, and movable joints off the chain or named in ``lock`` (held at the given value,
 default 0; a mimic joint follows the joint it mimics), are merged into the body they hang from:
 masses, centres of mass and inertia tensors combined exactly.  Bodies rigidly attached to the base
-do not move and are dropped.  A mimic joint moves with its driver (the joint it mimics, through mimics
+do not move and are dropped, unless the root link flies free (``floating_base``, or a floating
+joint from the root link).  A mimic joint moves with its driver (the joint it mimics, through mimics
 of mimics) as m·q_driver + offset, with no coordinate of its own (``Joint.follows``), or is held with it.
 
 As published files have them: the axis of a fixed joint is ignored (as URDF says); an inertia
@@ -47,7 +48,7 @@ MAX_BYTES = 16 * 2**20
 MAX_MAGNITUDE = 1e100
 """No number in a URDF is larger in magnitude: products of such numbers stay finite doubles."""
 MOVABLE = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}
-REFUSED = ("floating", "planar")
+REFUSED = ("planar",)
 _JOINT_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.:/\-]*\Z")
 _NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?\Z")
 _IDENTITY = (Matrix.eye(3), Matrix.zeros(3, 1))
@@ -100,8 +101,8 @@ def parse_urdf(data: bytes | str, source: str = "<urdf>", *, base: str | None = 
     ``tip``, the only chain below ``base`` or, where several chains branch, the whole tree of
     movable joints; with several tips (a sequence), the branches that lead to them, a frame at
     each; ``frames`` (links) replace those frames (the tip's, the leaves' or the tips');
-    ``floating_base``: the root link flies free (``Chain.floating``); ``SpecError`` if the file or
-    the choices cannot give one."""
+    ``floating_base``: the root link flies free (``Chain.floating``), as the child of a floating
+    joint from the root link does; ``SpecError`` if the file or the choices cannot give one."""
     tips = () if tip is None or isinstance(tip, str) else tuple(tip)
     tip = tips[0] if len(tips) == 1 else None if tips else tip
     tips = tips if len(tips) > 1 else ()
@@ -120,7 +121,7 @@ def parse_urdf(data: bytes | str, source: str = "<urdf>", *, base: str | None = 
                    + (("frames", frames) if frames else ()) + (("floating",) if floating_base else ()))
     digest = hashlib.sha256(raw + b"\0" + choices.encode()).hexdigest()
     read = reader.chain(robot, base, tip, lock, name, gravity, digest, tuple(tips))
-    if floating_base:
+    if floating_base or reader.floating:
         read = reader.floated(read, base, lock)
     if not frames:
         return read
@@ -227,10 +228,11 @@ class _Reader(HeldJoints):
         what = f"joint {name!r}"
         kind = self.attribute(element, "type", what)
         if kind in REFUSED:
-            raise self.error(element, f"{what}: a {kind} joint is not supported (rrpgen builds fixed-base serial "
-                             "chains of revolute, continuous and prismatic joints)")
-        if kind not in (*MOVABLE, "fixed"):
-            raise self.error(element, f"{what}: unknown type {kind!r}; expected revolute, continuous, prismatic or fixed")
+            raise self.error(element, f"{what}: a {kind} joint is not supported (rrpgen reads revolute, continuous, "
+                             "prismatic and fixed joints, and a floating joint from the root link)")
+        if kind not in (*MOVABLE, "fixed", "floating"):
+            raise self.error(element, f"{what}: unknown type {kind!r}; expected revolute, continuous, prismatic, fixed "
+                             "or floating")
         ends = []
         for end in ("parent", "child"):
             tag = element.find(end)
@@ -255,7 +257,7 @@ class _Reader(HeldJoints):
             mimic = (self.attribute(mimic_element, "joint", f"{what} <mimic>"),
                      self.numbers(mimic_element, "multiplier", 1, what, "1")[0],
                      self.numbers(mimic_element, "offset", 1, what, "0")[0])
-        return _Joint(name, MOVABLE.get(kind, "fixed"), ends[0], ends[1], self.origin(element, what),
+        return _Joint(name, MOVABLE.get(kind, kind), ends[0], ends[1], self.origin(element, what),
                       unit(axis, length), exact(damping), exact(friction), mimic, element.line)
 
     # -- the chain ------------------------------------------------------------------------------
@@ -461,7 +463,25 @@ class _Reader(HeldJoints):
         unreached = sorted(set(self.bodies) - self.descendants(roots[0]))
         if unreached:
             raise self.cycle(unreached[0], parent_joint)
-        return roots[0]
+        return self.free_root(roots[0])
+
+    def free_root(self, root: str) -> str:
+        """The root of the tree: ``root``, or the child of a floating joint from it (the file's own
+        floating base, ``self.floating``), which the model then flies free."""
+        floating = [joint for joint in self.joints.values() if joint.kind == "floating"]
+        self.floating = bool(floating)
+        if not floating:
+            return root
+        joint = next((j for j in floating if j.parent != root), floating[0])
+        if joint.parent != root or len(self.children[root]) > 1:
+            raise SpecError(f"{self.where(joint.line)}: joint {joint.name!r}: a floating joint is read only as the "
+                            f"one joint from the root link {root!r} (a floating base)")
+        if joint.origin != _IDENTITY:
+            raise SpecError(f"{self.where(joint.line)}: joint {joint.name!r}: a floating joint's <origin> must be the "
+                            "identity (its pose is the configuration q)")
+        del self.joints[joint.name], self.parents[joint.child]
+        self.children[root] = []
+        return joint.child
 
     def cycle(self, link: str, parent_joint: dict[str, _Joint]) -> SpecError:
         """The error for the cycle of joints above ``link`` (a link no path from the root reaches)."""

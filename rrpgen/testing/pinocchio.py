@@ -134,7 +134,8 @@ class PinocchioUrdf(Pinocchio):
                 ids.append(model.getJointId(name))
             model = pin.buildReducedModel(model, ids, reference)
         self.model, self.data = model, model.createData()
-        names = list(model.names[2 if floating_base else 1:])
+        names = [name for name, joint in zip(model.names[1:], model.joints[1:]) if joint.shortname() != "JointModelFreeFlyer"]
+        floating_base = floating_base or len(names) < model.njoints - 1  # the file's own floating joint
         mimic = {element.get("name"): element.find("mimic") for element in ElementTree.fromstring(text).findall("joint")}
         drivers = {}
         for name in names:

@@ -263,3 +263,21 @@ def test_a_floating_module_pickles_and_builds_from_the_command_line(floating, tm
     assert main(["build", str(path), "--floating-base", "-o", str(tmp_path)]) == 0
     assert "on a floating base ('base')" in capsys.readouterr().out
     assert main(["check", str(path), "--floating-base", "--states", "5"]) == 0
+
+
+def test_a_urdf_with_its_own_floating_joint(tmp_path, capsys):
+    """A floating joint from the root link (``world``) frees its child, as Pinocchio reads it; a
+    floating joint anywhere else is a one-line error."""
+    text = random_tree_urdf(0, 3, heavy_base=True).replace(
+        '<link name="base">', '<link name="world"/><joint name="root" type="floating"><parent link="world"/>'
+        '<child link="base"/></joint><link name="base">', 1)
+    path = tmp_path / "own.urdf"
+    path.write_text(text)
+    module, oracle = rrpgen.build(path), PinocchioUrdf(text)
+    assert module.joint_names == oracle.joint_names and module.nq == oracle.model.nq - sum(
+        j.nq == 2 for j in oracle.model.joints[1:])
+    for q, v, a in states(module, 2):
+        assert relative_error(module.inverse_dynamics(q, v, a), oracle.tau(q, v, a)) < 1e-12
+    path.write_text(text.replace('<joint name="j1" type="continuous">', '<joint name="j1" type="floating">', 1))
+    capsys.readouterr()  # what the build above printed (cffi names the C it generates)
+    assert_refused(capsys, path, "joint 'j1': a floating joint is read only as the one joint from the root link")

@@ -223,7 +223,9 @@ BAD = {
     "two parents": (_urdf('<link name="a"/><link name="b"/><link name="c"/>\n' + JOINT +
                           '<joint name="k" type="fixed"><parent link="c"/><child link="b"/></joint>'),
                     "joint 'k': link 'b' already has a parent joint ('j')"),
-    "floating": (_urdf(LINKS + JOINT.replace("revolute", "floating")), "line 5: joint 'j': a floating joint is not supported"),
+    "floating": (_urdf(LINKS + '<link name="c"/>\n' + JOINT + JOINT.replace('"j" type="revolute"', '"k" type="floating"')
+                       .replace('"a"', '"b"', 1).replace('link="b"/></joint>', 'link="c"/></joint>')),
+                 "line 7: joint 'k': a floating joint is read only as the one joint from the root link 'a'"),
     "planar": (_urdf(LINKS + JOINT.replace("revolute", "planar")), "a planar joint is not supported"),
     "unknown type": (_urdf(LINKS + JOINT.replace("revolute", "hinge")), "joint 'j': unknown type 'hinge'"),
     "odd joint name": (_urdf(LINKS + JOINT.replace('name="j"', 'name="j*/ x"')), "line 5: joint name 'j*/ x' on the chain: expected a letter or digit"),

@@ -1,7 +1,7 @@
 """Robot descriptions as published: every URDF of example-robot-data (the robots Pinocchio and
 Crocoddyl are tested on) is read, or refused with one line naming the file and what is wrong, never
-a traceback; and the arms and a quadruped built from them agree with Pinocchio's own reading of
-the same files.  ``RRPGEN_SWEEP=all`` builds every readable robot of at most 12 joints instead of
+a traceback; and the arms and a quadruped built from them (on a fixed base, and Solo 12 on a
+floating one) agree with Pinocchio's own reading of the same files.  ``RRPGEN_SWEEP=all`` builds every readable robot of at most 12 joints instead of
 the sample, ``RRPGEN_SWEEP=large`` every one of more (minutes per robot: hands, humanoids, mobile
 manipulators on a fixed base)."""
 
@@ -12,6 +12,7 @@ from importlib import metadata
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from support import assert_close
 
@@ -110,3 +111,23 @@ def test_published_robots_agree_with_pinocchios_reading(name):
     oracle = PinocchioUrdf(URDFS[name].read_text())
     assert module.joint_names == oracle.joint_names
     _agree(module, oracle)
+
+
+@pytest.mark.slow
+def test_a_quadruped_on_a_floating_base_agrees_with_pinocchios_free_flyer():
+    """Solo 12 as published, its base link free: M, g, C, τ and forward dynamics against Pinocchio's
+    reading of the file on a ``JointModelFreeFlyer``."""
+    path = URDFS["solo_description/robots/solo12.urdf"]
+    module, oracle = rrpgen.build(path, floating_base=True), PinocchioUrdf(path.read_text(), floating_base=True)
+    assert module.joint_names == oracle.joint_names and (module.nq, module.nv) == (19, 18)
+    rng = np.random.default_rng(4)
+    for _ in range(3):
+        q = np.concatenate([rng.uniform(-1, 1, 3), rng.normal(size=4), rng.uniform(-1.2, 1.2, 12)])
+        v, a = rng.uniform(-1.2, 1.2, (2, 18))
+        x = oracle.configuration(q)
+        assert_close(module.M(q), oracle.M(q))
+        assert_close(module.g(q), oracle.g(q))
+        assert_close(module.C(q, v), pin.computeCoriolisMatrix(oracle.model, oracle.model.createData(), x, v))
+        tau = oracle.tau(q, v, a)
+        assert_close(module.inverse_dynamics(q, v, a), tau)
+        assert_close(module.forward_dynamics(q, v, tau), a)

@@ -140,6 +140,9 @@ def urdf_clean(data: bytes | str, **choices: Any) -> UrdfChain | None:
     chain = result.chain
     assert chain.n >= 1
     assert len(set(chain.joint_names)) == chain.n, chain.joint_names
+    if chain.floating:
+        base = chain.floating
+        assert float(base.mass) >= 0 and all(_finite(v) for v in (*base.com, *base.inertia)), base
     for joint in chain.joints:
         assert joint.kind in ("revolute", "prismatic"), joint
         axis = [float(v) for v in joint.axis]
@@ -320,6 +323,11 @@ INERTIA = st.dictionaries(st.sampled_from(["xx", "yy", "zz", "xy", "xz", "yz"]),
                           max_size=6)
 SHAPED = st.one_of(SCALAR, VECTOR, INERTIA, JUNK)
 PLACEMENT = st.fixed_dictionaries({}, optional={"xyz": VECTOR, "rpy": VECTOR, "bogus": SCALAR})
+FLOATING = st.one_of(st.just("floating"), st.fixed_dictionaries(
+    {"floating": st.one_of(st.just(True), SCALAR)},
+    optional={"mass": st.one_of(NUMBER, EXPRESSION, SCALAR), "com": st.one_of(VECTOR, JUNK), "xyz": VECTOR,
+              "inertia": st.one_of(st.fixed_dictionaries({"xx": NUMBER, "yy": NUMBER, "zz": NUMBER}), JUNK)}))
+"""A floating base in a spec of DH rows: ``base: floating``, or its body, good and bad."""
 
 
 def _slots(node: Any, trail: tuple = ()) -> list[tuple[Any, Any, tuple]]:
@@ -405,7 +413,7 @@ SPEC_FROM_SCRATCH = st.fixed_dictionaries(
                                                 max_size=5), JUNK),
         "links": st.one_of(st.lists(_link_row(), max_size=4), st.lists(_link_row(), min_size=30, max_size=32), JUNK),
         "strict": st.one_of(st.booleans(), SCALAR),
-        "base": st.one_of(PLACEMENT, JUNK),
+        "base": st.one_of(PLACEMENT, FLOATING, JUNK),
         "tool": st.one_of(PLACEMENT, JUNK),
         "frames": st.one_of(st.lists(st.one_of(st.fixed_dictionaries(
             {"name": st.one_of(st.sampled_from(["tip", "camera", "q1", "2x"]), SCALAR),
@@ -437,6 +445,7 @@ URDF_REFERENCE = st.fixed_dictionaries(
         "xacro_args": st.one_of(st.dictionaries(st.one_of(st.sampled_from(["length", "prefix"]), KEY),
                                                 st.one_of(NUMBER, st.booleans(), SCALAR), max_size=3), JUNK),
         "frames": st.one_of(st.lists(st.one_of(st.sampled_from(["tool0", "hand"]), SCALAR), max_size=3), JUNK),
+        "floating_base": st.one_of(st.booleans(), SCALAR),
     },
 )
 
@@ -591,6 +600,8 @@ def urdf_robot(draw) -> tuple[str, dict]:
                                                max_size=2))
     if draw(st.integers(0, 5)) == 0:
         choices["strict"] = True
+    if draw(st.integers(0, 4)) == 0:
+        choices["floating_base"] = True
     if draw(st.integers(0, 5)) == 0:
         choices["gravity"] = (0.0, 0.0, draw(st.floats(-20, 20)))
     return text, choices
