@@ -104,5 +104,7 @@ def column(tape: Tape, matrix: Matrix) -> Matrix:
 
 
 def cross(tape: Tape, u: Matrix, v: Matrix) -> Matrix:
-    """u × v, each entry recorded on the tape."""
-    return column(tape, Matrix(u).cross(Matrix(v)))
+    """u × v, each entry recorded on the tape (sympy's ``Matrix.cross`` entry for entry, without
+    building the matrices in between)."""
+    return Matrix(3, 1, [tape.let(u[1] * v[2] - u[2] * v[1]), tape.let(u[2] * v[0] - u[0] * v[2]),
+                         tape.let(u[0] * v[1] - u[1] * v[0])])

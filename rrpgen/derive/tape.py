@@ -99,7 +99,7 @@ class Tape:
         mapping: dict[sympy.Symbol, Expr] = dict(values)
         for symbol in self.dependencies(exprs):
             definition = self.definitions[symbol]
-            if not self.free[symbol].isdisjoint(mapping):
+            if not mapping.keys().isdisjoint(self.free[symbol]):  # walks the smaller of the two, not the mapping
                 mapping[symbol] = self.let(definition.xreplace(mapping))
         return [self.let(sympy.sympify(e).xreplace(mapping)) for e in exprs]
 
