@@ -253,6 +253,14 @@ def test_the_python_back_ends_on_a_floating_base(target, floating, tmp_path):
         args = [framework.tensor(x) for x in (q, v, a)] if target == "torch" else (q, v, a)
         result = np.asarray(package.inverse_dynamics(*args)).ravel()
         assert relative_error(result, module.inverse_dynamics(q, v, a)) < 1e-12
+        if target != "casadi":  # integrate and difference, as the C module's package has them
+            moved = np.asarray(package.integrate(args[0], args[1], 0.3))
+            np.testing.assert_allclose(moved, module.integrate(q, v, 0.3), rtol=0, atol=1e-14)
+            np.testing.assert_allclose(np.asarray(package.difference(args[0], framework.tensor(moved) if target == "torch"
+                                                                     else moved)), 0.3 * v, rtol=0, atol=1e-12)
+    if target == "jax":  # from rest the derivatives stay finite (|ω| at 0 is read as exactly 0)
+        gradient = framework.jacfwd(lambda x: package.integrate(q, x, 0.1))(np.zeros(module.nv))
+        assert np.all(np.isfinite(np.asarray(gradient)))
 
 
 def test_a_floating_module_pickles_and_builds_from_the_command_line(floating, tmp_path, capsys):

@@ -17,6 +17,7 @@ import sympy
 
 from ...kernels.catalogue import KERNEL_SPECS
 from ...kernels.optimize import Kernel, Kernels
+from .. import configuration
 from ..common import context, templates
 from .printer import KernelPrinter, LanePrinter, literal
 
@@ -199,7 +200,8 @@ def emit(kernels: Kernels, text_hash: str) -> Sources:
     (``KernelSpec.group``) in up to ``UNIT_PARTS`` units of at least ``UNIT_OPS`` operations, then
     the fast path."""
     functions = [_function(kernels, kernel) for kernel in kernels.kernels]
-    values = context(kernels, text_hash, literal) | {"functions": functions}
+    values = context(kernels, text_hash, literal) | {
+        "functions": functions, "configuration": configuration.source("numpy") if kernels.floating else ""}
     environment = templates("c")
     header, source, simd, python = (environment.get_template(f"robot{suffix}.jinja")
                                     for suffix in (".h", ".c", "_simd.c", "_python.c"))

@@ -15,7 +15,7 @@ other back ends.
 from __future__ import annotations
 
 from ...kernels.optimize import Kernels
-from .. import arrays
+from .. import arrays, configuration
 from ..common import context, exported, strings, templates
 
 
@@ -30,7 +30,8 @@ def emit(kernels: Kernels, text_hash: str) -> dict[str, str]:
     values = context(kernels, text_hash, arrays.literal) | {
         "package": package_name(kernels),
         "functions": functions,
-        "exported": exported(kernels, [f.name for f in functions]),
+        "exported": exported(kernels, [f.name for f in functions] + ["integrate", "difference"] * kernels.floating),
+        "configuration": configuration.source("torch") if kernels.floating else "",
     }
     environment = templates("torch")
     environment.filters["strings"] = strings
