@@ -91,7 +91,7 @@ def _joint_rows(model: Model) -> tuple[str, list[str], list[tuple]]:
         return "Joint placements and axes", ["p_i", "R_i", "axis_i"], rows
     rows = []
     tree = not model.chain.serial
-    for link, q in zip(spec.links, model.q):
+    for link, q in zip(spec.links, model.chain.q):  # each row's own variable (a floating base's come first in model.q)
         theta = link.theta + q if link.joint == "revolute" else link.theta
         d = link.d + q if link.joint == "prismatic" else link.d
         values = {"a": link.a, "alpha": link.alpha, "d": d, "theta": theta, "gamma": link.gamma, "b": link.b}
@@ -139,7 +139,7 @@ def _joint_columns(asymmetric: bool) -> tuple[str, str, str]:
 def _placement(model: Model) -> tuple[tuple[str, list], tuple[str, list]] | None:
     """Where a DH spec's ``base`` puts the base frame in the world, (xyz, rpy); None where the base
     frame is the world frame (a URDF's root link always is)."""
-    if model.spec is None or not model.chain.placed:
+    if model.spec is None or not model.chain.placed or model.chain.floating:
         return None
     return ("xyz", list(model.spec.base[0])), ("rpy", list(model.spec.base[1]))
 
@@ -195,6 +195,10 @@ class _Text(_Writer):
         placement = _placement(model)
         if placement:
             out.append("  base frame in the world: " + ", ".join(f"{key} = {self.expr(v)}" for key, v in placement))
+        if chain.floating:
+            base = chain.floating
+            out.append(f"  floating base {base.name!r}: mass {self.expr(base.mass)}, com {self.expr(list(base.com))}, "
+                       f"inertia about the com {self.expr(base.inertia.tolist())}")
         out += [f"  {note}" for note in model.robot.notes]
         if chain.parameters:
             out.append("  parameters: " + ", ".join(f"{s} = {self.expr(v)}" for s, v in chain.parameters))
@@ -333,7 +337,7 @@ class _Latex(_LatexMath):
         title, columns, rows = _joint_rows(model)
         header = " & ".join(["$i$", "joint", "type", *(f"${_latex_column(c)}$" for c in columns)])
         body = [
-            " & ".join([str(i + 1), f"${self.expr(model.q[i])}$", kind, *(f"${self.expr(v)}$" for v in values)])
+            " & ".join([str(i + 1), f"${self.expr(model.chain.q[i])}$", kind, *(f"${self.expr(v)}$" for v in values)])
             for i, (_, kind, *values) in enumerate(rows)
         ]
         inertial = [
@@ -381,7 +385,7 @@ class _Markdown(_LatexMath):
                f"gravity ${self.row(chain.gravity)}${self.placement()}.", "", f"## {title}", "",
                "| $i$ | joint | type | " + " | ".join(f"${_latex_column(c)}$" for c in columns) + " |",
                "|" + "---|" * (3 + len(columns))]
-        out += [f"| {i + 1} | ${self.expr(model.q[i])}$ | {kind} | " + " | ".join(f"${self.expr(v)}$" for v in values) + " |"
+        out += [f"| {i + 1} | ${self.expr(model.chain.q[i])}$ | {kind} | " + " | ".join(f"${self.expr(v)}$" for v in values) + " |"
                 for i, (_, kind, *values) in enumerate(rows)]
         out += ["", "## Inertial parameters", "", "| $i$ | mass | centre of mass | inertia about the centre of mass |",
                 "|---|---|---|---|"]

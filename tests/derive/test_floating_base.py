@@ -12,7 +12,7 @@ import pickle
 import numpy as np
 import pinocchio as pin
 import pytest
-from support import assert_refused, relative_error
+from support import ROOT, assert_refused, relative_error
 
 import rrpgen
 from rrpgen.cli import main
@@ -21,6 +21,7 @@ from rrpgen.frontends.robot import load_robot
 from rrpgen.frontends.spec import load_spec
 from rrpgen.testing import random_tree_arm, random_tree_urdf
 from rrpgen.testing.pinocchio import PinocchioArm, PinocchioUrdf
+from rrpgen.tools.show import show
 
 @pytest.fixture(scope="module", params=[0, pytest.param(1, marks=pytest.mark.slow)], ids=["floating0", "floating1"])
 def floating(request, tmp_path_factory):
@@ -289,3 +290,16 @@ def test_a_urdf_with_its_own_floating_joint(tmp_path, capsys):
     path.write_text(text.replace('<joint name="j1" type="continuous">', '<joint name="j1" type="floating">', 1))
     capsys.readouterr()  # what the build above printed (cffi names the C it generates)
     assert_refused(capsys, path, "joint 'j1': a floating joint is read only as the one joint from the root link")
+
+
+@pytest.mark.slow
+def test_show_prints_the_floating_base_and_the_joints_by_name(tmp_path):
+    spec = tmp_path / "hopper.yaml"
+    spec.write_text(random_tree_arm(3, 3, "modified") + FLOATING_BASE)
+    text = show(load_robot(spec))[1]
+    assert "floating base 'base': mass 3.5" in text and "base frame in the world" not in text
+    assert "joint variables q = (base(x), base(y), base(z), base(qx), base(qy), base(qz), base(qw), j1, j2, j3)" in text
+    assert "\n  1  j1 " in text  # the DH table's rows are the joints, by their own variables
+    for format in ("latex", "markdown"):
+        rendered = show(load_robot(ROOT / "examples" / "biped.urdf", floating_base=True), format)[1]
+        assert "left_{hip}" in rendered and "base(x)$ & revolute" not in rendered
