@@ -41,6 +41,28 @@ def assert_matches_single(row, single, mass=None, what: str = "") -> None:
     assert error <= SIMD_TOLERANCE, f"{what}: {error:.2e} from the single call"
 
 
+def frames_at_state_agree(module, oracle, q, qd):
+    """The pose, LOCAL_WORLD_ALIGNED Jacobian and classical acceleration (J̇ q̇) of each of
+    ``module``'s frames against the body frames of those names in ``oracle``'s Pinocchio model, at
+    one state; returns Pinocchio's data at that state."""
+    import pinocchio as pin
+
+    model, data = oracle.model, oracle.model.createData()
+    x = oracle.configuration(q)
+    pin.forwardKinematics(model, data, x, qd, np.zeros(model.nv))
+    pin.updateFramePlacements(model, data)
+    T, J, a = module.forward_kinematics(q), module.jacobian(q), module.jacobian_dot_qd(q, qd)
+    for k, name in enumerate(module.frame_names):
+        frame = model.getFrameId(name, pin.FrameType.BODY)
+        np.testing.assert_allclose(T[k], data.oMf[frame].homogeneous, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(J[k], pin.computeFrameJacobian(model, data, x, frame, pin.LOCAL_WORLD_ALIGNED),
+                                   rtol=0, atol=1e-12)
+        pin.forwardKinematics(model, data, x, qd, np.zeros(model.nv))
+        np.testing.assert_allclose(a[k], pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED).vector,
+                                   rtol=0, atol=1e-11)
+    return data
+
+
 def frames_agree(module, oracle, names: tuple[str, ...], seed: int) -> None:
     """``module``'s pose, Jacobian and J̇ q̇ of each frame of ``names`` against the frames of those
     names in the Pinocchio model of ``oracle`` (a ``rrpgen.testing.pinocchio`` model: with mimic

@@ -12,7 +12,7 @@ import pickle
 import numpy as np
 import pinocchio as pin
 import pytest
-from support import ROOT, assert_refused, relative_error
+from support import ROOT, assert_refused, frames_at_state_agree, relative_error
 
 import rrpgen
 from rrpgen.cli import main
@@ -95,20 +95,8 @@ def test_properties_hold_by_construction(floating):
 @pytest.mark.slow
 def test_frames_agree_with_pinocchio(floating):
     module, oracle, _ = floating
-    model, data = oracle.model, oracle.model.createData()
     for q, v, _ in states(module, 3):
-        x = oracle.configuration(q)
-        pin.forwardKinematics(model, data, x, v, np.zeros(module.nv))
-        pin.updateFramePlacements(model, data)
-        T, J, a = module.forward_kinematics(q), module.jacobian(q), module.jacobian_dot_qd(q, v)
-        for k, name in enumerate(module.frame_names):
-            frame = model.getFrameId(name, pin.FrameType.BODY)
-            np.testing.assert_allclose(T[k], data.oMf[frame].homogeneous, rtol=0, atol=1e-12)
-            np.testing.assert_allclose(J[k], pin.computeFrameJacobian(model, data, x, frame, pin.LOCAL_WORLD_ALIGNED),
-                                       rtol=0, atol=1e-12)
-            pin.forwardKinematics(model, data, x, v, np.zeros(module.nv))
-            classical = pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED).vector
-            np.testing.assert_allclose(a[k], classical, rtol=0, atol=1e-11)
+        data = frames_at_state_agree(module, oracle, q, v)
         base = module.link_poses(q)[0]
         np.testing.assert_allclose(base, data.oMi[1].homogeneous, rtol=0, atol=1e-13)
 

@@ -11,7 +11,7 @@ from dataclasses import replace
 import numpy as np
 import pinocchio as pin
 import pytest
-from support import assert_refused, random_arm, relative_error
+from support import assert_refused, frames_at_state_agree, random_arm, relative_error
 
 import rrpgen
 from rrpgen.compiler import derive_kernels
@@ -77,21 +77,9 @@ def test_c_is_the_christoffel_matrix_and_mdot_minus_2c_is_skew(tree):
 @pytest.mark.slow
 def test_frames_are_the_leaf_links(tree):
     module, oracle, _ = tree
-    model, data = oracle.model, oracle.model.createData()
     assert module.forward_kinematics(np.zeros(module.n)).shape == (len(module.frame_names), 4, 4)
     for q, qd, _ in states(module.n, 3):
-        x = oracle.configuration(q)
-        pin.forwardKinematics(model, data, x, qd, np.zeros(module.n))
-        pin.updateFramePlacements(model, data)
-        T, J, a = module.forward_kinematics(q), module.jacobian(q), module.jacobian_dot_qd(q, qd)
-        for k, name in enumerate(module.frame_names):
-            frame = model.getFrameId(name, pin.FrameType.BODY)
-            np.testing.assert_allclose(T[k], data.oMf[frame].homogeneous, rtol=0, atol=1e-12)
-            np.testing.assert_allclose(J[k], pin.computeFrameJacobian(model, data, x, frame, pin.LOCAL_WORLD_ALIGNED),
-                                       rtol=0, atol=1e-12)
-            pin.forwardKinematics(model, data, x, qd, np.zeros(module.n))
-            np.testing.assert_allclose(a[k], pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED).vector,
-                                       rtol=0, atol=1e-11)
+        frames_at_state_agree(module, oracle, q, qd)
 
 
 @pytest.mark.slow
