@@ -377,7 +377,8 @@ class _Reader(HeldJoints):
 
     def named_frames(self, chain: Chain, base: str | None, frames: tuple[str, ...], lock: dict[str, float]) -> Chain:
         """``chain`` with its frames of kinematics at the links ``frames``, each rigid with a body of
-        the chain (links of joints the model holds move with the body they hang from)."""
+        the chain (links of joints the model holds move with the body they hang from) or with its
+        floating base."""
         base = base or self.root
         index = {self.joints[joint.name].child: k for k, joint in enumerate(chain.joints)}
         values = self.held_values(base, set(chain.joint_names), lock)
@@ -392,10 +393,10 @@ class _Reader(HeldJoints):
             if link != base and link not in self.descendants(base):
                 raise SpecError(f"{self.source}: frames[{position}]: link {link!r} is not below the base link {base!r}")
             owner, placement = self.placement(link, _IDENTITY, base, index, values)
-            if owner not in index:
+            if owner not in index and not chain.floating:
                 raise SpecError(f"{self.source}: frames[{position}]: link {link!r} is fixed to the base {base!r}; "
                                 "a frame of kinematics must move with a joint of the model")
-            placed.append((link, index[owner], placement))
+            placed.append((link, index.get(owner, -1), placement))  # -1: on a floating base
         return replace(chain, frames=tuple(placed))
 
     def placement(self, link: str, frame: tuple[Matrix, Matrix], base: str, index: dict[str, int],

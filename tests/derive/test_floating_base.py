@@ -291,3 +291,20 @@ def test_show_prints_the_floating_base_and_the_joints_by_name(tmp_path):
     for format in ("latex", "markdown"):
         rendered = show(load_robot(ROOT / "examples" / "biped.urdf", floating_base=True), format)[1]
         assert "left_{hip}" in rendered and "base(x)$ & revolute" not in rendered
+
+
+@pytest.mark.slow
+def test_a_frame_on_the_floating_base(tmp_path):
+    """``frames=`` may name a link fixed to a floating base (an IMU): its frame moves with the base."""
+    text = random_tree_urdf(0, 3, heavy_base=True).replace(
+        '<link name="base">', '<link name="imu"/><joint name="imu_mount" type="fixed"><parent link="base"/>'
+        '<child link="imu"/><origin xyz="0.1 0.2 0.3" rpy="0.3 0.2 0.1"/></joint><link name="base">', 1)
+    path = tmp_path / "imu.urdf"
+    path.write_text(text)
+    module = rrpgen.build(path, floating_base=True, frames=["imu", "l2"])
+    oracle = PinocchioUrdf(text, floating_base=True)
+    assert module.frame_names == ("imu", "l2")
+    for q, v, _ in states(module, 2):
+        frames_at_state_agree(module, oracle, q, v)
+    with pytest.raises(SpecError, match="link 'imu' is fixed to the base"):
+        rrpgen.build(path, frames=["imu"])
