@@ -2,8 +2,10 @@
 
 Both derivations run on the numeric spec; their outputs are evaluated on the tape (numpy) at random
 states.  Where the expressions are small, the Lagrange-Euler and Newton-Euler mass matrices and
-gravity vectors are also compared symbolically.  Each line of the report is one property with its
-worst deviation, relative to max(1, |reference|).
+gravity vectors are also compared symbolically.  On a floating base only Newton-Euler is derived
+(Lagrange-Euler has none): Ṁ is taken along the motion (the base's pose moved by its twist) and g
+against ∂P along each of the base's six tangent directions.  Each line of the report is one
+property with its worst deviation, relative to max(1, |reference|).
 """
 
 from __future__ import annotations
