@@ -17,8 +17,10 @@ unless the file sets it: the pose the file draws).  The coordinates are MuJoCo's
 moves by q - qpos0.
 
 ``damping`` is the viscous friction, ``armature`` the armature; gravity is ``<option gravity>``
-(in the base body's frame, as it is at the held values, when the base is not the world).  Ball and
-free joints are refused; an active joint equality that is linear (``polycoef`` a0, a1) makes its
+(in the base body's frame, as it is at the held values, when the base is not the world).  A free
+joint of the one body on the world makes that body a floating base (in Pinocchio's conventions, not
+MuJoCo's qpos and qvel); other free joints and ball joints are refused; an active joint equality
+that is linear (``polycoef`` a0, a1) makes its
 first joint a mimic joint of its second, as a URDF ``<mimic>``; ``frictionloss`` (a constraint in
 MuJoCo), ``stiffness``, ``gravcomp``, fluid forces, tendons, other equality constraints and
 actuators are not part of the model: one warning line each.
@@ -111,6 +113,8 @@ def parse_mjcf(data: bytes | str, source: str = "<mjcf>", *, path: str | Path | 
     if model_name == "MuJoCo Model" and path is not None:  # the compiler's default: name it after the file
         model_name = Path(path).stem
     read = reader.chain(Element("mujoco", {"name": model_name}, 1), base, tip, lock, name, gravity, digest, tips)
+    if reader.floating:
+        read = reader.floated(read, None, lock)
     return replace(read, chain=reader.finish(read.chain, base, tip),
                    warnings=(*read.warnings, *reader.left_out(read.chain)))
 
@@ -181,15 +185,21 @@ class _MjcfReader(_Reader):
         links, joint_keys = set(body_names), set(joint_names)
         last_link, last_anchor = {0: body_names[0]}, {0: np.zeros(3)}
         self.bodies[body_names[0]], self.anchor[body_names[0]] = None, Matrix.zeros(3, 1)
+        self.floating = False
         for b in range(1, m.nbody):
             joints = range(m.body_jntadr[b], m.body_jntadr[b] + m.body_jntnum[b])
+            if any(m.jnt_type[j] == _FREE for j in joints):
+                self.free_root(b, list(joints), body_names, joint_names)
+                joints = range(0)
             for j in joints:
                 self.check_type(m.jnt_type[j], joint_names[j], body_names[b])
             anchors = [m.jnt_pos[j].copy() if m.jnt_type[j] == _HINGE else np.zeros(3) for j in joints] or [np.zeros(3)]
             rotation = _rotation(m.body_quat[b])
             parent, link = m.body_parentid[b], last_link[m.body_parentid[b]]
             origin = (_matrix(rotation), _matrix(m.body_pos[b] + rotation @ anchors[0] - last_anchor[parent]))
-            if not joints:
+            if self.floating and parent == 0:
+                pass  # the floating base: its pose is q, it hangs from nothing
+            elif not joints:
                 self.add(_unique(f"{body_names[b]} (welded)", joint_keys), "fixed", link, body_names[b], origin,
                          Matrix([1, 0, 0]), 0.0)
             for k, j in enumerate(joints):
@@ -215,7 +225,19 @@ class _MjcfReader(_Reader):
         for joint in self.joints.values():
             self.children[joint.parent].append(joint)
             self.parents[joint.child] = joint
-        return body_names[0]
+        return self.floating or body_names[0]
+
+    def free_root(self, body: int, joints: list[int], body_names: list[str], joint_names: list[str]) -> None:
+        """Make ``body``, whose joints include a free joint, the floating base (``self.floating``,
+        its name): it must be the one body on the world, the free joint its only joint."""
+        m = self.model
+        on_world = [b for b in range(1, m.nbody) if m.body_parentid[b] == 0]
+        if m.body_parentid[body] != 0 or len(joints) > 1 or on_world != [body]:
+            free = next(j for j in joints if m.jnt_type[j] == _FREE)
+            raise SpecError(f"{self.source}: joint {printable(joint_names[free])!r} of body "
+                            f"{printable(body_names[body])!r} is a free joint, read only as the one joint of the "
+                            "one body on the world (a floating base)")
+        self.floating = body_names[body]
 
     def read_couplings(self, joint_names: list[str]) -> int:
         """Make each active joint equality that is linear, joint1 - qpos0₁ = a0 + a1 (joint2 - qpos0₂),
@@ -234,8 +256,8 @@ class _MjcfReader(_Reader):
     def check_type(self, kind: int, joint: str, body: str) -> None:
         """Refuse a ball or free joint."""
         if kind in (_FREE, _BALL):
-            what = ("a free joint: floating bases are not supported yet" if kind == _FREE
-                    else "a ball joint, which is not supported (rrpgen builds hinge and slide joints)")
+            what = ("a free joint, read only as the one joint of the one body on the world (a floating base)"
+                    if kind == _FREE else "a ball joint, which is not supported (rrpgen builds hinge and slide joints)")
             raise SpecError(f"{self.source}: joint {printable(joint)!r} of body {printable(body)!r} is {what}")
 
     def add(self, name: str, kind: str, parent: str, child: str, origin: tuple[Matrix, Matrix], axis: Matrix,

@@ -308,3 +308,45 @@ def test_a_frame_on_the_floating_base(tmp_path):
         frames_at_state_agree(module, oracle, q, v)
     with pytest.raises(SpecError, match="link 'imu' is fixed to the base"):
         rrpgen.build(path, frames=["imu"])
+
+
+HOPPER = """<mujoco model="hopper"><worldbody><body name="torso" pos="0 0 1"><freejoint name="root"/>
+<inertial pos="0 0 0.05" mass="4" diaginertia="0.05 0.06 0.04"/>
+<body name="thigh" pos="0 0.1 -0.1"><joint name="hip" type="hinge" axis="0 1 0"/>
+<inertial pos="0 0 -0.2" mass="1.5" diaginertia="0.02 0.02 0.003"/>
+<body name="shin" pos="0 0 -0.4"><joint name="knee" type="hinge" axis="0 1 0"/>
+<inertial pos="0 0 -0.2" mass="1" diaginertia="0.01 0.01 0.002"/></body></body></body></worldbody></mujoco>"""
+
+
+@pytest.mark.slow
+def test_an_mjcf_free_joint_agrees_with_mujoco(tmp_path):
+    """A free joint on the one body on the world makes a floating base, in Pinocchio's conventions:
+    MuJoCo's qpos has the quaternion w first and its qvel the base's linear velocity in the world,
+    so with u = T v (T = diag(R, 1, ...)): M = Tᵀ M_mj T and the bias = Tᵀ (b_mj + M_mj Ṫ v)."""
+    mujoco = pytest.importorskip("mujoco")
+    path = tmp_path / "hopper.xml"
+    path.write_text(HOPPER)
+    module = rrpgen.build(path)
+    assert (module.nq, module.nv, module.joint_names) == (9, 8, ("hip", "knee"))
+    model = mujoco.MjModel.from_xml_path(str(path))
+    data = mujoco.MjData(model)
+    for q, v, _ in states(module, 3):
+        x, y, z, w = q[3:7] / np.linalg.norm(q[3:7])
+        data.qpos[:] = [*q[:3], w, x, y, z, *q[7:]]
+        rotation = np.zeros(9)
+        mujoco.mju_quat2Mat(rotation, data.qpos[3:7])
+        T = np.eye(module.nv)
+        T[:3, :3] = rotation.reshape(3, 3)
+        data.qvel[:] = T @ v
+        mujoco.mj_forward(model, data)
+        full = np.zeros((model.nv, model.nv))
+        try:
+            mujoco.mj_fullM(model, data, full)  # MuJoCo 4
+        except TypeError:
+            mujoco.mj_fullM(model, full, data.qM)  # MuJoCo 3
+        turning = np.r_[T[:3, :3] @ np.cross(v[3:6], v[:3]), np.zeros(module.nv - 3)]  # Ṫ v
+        assert relative_error(module.M(q), T.T @ full @ T) < 1e-12
+        assert relative_error(module.C(q, v) @ v + module.g(q), T.T @ (data.qfrc_bias + full @ turning)) < 1e-12
+    path.write_text(HOPPER.replace('<body name="torso" pos="0 0 1">', '<body name="stand"/><body name="torso" pos="0 0 1">'))
+    with pytest.raises(SpecError, match="is a free joint, read only as the one joint of the one body on the world"):
+        rrpgen.build(path)

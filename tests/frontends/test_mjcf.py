@@ -374,8 +374,9 @@ def test_without_mujoco_one_line_names_the_extra(tmp_path, capsys, monkeypatch):
 REFUSED = [
     (lambda t: t.replace('<joint name="wrist" axis="0 0 1" ref="20" pos="0.01 0 0"/>', '<joint name="wrist" type="ball"/>'),
      "joint 'wrist' of body 'wrist' is a ball joint, which is not supported"),
-    (lambda t: t.replace('euler="30 0 0">', 'euler="30 0 0"><freejoint name="float"/>'),
-     "joint 'float' of body 'pedestal' is a free joint: floating bases are not supported yet"),
+    (lambda t: t.replace('euler="30 0 0">', 'euler="30 0 0"><freejoint name="float"/>').replace(
+        "<worldbody>", '<worldbody><body name="stand"/>', 1),
+     "joint 'float' of body 'pedestal' is a free joint, read only as the one joint of the one body on the world"),
     (lambda t: t.replace('ref="20"', 'ref="twenty"'),
      "MuJoCo cannot compile it: XML Error: bad format in attribute 'ref'; Element 'joint', line 35"),
     (lambda t: t.replace("<geom/>", '<geom type="nonsense"/>'), "invalid keyword: 'nonsense'; Element 'geom', line 33"),
