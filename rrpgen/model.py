@@ -187,14 +187,12 @@ class Chain:
     def coordinates(self) -> Coordinates:
         """The coordinates of the dynamics: every joint's own, but a mimic joint's."""
         own = [i for i, joint in enumerate(self.joints) if joint.follows is None]
-        names = tuple(self.joints[i].name for i in own)
-        revolute = tuple(self.joints[i].revolute for i in own)
-        if not self.floating:
-            return Coordinates(names, *(tuple(symbols[i] for i in own) for symbols in self._symbols), revolute,
-                               () if self.coupled else self.parents)
-        parents = (-1, 0, 1, 2, 3, 4, *(p + 6 if p >= 0 else 5 for p in self.parent)) if self.parents and not self.coupled else ()
-        return Coordinates(names, *(base + tuple(joints[i] for i in own) for base, joints in zip(self.base_symbols, self._symbols)),
-                           revolute, parents, True)
+        parents = () if self.coupled else self.parents
+        if self.floating and parents:  # the base's six velocities first, a chain the joints hang from
+            parents = (-1, 0, 1, 2, 3, 4, *(p + 6 if p >= 0 else 5 for p in parents))
+        symbols = (base + tuple(joints[i] for i in own) for base, joints in zip(self.base_symbols, self._symbols))
+        return Coordinates(tuple(self.joints[i].name for i in own), *symbols, tuple(self.joints[i].revolute for i in own),
+                           parents, bool(self.floating))
 
     @cached_property
     def base_symbols(self) -> tuple[tuple[sympy.Symbol, ...], ...]:
