@@ -1,11 +1,11 @@
 """Optimize: ``Dynamics`` → ``Kernels``.
 
 For each public function of the generated module, the statements its outputs need (dead code is
-dropped), one ``sympy.cse`` pass over them to share what the tape's hash-consing missed, then the
-temps that cost nothing (copies, constants, negated atoms) and those that one expression alone
-reads written into their readers where that saves operations (``x + (-x)`` and ``(a + b) - b``
-cancel), temps renumbered ``x0, x1, ...`` in a dependency order, and operation counts before and
-after sharing.
+dropped), one ``sympy.cse`` pass over them (its result, found faster by ``cse``) to share what the
+tape's hash-consing missed, then the temps that cost nothing (copies, constants, negated atoms)
+and those that one expression alone reads written into their readers where that saves operations
+(``x + (-x)`` and ``(a + b) - b`` cancel), temps renumbered ``x0, x1, ...`` in a dependency order,
+and operation counts before and after sharing.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from ..arithmetic import count_ops
 from ..derive.tape import Tape, is_free
 from ..derive.types import Dynamics
 from .catalogue import KERNEL_SPECS, KernelSpec, result_shape
+from .cse import cse
 
 Expr = sympy.Expr
 
@@ -154,7 +155,7 @@ def program(tape: Tape, outputs: list[Expr], shared: bool = True) -> tuple[list[
     if shared and definitions:
         symbols = list(definitions)
         generator = sympy.numbered_symbols("_c", real=True)
-        replacements, reduced = sympy.cse([definitions[s] for s in symbols] + outputs, symbols=generator, order="none")
+        replacements, reduced = cse([definitions[s] for s in symbols] + outputs, generator)
         definitions = dict(replacements) | dict(zip(symbols, reduced[: len(symbols)]))
         outputs = reduced[len(symbols):]
     ordered, outputs = merged(_order(definitions, outputs), outputs)

@@ -1,14 +1,18 @@
 """rrpgen's shortcuts around sympy give sympy's own expressions, node for node and with the arguments
 in the order sympy stores them: the tape's derivative (``tape.partial`` against ``sympy.diff``), the
-renaming of a kernel's temps (``optimize.renamed`` against ``xreplace``) and the printers' term
-order (``common.ordered_terms`` against ``as_ordered_terms``), on every expression a derivation of
-two robots makes and on forms the robots may lack (coefficients, powers, functions sympy
-differentiates itself, renamings that reverse the names' order)."""
+renaming of a kernel's temps (``optimize.renamed`` against ``xreplace``), the common-subexpression
+pass (``kernels.cse.cse`` against ``sympy.cse``) and the printers' term order
+(``common.ordered_terms`` against ``as_ordered_terms``), on every expression a derivation of two
+robots makes and on forms the robots may lack (coefficients, powers, functions sympy
+differentiates itself, renamings that reverse the names' order, random sums and products of
+them)."""
 
 from __future__ import annotations
 
 import pytest
 import sympy
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from support import ROOT
 
 from rrpgen.backends.common import ordered_terms
@@ -16,6 +20,7 @@ from rrpgen.derive.dynamics import derive
 from rrpgen.derive.tape import partial
 from rrpgen.frontends.robot import load_robot
 from rrpgen.kernels.catalogue import KERNEL_SPECS
+from rrpgen.kernels.cse import cse
 from rrpgen.kernels.optimize import program, renamed
 
 x, y, z = sympy.symbols("x y z", real=True)
@@ -82,3 +87,42 @@ def test_term_order_is_sympys_on_every_sum(dynamics):
     assert len(sums) > 200
     for expr in sums:
         assert list(ordered_terms.__wrapped__(expr)) == expr.as_ordered_terms(), expr
+
+
+def same_cse(exprs: list[sympy.Expr]) -> None:
+    """``cse`` gives ``sympy.cse``'s replacements and reduced expressions, node for node."""
+    theirs = sympy.cse(exprs, symbols=sympy.numbered_symbols("c", real=True), order="none")
+    ours = cse(exprs, sympy.numbered_symbols("c", real=True))
+    assert [s for s, _ in ours[0]] == [s for s, _ in theirs[0]]
+    for a, b in zip([e for _, e in ours[0]] + list(ours[1]), [e for _, e in theirs[0]] + list(theirs[1]), strict=True):
+        assert same(a, b), (a, b)
+
+
+def test_cse_is_sympys_on_every_kernel(dynamics):
+    tape = dynamics.tape
+    for spec in KERNEL_SPECS:
+        if spec.group not in ("", "regressor", "derivatives"):
+            continue
+        outputs = [sympy.sympify(e) for e in spec.select(dynamics)]
+        same_cse([tape.definitions[s] for s in tape.dependencies(outputs)] + outputs)
+
+
+NUMBERS = st.sampled_from([sympy.S.One, sympy.S.NegativeOne, sympy.Integer(2), sympy.Integer(-3), sympy.Rational(1, 3),
+                           sympy.Float(0.25), sympy.Float(-1.5), sympy.sqrt(2), -sympy.sqrt(3) / 2, sympy.pi])
+ATOMS = st.one_of(st.sampled_from([x, y, z]), NUMBERS)
+EXPRESSIONS = st.recursive(
+    ATOMS,
+    lambda inner: st.one_of(
+        st.lists(inner, min_size=2, max_size=4).map(lambda terms: sympy.Add(*terms)),
+        st.lists(inner, min_size=2, max_size=3).map(lambda factors: sympy.Mul(*factors)),
+        st.tuples(inner, st.sampled_from([-1, 2, 3])).map(lambda pair: sympy.Pow(*pair) if pair[0] != 0 else pair[0]),
+        inner.map(sympy.sin), inner.map(sympy.cos), inner.map(lambda e: -e)),
+    max_leaves=12)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(EXPRESSIONS, min_size=1, max_size=6))
+def test_cse_is_sympys_on_random_expressions(exprs):
+    exprs = [e for e in exprs if e.is_finite is not False]  # zoo, nan: not what kernels hold
+    shared = [e for e in exprs if not e.is_Atom]
+    same_cse(exprs + [2 * e for e in shared] + [-e for e in shared])

@@ -1,0 +1,208 @@
+"""``sympy.cse(exprs, symbols, order="none")``'s result, found faster for kernels' expressions.
+
+sympy's ``cse`` first looks for its opportunities (``opt_cse``: negated sums and products, negative
+powers, arguments that sums or products share), then pulls out what repeats (``tree_cse``).  Most
+of its time goes to asking each sum and product whether it could extract a minus sign and building
+its negation through sympy's general constructors, which query assumptions.  For the expressions
+kernels hold (sums, products, powers and functions of real symbols and finite numbers), ``cse``
+here answers those questions from the terms' numeric coefficients and builds the negations from
+their arguments in sympy's canonical order, then runs sympy's own ``match_common_args`` and
+``tree_cse``: the same replacements and reduced expressions, symbol for symbol.  Anything else
+(a coefficient that is not a finite number, an unevaluated or single-argument operation) is asked
+of sympy as ``opt_cse`` asks it.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Iterator, Sequence
+
+import sympy
+from sympy.simplify.cse_main import Unevaluated, match_common_args
+from sympy.core.containers import OrderedSet
+
+Expr = sympy.Expr
+
+_CANONICAL = functools.cmp_to_key(sympy.Basic.compare)
+"""The order of the terms of sympy's sums and products (``Add.flatten``, ``Mul.flatten``)."""
+
+
+def cse(exprs: Sequence[Expr], symbols: Iterator[sympy.Symbol]) -> tuple[list[tuple[sympy.Symbol, Expr]], list[Expr]]:
+    """(replacements, reduced expressions), as ``sympy.cse(exprs, symbols=symbols, order="none")``."""
+    exprs = list(exprs)
+    return _reduce(exprs, symbols, _opportunities(exprs))
+
+
+def _reduce(exprs: list[Expr], symbols: Iterator[sympy.Symbol], substitutions: dict) -> tuple[list[tuple[sympy.Symbol, Expr]], list[Expr]]:
+    """``tree_cse(exprs, symbols, substitutions, "none")``: each subexpression met twice becomes
+    the next of ``symbols`` (those not named like a symbol of ``exprs``), the others rebuilt from
+    their reduced arguments."""
+    repeated, seen, names = set(), set(), set()
+
+    def find(expr) -> None:  # a sympy expression or an ``Unevaluated`` one of the substitutions
+        if not isinstance(expr, (sympy.Basic, Unevaluated)):
+            return
+        if isinstance(expr, sympy.Basic) and expr.is_Atom:
+            if expr.is_Symbol:
+                names.add(expr.name)
+            return
+        if expr in seen:
+            repeated.add(expr)
+            return
+        seen.add(expr)
+        for argument in substitutions.get(expr, expr).args:
+            find(argument)
+
+    for expr in exprs:
+        find(expr)
+    fresh = (symbol for symbol in symbols if symbol.name not in names)
+    replacements: list[tuple[sympy.Symbol, Expr]] = []
+    done: dict[Expr, Expr] = {}
+
+    def rebuild(expr):
+        if not isinstance(expr, (sympy.Basic, Unevaluated)) or not expr.args:
+            return expr
+        if expr in done:
+            return done[expr]
+        original = expr
+        expr = substitutions.get(expr, expr)
+        value = _build(expr.func, [rebuild(argument) for argument in expr.args])
+        if original in repeated:
+            symbol = next(fresh)
+            done[original] = symbol
+            replacements.append((symbol, value))
+            return symbol
+        return value
+
+    return replacements, [rebuild(expr) for expr in exprs]
+
+
+def _build(func, args: list[Expr]) -> Expr:
+    """``func(*args)``: a sum or product of distinct terms or factors put in sympy's order without
+    its general constructor where nothing would combine, anything else by the constructor."""
+    built = _sum(args) if func is sympy.Add else _product(args) if func is sympy.Mul else None
+    return func(*args) if built is None else built
+
+
+def _sum(terms: list[Expr]) -> Expr | None:
+    numbers = [term for term in terms if term.is_Number]
+    if len(numbers) > 1 or (numbers and (not _finite(numbers[0]) or _sign(numbers[0]) == 0)):
+        return None
+    others = [term for term in terms if not term.is_Number]
+    if any(term.is_Add for term in others) or len({term.as_coeff_Mul()[1] for term in others}) < len(others):
+        return None
+    return sympy.Add._from_args(numbers + sorted(others, key=_CANONICAL), True)
+
+
+def _product(factors: list[Expr]) -> Expr | None:
+    coefficient, others = sympy.S.One, []
+    for factor in factors:
+        for part in factor.args if factor.is_Mul else (factor,):
+            if part.is_Number:
+                if not _finite(part) or (coefficient.is_Number and abs(coefficient) is not sympy.S.One
+                                         and abs(part) is not sympy.S.One):
+                    return None
+                coefficient = part * coefficient if abs(part) is sympy.S.One else coefficient * part
+            elif part.is_Symbol or part.is_Add or (part.is_Pow and part.base.is_Symbol and part.exp.is_Integer) \
+                    or (isinstance(part, _FUNCTIONS) and part.args[0].is_Symbol):
+                others.append(part)
+            else:
+                return None
+    if coefficient is sympy.S.NegativeOne and len(others) == 1 and others[0].is_Add:
+        return _negated_sum(others[0])  # -(a + b) distributed, as sympy's product does
+    bases = {part.base if part.is_Pow else part for part in others}
+    if len(bases) < len(others) or _sign(coefficient) == 0 or (coefficient is not sympy.S.One and len(others) == 1 and others[0].is_Add):
+        return None
+    return sympy.Mul._from_args(([] if coefficient is sympy.S.One else [coefficient]) + sorted(others, key=_CANONICAL), True)
+
+
+_FUNCTIONS = (sympy.sin, sympy.cos, sympy.sign, sympy.Abs)
+
+
+def _finite(number: Expr) -> bool:
+    return number.is_Rational or (number.is_Float and math.isfinite(float(number)))
+
+
+def _sign(number: Expr) -> int:
+    """-1, 0 or 1: the sign of a finite number, read from its value (not sympy's assumptions)."""
+    value = number.p if number.is_Rational else float(number)
+    return (value > 0) - (value < 0)
+
+
+def _minus(expr: Expr) -> bool:
+    """``expr.could_extract_minus_sign()``."""
+    if expr.is_Mul:
+        first = expr.args[0]
+        if not first.is_Number:
+            return False
+        return _sign(first) < 0 if _finite(first) else expr.could_extract_minus_sign()
+    if expr.is_Add:
+        negative = sum(1 for term in expr.args if _minus(term))
+        positive = len(expr.args) - negative
+        if positive != negative:
+            return negative > positive
+        return bool(expr.sort_key() < _negated_sum(expr).sort_key())
+    if expr.is_Number:
+        return _sign(expr) < 0 if _finite(expr) else bool(expr.is_extended_negative)
+    return False
+
+
+def _negated_term(term: Expr) -> Expr:
+    """``-term`` for a term of a sum."""
+    if term.is_Mul or term.is_Number:
+        return -term
+    return sympy.Mul._from_args((sympy.S.NegativeOne, term))
+
+
+def _negated_sum(expr: Expr) -> Expr:
+    """``Add(*(-t for t in expr.args))``: each term negated, in sympy's order (a bijection of the
+    terms, so nothing combines)."""
+    terms = [_negated_term(term) for term in expr.args]
+    first = 1 if terms[0].is_Number else 0
+    return sympy.Add._from_args(terms[:first] + sorted(terms[first:], key=_CANONICAL))
+
+
+def _opportunities(exprs: list[Expr]) -> dict:
+    """``opt_cse(exprs, "none")``: the substitutions that let ``tree_cse`` share more."""
+    substitutions: dict = {}
+    adds, muls = OrderedSet(), OrderedSet()
+    seen: set[Expr] = set()
+
+    def find(expr: Expr) -> None:
+        if not isinstance(expr, sympy.Basic) or expr.is_Atom or expr in seen:
+            return
+        seen.add(expr)
+        for argument in expr.args:
+            find(argument)
+        if (expr.is_Add or expr.is_Mul) and len(expr.args) < 2:
+            raise _Unusual
+        if _minus(expr):
+            negated = _negated_sum(expr) if expr.is_Add else -expr
+            if not negated.is_Atom:
+                substitutions[expr] = Unevaluated(sympy.Mul, (sympy.S.NegativeOne, negated))
+                seen.add(negated)
+                expr = negated
+        if expr.is_Mul:
+            muls.add(expr)
+        elif expr.is_Add:
+            adds.add(expr)
+        elif expr.is_Pow and expr.exp.could_extract_minus_sign():
+            substitutions[expr] = Unevaluated(sympy.Pow, (sympy.Pow(expr.base, -expr.exp), -1))
+
+    try:
+        for expr in exprs:
+            find(expr)
+        if any(not m.is_commutative for m in muls):
+            raise _Unusual
+    except _Unusual:
+        from sympy.simplify.cse_main import opt_cse
+
+        return opt_cse(exprs, "none")
+    match_common_args(sympy.Add, adds, substitutions)
+    match_common_args(sympy.Mul, muls, substitutions)  # opt_cse's commutative products: each product itself
+    return substitutions
+
+
+class _Unusual(Exception):
+    """An expression outside what ``_opportunities`` answers for: sympy's ``opt_cse`` answers."""
