@@ -4,10 +4,14 @@ and its PyTorch package (eager and torch.compile), beside adam's JAX functions o
 
 Every variant computes from ``examples/panda.urdf`` with the fingers locked (the arm's 7 joints):
 rrpgen builds its C module, ``--target jax`` and ``--target torch`` packages from it, and adam
-(ami-iit's ``adam-robotics``, where it imports) reads the same file with its own parser; adam's
+(ami-iit's ``adam-robotics``, where it imports) reads the same file with its own parser, the
+fingers made fixed joints at 0 (adam 0.5 fails on a prismatic joint outside its joint list); adam's
 mass matrix is the joint block of its floating-base one at the identity base pose, its inverse
-dynamics M qdd + h with h its bias force at zero base velocity.  Each variant's results are
-checked against the C module's (the largest relative difference is printed), then timed: the
+dynamics M qdd + h + damping qd with h its bias force at zero base velocity, under rrpgen's and
+Pinocchio's gravity (9.81 m/s²; adam's default is 9.80665).  adam 0.5 runs on jax <= 0.6 only (a
+newer jax fails in its arrays), so that comparison runs in an environment of its own:
+``pip install -e '.[jax,torch]' 'jax==0.6.0' 'jaxlib==0.6.0' adam-robotics``.  Each variant's
+results are checked against the C module's (the largest relative difference is printed), then timed: the
 median of ``--repeat`` calls, on inputs already on the device, synchronised after each call
 (``block_until_ready``, ``torch.cuda.synchronize``).  The first call's time (jit or torch.compile
 compile, then one run) is reported apart, per kernel, at the smallest batch.
@@ -31,11 +35,13 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import statistics
 import sys
 import tempfile
 import time
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 
@@ -135,29 +141,50 @@ class Torch(Variant):
 class Adam(Variant):
     label = "adam (JAX)"
 
-    def __init__(self, device):
+    def __init__(self, device, folder: Path):
         import jax
         import jax.numpy as jnp
         from adam.jax import KinDynComputations
 
+        if tuple(int(part) for part in jax.__version__.split(".")[:2]) > (0, 6):
+            raise RuntimeError(f"adam 0.5 runs on jax <= 0.6, this is jax {jax.__version__}")
         self.jax, self.jnp, self.device = jax, jnp, device
-        self.dynamics = KinDynComputations(str(URDF), JOINTS)
+        gravity = jnp.array([0, 0, -9.81, 0, 0, 0])
+        self.dynamics = KinDynComputations(str(fixed_fingers(folder)), JOINTS, gravity=gravity)
 
     def prepare(self, arrays):
         return tuple(self.jax.device_put(a, self.device) for a in arrays)
 
     def function(self, kernel):
         jax, jnp, dynamics = self.jax, self.jnp, self.dynamics
-        base, zero = jnp.eye(4), jnp.zeros(6)
+        base, zero, damping = jnp.eye(4), jnp.zeros(6), jnp.asarray(joint_damping())
 
         def mass(q):
             return dynamics.mass_matrix(base, q)[6:, 6:]
 
         def inverse(q, qd, qdd):
-            return mass(q) @ qdd + dynamics.bias_force(base, q, zero, qd)[6:]
+            return mass(q) @ qdd + dynamics.bias_force(base, q, zero, qd)[6:] + damping * qd
 
         compiled = jax.jit(jax.vmap(mass if kernel == "M" else inverse))
         return lambda *args: jax.block_until_ready(compiled(*args))
+
+
+def joint_damping() -> list[float]:
+    """The viscous damping of each of ``JOINTS`` in the URDF (rrpgen's τ has it; adam's bias does not)."""
+    joints = {joint.get("name"): joint for joint in ElementTree.parse(URDF).getroot().iter("joint")}
+    return [float(joints[name].find("dynamics").get("damping", 0.0)) for name in JOINTS]
+
+
+def fixed_fingers(folder: Path) -> Path:
+    """A copy of the URDF whose locked finger joints are fixed joints (at 0, where they are locked:
+    the same model).  adam 0.5 fails on a prismatic joint even when it is not among its joints."""
+    text = URDF.read_text()
+    for joint in LOCKED:
+        text, found = re.subn(rf'(<joint name="{joint}" type=")prismatic(")', r"\1fixed\2", text)
+        assert found == 1, joint
+    path = folder / "panda_fixed_fingers.urdf"
+    path.write_text(text)
+    return path
 
 
 def pick_device(requested: str) -> tuple[str, list[str]]:
@@ -200,9 +227,11 @@ def variants(module, folder: Path, device: str, notes: list[str]) -> list[Varian
                       jax.devices()[0])
         found.append(JaxJit(package, target))
         try:
-            found.append(Adam(target))
+            found.append(Adam(target, folder))
         except ImportError:
             notes.append("adam: not installed (pip install adam-robotics) or not importable; skipped")
+        except RuntimeError as error:
+            notes.append(f"adam: {error}; skipped")
         except Exception as error:  # adam's URDF parser or JAX port failing on this file
             notes.append(f"adam: could not load {URDF.name}: {type(error).__name__}: {error}; skipped")
     except ImportError:
