@@ -191,7 +191,13 @@ SECTION_TEMPS = 2000
 """Statements a kernel's function holds at most before its body is split into sections of about
 equal length, each a function of its own (``Section``).  Measured with gcc 12 at -O2 on TIAGo Dual's
 forward dynamics (15,984 statements): 58 s for the scalar function whole, 14 s in sections of 2,000
-or 1,000."""
+or 1,000.  A kernel below it stays whole: the Panda's C (1,800 statements) in sections of 1,000
+takes twice as long a state in a SIMD batch."""
+
+SECTION_SIZE = 1000
+"""Statements a section of a split kernel holds at most: the Panda's derivatives (2,900 to 4,100
+statements) compile 25 % faster in sections of 1,000 than of 2,000, and their SIMD batches take
+20 % less time a state, their single calls the same (docs/performance.md)."""
 
 
 def emit(kernels: Kernels, text_hash: str) -> Sources:
@@ -299,15 +305,15 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
 def _sections(kernels: Kernels, kernel: Kernel, symbol: str, frees: list[set], table: tuple[sympy.Expr, ...],
               arrays: tuple[str, ...], angles: list[sympy.Expr],
               check: Callable[[LanePrinter], str]) -> tuple[tuple[Section, ...], int]:
-    """The sections of ``kernel``'s body (``SECTION_TEMPS`` statements at most, consecutive, of about
+    """The sections of ``kernel``'s body (``SECTION_SIZE`` statements at most, consecutive, of about
     equal length; each result written by the section of its last temp, the SIMD block's ``check`` by
     the last section) and the slots of their work array; ``()`` and 0 for a kernel of at most
     ``SECTION_TEMPS`` statements.  ``frees`` holds the free symbols of each statement, then of each
     result; ``table`` the angles of the scalar kernel's sine and cosine table; ``arrays`` the inputs
     the SIMD block transposes; ``angles`` every sin/cos argument."""
-    count = math.ceil(len(kernel.temps) / SECTION_TEMPS)
-    if count <= 1:
+    if len(kernel.temps) <= SECTION_TEMPS:
         return (), 0
+    count = math.ceil(len(kernel.temps) / min(SECTION_SIZE, SECTION_TEMPS))
     home = {temp: index * count // len(kernel.temps) for index, (temp, _) in enumerate(kernel.temps)}
     result_frees = frees[len(kernel.temps):]
     writer = [max((home[s] for s in free if s in home), default=0) for free in result_frees]
