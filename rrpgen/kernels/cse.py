@@ -78,6 +78,18 @@ def _reduce(exprs: list[Expr], symbols: Iterator[sympy.Symbol], substitutions: d
     return replacements, [rebuild(expr) for expr in exprs]
 
 
+def replace(expr: Expr, mapping: dict[Expr, Expr]) -> Expr:
+    """``expr.xreplace(mapping)``, its changed sums and products rebuilt by ``_build``."""
+    if expr in mapping:
+        return mapping[expr]
+    if not expr.args:
+        return expr
+    args = [replace(argument, mapping) for argument in expr.args]
+    if all(new is old for new, old in zip(args, expr.args)):
+        return expr
+    return _build(expr.func, args)
+
+
 def _build(func, args: list[Expr]) -> Expr:
     """``func(*args)``: a sum or product of distinct terms or factors put in sympy's order without
     its general constructor where nothing would combine, anything else by the constructor."""
@@ -150,9 +162,23 @@ def _minus(expr: Expr) -> bool:
 
 def _negated_term(term: Expr) -> Expr:
     """``-term`` for a term of a sum."""
-    if term.is_Mul or term.is_Number:
+    if term.is_Mul:
+        return _negated_product(term)
+    if term.is_Number:
         return -term
-    return sympy.Mul._from_args((sympy.S.NegativeOne, term))
+    return sympy.Mul._from_args((sympy.S.NegativeOne, term), True)
+
+
+def _negated_product(expr: Expr) -> Expr:
+    """``-expr`` for a product (``Mul.__neg__``: the coefficient negated, -1 put in front of a
+    product without one), without asking the product's assumptions."""
+    first, rest = expr.args[0], expr.args[1:]
+    if not first.is_Number:
+        return sympy.Mul._from_args((sympy.S.NegativeOne, *expr.args), True)
+    if not _finite(first):
+        return -expr
+    coefficient = -first
+    return sympy.Mul._from_args(rest if coefficient is sympy.S.One else (coefficient, *rest), True)
 
 
 def _negated_sum(expr: Expr) -> Expr:
@@ -178,7 +204,7 @@ def _opportunities(exprs: list[Expr]) -> dict:
         if (expr.is_Add or expr.is_Mul) and len(expr.args) < 2:
             raise _Unusual
         if _minus(expr):
-            negated = _negated_sum(expr) if expr.is_Add else -expr
+            negated = _negated_sum(expr) if expr.is_Add else _negated_product(expr) if expr.is_Mul else -expr
             if not negated.is_Atom:
                 substitutions[expr] = Unevaluated(sympy.Mul, (sympy.S.NegativeOne, negated))
                 seen.add(negated)

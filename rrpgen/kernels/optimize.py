@@ -23,7 +23,7 @@ from ..arithmetic import count_ops
 from ..derive.tape import Tape, is_free
 from ..derive.types import Dynamics
 from .catalogue import KERNEL_SPECS, KernelSpec, result_shape
-from .cse import cse
+from .cse import cse, replace
 
 Expr = sympy.Expr
 
@@ -180,7 +180,7 @@ def merged(ordered: list[tuple[sympy.Symbol, Expr]], outputs: list[Expr]) -> tup
         for symbol in sorted(expr.free_symbols & values.keys(), key=lambda symbol: symbol.name):
             value, cost = values[symbol]
             free = is_free(value)
-            candidate = expr.xreplace({symbol: value})
+            candidate = replace(expr, {symbol: value})
             ops = count_ops(expr) if ops is None else ops
             merged_ops = count_ops(candidate)
             if merged_ops < ops + cost or (free and merged_ops <= ops):

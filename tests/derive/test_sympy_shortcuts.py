@@ -1,11 +1,11 @@
 """rrpgen's shortcuts around sympy give sympy's own expressions, node for node and with the arguments
 in the order sympy stores them: the tape's derivative (``tape.partial`` against ``sympy.diff``), the
 renaming of a kernel's temps (``optimize.renamed`` against ``xreplace``), the common-subexpression
-pass (``kernels.cse.cse`` against ``sympy.cse``) and the printers' term order
-(``common.ordered_terms`` against ``as_ordered_terms``), on every expression a derivation of two
-robots makes and on forms the robots may lack (coefficients, powers, functions sympy
-differentiates itself, renamings that reverse the names' order, random sums and products of
-them)."""
+pass (``kernels.cse.cse`` against ``sympy.cse``, ``kernels.cse.replace`` against ``xreplace``) and
+the printers' term order (``common.ordered_terms`` against ``as_ordered_terms``), on every
+expression a derivation of two robots makes and on forms the robots may lack (coefficients, powers,
+functions sympy differentiates itself, renamings that reverse the names' order, random sums and
+products of them)."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ from rrpgen.derive.dynamics import derive
 from rrpgen.derive.tape import partial
 from rrpgen.frontends.robot import load_robot
 from rrpgen.kernels.catalogue import KERNEL_SPECS
-from rrpgen.kernels.cse import cse
+from rrpgen.kernels.cse import cse, replace
 from rrpgen.kernels.optimize import program, renamed
 
 x, y, z = sympy.symbols("x y z", real=True)
@@ -126,3 +126,9 @@ def test_cse_is_sympys_on_random_expressions(exprs):
     exprs = [e for e in exprs if e.is_finite is not False]  # zoo, nan: not what kernels hold
     shared = [e for e in exprs if not e.is_Atom]
     same_cse(exprs + [2 * e for e in shared] + [-e for e in shared])
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(EXPRESSIONS, st.sampled_from([x, y, z]), EXPRESSIONS)
+def test_replace_is_xreplace_on_random_expressions(expr, symbol, value):
+    assert same(replace(expr, {symbol: value}), expr.xreplace({symbol: value}))
