@@ -15,7 +15,6 @@ of sympy as ``opt_cse`` asks it.
 from __future__ import annotations
 
 import functools
-import math
 from collections.abc import Iterator, Sequence
 
 import sympy
@@ -133,13 +132,19 @@ _FUNCTIONS = (sympy.sin, sympy.cos, sympy.sign, sympy.Abs)
 
 
 def _finite(number: Expr) -> bool:
-    return number.is_Rational or (number.is_Float and math.isfinite(float(number)))
+    """Whether a sympy number is a finite Rational or Float (a Float's infinities and NaN have a
+    zero mantissa and a nonzero exponent in mpmath's (sign, mantissa, exponent, bits) form)."""
+    if number.is_Rational:
+        return True
+    return number.is_Float and (number._mpf_[1] != 0 or number._mpf_[2] == 0)
 
 
 def _sign(number: Expr) -> int:
     """-1, 0 or 1: the sign of a finite number, read from its value (not sympy's assumptions)."""
-    value = number.p if number.is_Rational else float(number)
-    return (value > 0) - (value < 0)
+    if number.is_Rational:
+        return (number.p > 0) - (number.p < 0)
+    sign, mantissa = number._mpf_[:2]
+    return 0 if mantissa == 0 else -1 if sign else 1
 
 
 def _minus(expr: Expr) -> bool:
