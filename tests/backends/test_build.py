@@ -150,7 +150,7 @@ def test_every_optimization_level_gives_the_same_bits(spec, options):
 
 @pytest.mark.parametrize("text, options, size", [
     (None, {"regressor": True, "derivatives": True, "terms": True, "runtime": ("m2", "m3"), "optimize": 1}, 9),
-    pytest.param(random_arm(3, 4, "standard"), {"derivatives": True, "optimize": 2}, 30, marks=pytest.mark.slow),
+    pytest.param(random_arm(3, 5, "standard", joints="RRRRR"), {"derivatives": True, "optimize": 2}, 60, marks=pytest.mark.slow),
 ])
 def test_kernels_in_sections_give_the_same_bits(monkeypatch, tmp_path, text, options, size):
     """A kernel split into sections (values passed on through the work array, its slots reused; sines
@@ -173,7 +173,10 @@ def test_kernels_in_sections_give_the_same_bits(monkeypatch, tmp_path, text, opt
     # Another name: the cache key and the module's name know rrpgen's files, not SECTION_TEMPS.
     monkeypatch.setenv("RRPGEN_CACHE_DIR", str(tmp_path / "cache"))
     module = rrpgen.build(spec, name="sectioned", **options)
-    assert "sectioned_C_section0_lanes(" in (Path(module.__file__).parent / "sectioned_simd.c").read_text()
+    simd = (Path(module.__file__).parent / "sectioned_simd.c").read_text()
+    assert "sectioned_C_section0_lanes(" in simd
+    # Five angles: the sectioned SIMD blocks compute their table of sines and cosines first.
+    assert ("rrpgen_sincos(soa_q[" in simd) == bool(text)
     results = every_result(module, seed=5)
     assert results.keys() == reference.keys()
     for key, value in reference.items():

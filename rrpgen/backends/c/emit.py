@@ -108,6 +108,7 @@ class Function:
     angle_slots: int  # their table's length, a multiple of ANGLE_LANES
     sections: tuple[Section, ...]  # for a kernel of more than SECTION_TEMPS statements, its body; else ()
     work: int  # slots of the sections' work array
+    simd_angles: tuple[tuple[tuple[int, str], ...], ...]  # a sectioned block's (k, angle) table, in loops
 
     @property
     def docstring(self) -> str:
@@ -186,6 +187,11 @@ UNIT_OPS = 1500
 group is one unit whose compile is not mostly the headers': a group of ``k`` operations is split
 into ``min(UNIT_PARTS, ceil(k / UNIT_OPS))`` units."""
 
+
+ANGLE_LOOP = 8
+"""Sines and cosines a loop of a sectioned SIMD block computes at most (its table of angles, which
+its sections read): gcc 12 vectorizes a loop of 8 ``rrpgen_sincos``, and no section of Talos's
+inverse dynamics that computes its own 16 or 48 (if-conversion gives up: "control flow in loop")."""
 
 SECTION_TEMPS = 2000
 """Statements a kernel's function holds at most before its body is split into sections of about
@@ -292,12 +298,13 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
         simd_temps=tuple((s.name, lane.doprint(e)) for s, e in kernel.temps) if whole else (),
         simd_results=tuple(lane.doprint(e) for e in kernel.results) if whole else (),
         simd_check=check(lane) if whole else "",
-        simd_doubles=(2 * len(kernel.results) + work
+        simd_doubles=(2 * len(kernel.results) + work + 2 * len(table) * bool(sections)
                       + sum(kernels.size(name) for name in arrays)),
         cost=round(sum(c * x for c, x in zip(COST_MODEL, (kernel.ops, len(angles), len(kernel.results)))), 1),
         angles=tuple(plain.doprint(angle) for angle in table),
         angle_slots=-(-len(table) // ANGLE_LANES) * ANGLE_LANES,
         sections=sections,
+        simd_angles=_loops(tuple(lane.doprint(angle) for angle in table) if sections else ()),
         work=work,
     )
 
@@ -347,7 +354,7 @@ def _sections(kernels: Kernels, kernel: Kernel, symbol: str, frees: list[set], t
     sections = []
     for section in range(count):
         names = kernels.input_names | {s: f"w[{slot}]" for s, slot in slots.items() if home[s] < section}
-        printer, lane = KernelPrinter(names, table), LanePrinter(names, (*arrays, "w"))
+        printer, lane = KernelPrinter(names, table), LanePrinter(names, (*arrays, "w"), table)
         temps = tuple((t.name, printer.doprint(e), f"w[{slots[t]}]" if t in slots else "") for t, e in statements[section])
         simd_temps = tuple((t.name, lane.doprint(e), f"soa_w[{slots[t]}][l]" if t in slots else "")
                            for t, e in statements[section])
@@ -357,7 +364,7 @@ def _sections(kernels: Kernels, kernel: Kernel, symbol: str, frees: list[set], t
         saves = any(save for _, _, save in temps)
         scalar = [name for name in (*inputs, "sine", "cosine") if name in printer.printed]
         scalar += ["w"] * (saves or "w" in printer.printed) + [kernel.output] * bool(results)
-        vector = [f"soa_{name}" for name in arrays if f"soa_{name}" in lane.printed]
+        vector = [f"soa_{name}" for name in (*arrays, "sine", "cosine") if f"soa_{name}" in lane.printed]
         vector += ["soa_w"] * (saves or "soa_w" in lane.printed) + [f"soa_{kernel.output}"] * bool(results)
         vector += ["check"] * (section == count - 1)
         sections.append(Section(
@@ -374,6 +381,12 @@ def _sections(kernels: Kernels, kernel: Kernel, symbol: str, frees: list[set], t
             simd_check=simd_check,
         ))
     return tuple(sections), work
+
+
+def _loops(angles: tuple[str, ...]) -> tuple[tuple[tuple[int, str], ...], ...]:
+    """``angles`` with their indices, in consecutive groups of at most ``ANGLE_LOOP``."""
+    indexed = tuple(enumerate(angles))
+    return tuple(indexed[k:k + ANGLE_LOOP] for k in range(0, len(indexed), ANGLE_LOOP))
 
 
 def _input_order(name: str) -> tuple[str, int]:

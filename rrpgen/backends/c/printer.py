@@ -59,17 +59,26 @@ class KernelPrinter(ArithmeticPrinting, C99CodePrinter):
 
 class LanePrinter(KernelPrinter):
     """The same C on lane ``l`` of a SIMD block: an input element ``q[3]`` of one of ``arrays`` is
-    ``soa_q[3][l]``, and sin and cos are the block's vector ``rrpgen_sin`` and ``rrpgen_cos``."""
+    ``soa_q[3][l]``; sin and cos are the block's vector ``rrpgen_sin`` and ``rrpgen_cos``, or, of the
+    k-th of ``angles``, the block's table of them, ``soa_sine[k][l]`` and ``soa_cosine[k][l]``."""
 
-    def __init__(self, names: dict[sympy.Symbol, str], arrays: tuple[str, ...]):
+    def __init__(self, names: dict[sympy.Symbol, str], arrays: tuple[str, ...], angles: tuple[sympy.Expr, ...] = ()):
         lanes = {}
         for symbol, name in names.items():
             array, _, index = name.partition("[")
             lanes[symbol] = f"soa_{array}[{index}[l]" if array in arrays else name
-        super().__init__(lanes)
+        super().__init__(lanes, angles)
 
     def _print_sin(self, expr: sympy.sin) -> str:
-        return f"rrpgen_sin({self._print(expr.args[0])})"
+        k = self.angles.get(expr.args[0])
+        if k is None:
+            return f"rrpgen_sin({self._print(expr.args[0])})"
+        self.printed.add("soa_sine")
+        return f"soa_sine[{k}][l]"
 
     def _print_cos(self, expr: sympy.cos) -> str:
-        return f"rrpgen_cos({self._print(expr.args[0])})"
+        k = self.angles.get(expr.args[0])
+        if k is None:
+            return f"rrpgen_cos({self._print(expr.args[0])})"
+        self.printed.add("soa_cosine")
+        return f"soa_cosine[{k}][l]"
