@@ -23,17 +23,19 @@ from sympy.core.containers import OrderedSet
 
 Expr = sympy.Expr
 
-_CANONICAL = functools.cmp_to_key(sympy.Basic.compare)
+CANONICAL = functools.cmp_to_key(sympy.Basic.compare)
 """The order of the terms of sympy's sums and products (``Add.flatten``, ``Mul.flatten``)."""
 
+Replacements = list[tuple[sympy.Symbol, Expr]]
 
-def cse(exprs: Sequence[Expr], symbols: Iterator[sympy.Symbol]) -> tuple[list[tuple[sympy.Symbol, Expr]], list[Expr]]:
+
+def cse(exprs: Sequence[Expr], symbols: Iterator[sympy.Symbol]) -> tuple[Replacements, list[Expr]]:
     """(replacements, reduced expressions), as ``sympy.cse(exprs, symbols=symbols, order="none")``."""
     exprs = list(exprs)
     return _reduce(exprs, symbols, _opportunities(exprs))
 
 
-def _reduce(exprs: list[Expr], symbols: Iterator[sympy.Symbol], substitutions: dict) -> tuple[list[tuple[sympy.Symbol, Expr]], list[Expr]]:
+def _reduce(exprs: list[Expr], symbols: Iterator[sympy.Symbol], substitutions: dict) -> tuple[Replacements, list[Expr]]:
     """``tree_cse(exprs, symbols, substitutions, "none")``: each subexpression met twice becomes
     the next of ``symbols`` (those not named like a symbol of ``exprs``), the others rebuilt from
     their reduced arguments."""
@@ -56,7 +58,7 @@ def _reduce(exprs: list[Expr], symbols: Iterator[sympy.Symbol], substitutions: d
     for expr in exprs:
         find(expr)
     fresh = (symbol for symbol in symbols if symbol.name not in names)
-    replacements: list[tuple[sympy.Symbol, Expr]] = []
+    replacements: Replacements = []
     done: dict[Expr, Expr] = {}
 
     def rebuild(expr):
@@ -103,7 +105,7 @@ def _sum(terms: list[Expr]) -> Expr | None:
     others = [term for term in terms if not term.is_Number]
     if any(term.is_Add for term in others) or len({term.as_coeff_Mul()[1] for term in others}) < len(others):
         return None
-    return sympy.Add._from_args(numbers + sorted(others, key=_CANONICAL), True)
+    return sympy.Add._from_args(numbers + sorted(others, key=CANONICAL), True)
 
 
 def _product(factors: list[Expr]) -> Expr | None:
@@ -123,9 +125,10 @@ def _product(factors: list[Expr]) -> Expr | None:
     if coefficient is sympy.S.NegativeOne and len(others) == 1 and others[0].is_Add:
         return _negated_sum(others[0])  # -(a + b) distributed, as sympy's product does
     bases = {part.base if part.is_Pow else part for part in others}
-    if len(bases) < len(others) or _sign(coefficient) == 0 or (coefficient is not sympy.S.One and len(others) == 1 and others[0].is_Add):
+    distributed = coefficient is not sympy.S.One and len(others) == 1 and others[0].is_Add  # 2 (a + b) = 2 a + 2 b
+    if len(bases) < len(others) or _sign(coefficient) == 0 or distributed:
         return None
-    return sympy.Mul._from_args(([] if coefficient is sympy.S.One else [coefficient]) + sorted(others, key=_CANONICAL), True)
+    return sympy.Mul._from_args(([] if coefficient is sympy.S.One else [coefficient]) + sorted(others, key=CANONICAL), True)
 
 
 _FUNCTIONS = (sympy.sin, sympy.cos, sympy.sign, sympy.Abs)
@@ -191,7 +194,7 @@ def _negated_sum(expr: Expr) -> Expr:
     terms, so nothing combines)."""
     terms = [_negated_term(term) for term in expr.args]
     first = 1 if terms[0].is_Number else 0
-    return sympy.Add._from_args(terms[:first] + sorted(terms[first:], key=_CANONICAL))
+    return sympy.Add._from_args(terms[:first] + sorted(terms[first:], key=CANONICAL))
 
 
 def _opportunities(exprs: list[Expr]) -> dict:

@@ -10,7 +10,6 @@ and operation counts before and after sharing.
 
 from __future__ import annotations
 
-import functools
 import math
 import re
 from collections import Counter
@@ -23,7 +22,7 @@ from ..arithmetic import count_ops
 from ..derive.tape import Tape, is_free
 from ..derive.types import Dynamics
 from .catalogue import KERNEL_SPECS, KernelSpec, result_shape
-from .cse import cse, replace
+from .cse import CANONICAL, cse, replace
 
 Expr = sympy.Expr
 
@@ -211,15 +210,13 @@ def renamed(expr: Expr, renaming: dict[Expr, Expr]) -> Expr:
         result = expr
     elif expr.is_Add or expr.is_Mul:
         first = 1 if args[0].is_Number else 0  # sympy keeps the numeric coefficient in front, the rest sorted
-        result = expr.func._from_args(args[:first] + sorted(args[first:], key=_CANONICAL), expr.is_commutative)
+        result = expr.func._from_args(args[:first] + sorted(args[first:], key=CANONICAL), expr.is_commutative)
     else:
         result = expr.func(*args)
     renaming[expr] = result
     return result
 
 
-_CANONICAL = functools.cmp_to_key(sympy.Basic.compare)
-"""The order of the terms of sympy's sums and products (``Add.flatten``, ``Mul.flatten``)."""
 
 
 def _temp_prefix(dynamics: Dynamics) -> str:
