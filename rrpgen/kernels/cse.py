@@ -1,15 +1,16 @@
 """``sympy.cse(exprs, symbols, order="none")``'s result, found faster for kernels' expressions.
 
 sympy's ``cse`` first looks for its opportunities (``opt_cse``: negated sums and products, negative
-powers, arguments that sums or products share), then pulls out what repeats (``tree_cse``).  Most
-of its time goes to asking each sum and product whether it could extract a minus sign and building
-its negation through sympy's general constructors, which query assumptions.  For the expressions
-kernels hold (sums, products, powers and functions of real symbols and finite numbers), ``cse``
-here answers those questions from the terms' numeric coefficients and builds the negations from
-their arguments in sympy's canonical order, then runs sympy's own ``match_common_args`` and
-``tree_cse``: the same replacements and reduced expressions, symbol for symbol.  Anything else
-(a coefficient that is not a finite number, an unevaluated or single-argument operation) is asked
-of sympy as ``opt_cse`` asks it.
+powers, arguments that sums or products share), then pulls out what repeats (``tree_cse``),
+rebuilding every expression from its reduced arguments.  Most of its time goes to asking each sum
+and product whether it could extract a minus sign, to building negations and to rebuilding, all
+through sympy's general constructors, which query assumptions.  For the expressions kernels hold
+(sums, products, powers and functions of real symbols and finite numbers), ``cse`` here reads the
+signs from the terms' numeric coefficients, builds negations, and sums and products whose terms
+cannot combine, from their arguments in sympy's canonical order, and leaves the rest to sympy's
+constructors and to sympy's own ``match_common_args``: the same replacements and reduced
+expressions, node for node.  An expression outside that (a coefficient that is not a finite number,
+a single-argument or noncommutative product) is asked of sympy as ``opt_cse`` asks it.
 """
 
 from __future__ import annotations
@@ -18,8 +19,8 @@ import functools
 from collections.abc import Iterator, Sequence
 
 import sympy
-from sympy.simplify.cse_main import Unevaluated, match_common_args
 from sympy.core.containers import OrderedSet
+from sympy.simplify.cse_main import Unevaluated, match_common_args
 
 Expr = sympy.Expr
 
