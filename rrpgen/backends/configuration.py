@@ -1,8 +1,8 @@
 """A floating base's configuration space in the generated Python packages: ``integrate`` and
 ``difference``, Pinocchio's (the base by the SE(3) exponential and logarithm of its twist in its
 own frame, the joints by addition), written once over an array namespace and given to each package
-as source text with that namespace's helpers: numpy in the C module's package, jax.numpy and torch
-in theirs, so that all do the same arithmetic."""
+as source text with that namespace's helpers: numpy in the C module's package, jax.numpy, torch
+and casadi in theirs, so that all do the same arithmetic."""
 
 from __future__ import annotations
 
@@ -28,6 +28,14 @@ _cross, _where, _sin, _cos, _atan2 = _np.cross, _np.where, _np.sin, _np.cos, _np
 
 def _join(parts: list):
     return _np.concatenate(parts, -1)
+
+
+def _part(x, start: int, stop: int | None = None):
+    return x[..., start:stop]
+
+
+def _dot(a, b):
+    return (a * b).sum(-1, keepdims=True)
 ''',
     "jax": '''
 def _as(label: str, value, size: int):
@@ -51,6 +59,14 @@ _cross, _where, _sin, _cos, _atan2 = jnp.cross, jnp.where, jnp.sin, jnp.cos, jnp
 
 def _join(parts: list):
     return jnp.concatenate(parts, -1)
+
+
+def _part(x, start: int, stop: int | None = None):
+    return x[..., start:stop]
+
+
+def _dot(a, b):
+    return (a * b).sum(-1, keepdims=True)
 ''',
     "torch": '''
 def _as(label: str, value, size: int):
@@ -78,30 +94,64 @@ _where, _sin, _cos, _atan2 = torch.where, torch.sin, torch.cos, torch.atan2
 
 def _join(parts: list):
     return torch.cat(parts, -1)
+
+
+def _part(x, start: int, stop: int | None = None):
+    return x[..., start:stop]
+
+
+def _dot(a, b):
+    return (a * b).sum(-1, keepdims=True)
+''',
+    "casadi": '''
+def _as(label: str, value, size: int):
+    """``value`` (SX, MX or DM) as it is: the casadi Functions below check their inputs' shapes."""
+    return value
+
+
+def _unit(quaternion):
+    return quaternion / ca.norm_2(quaternion)  # a zero quaternion gives NaN
+
+
+_cross, _where, _sin, _cos, _atan2 = ca.cross, ca.if_else, ca.sin, ca.cos, ca.atan2
+
+
+def _join(parts: list):
+    return ca.vertcat(*parts)
+
+
+def _part(x, start: int, stop: int | None = None):
+    return x[start:x.shape[0] if stop is None else stop]
+
+
+def _dot(a, b):
+    return ca.dot(a, b)
 ''',
 }
 """Each namespace's helpers: ``_as`` (an input checked), ``_unit`` (a quaternion normalised; numpy
-refuses a zero one), ``_cross``, ``_where``, ``_sin``, ``_cos``, ``_atan2`` and ``_join``
-(concatenation along the last axis)."""
+refuses a zero one), ``_cross``, ``_where``, ``_sin``, ``_cos``, ``_atan2``, ``_join``
+(concatenation along the last axis, casadi's column), ``_part`` (entries start to stop of the last
+axis) and ``_dot`` (the sum of products along it, kept as an axis of one)."""
 
 FUNCTIONS = '''
 
 def _product(a, b):
     """The quaternion product a b, (x, y, z, w) each."""
-    av, aw, bv, bw = a[..., :3], a[..., 3:], b[..., :3], b[..., 3:]
-    return _join([aw * bv + bw * av + _cross(av, bv), aw * bw - (av * bv).sum(-1, keepdims=True)])
+    av, aw, bv, bw = _part(a, 0, 3), _part(a, 3), _part(b, 0, 3), _part(b, 3)
+    return _join([aw * bv + bw * av + _cross(av, bv), aw * bw - _dot(av, bv)])
 
 
 def _rotate(quaternion, u):
     """u rotated by the unit quaternion."""
-    t = 2 * _cross(quaternion[..., :3], u)
-    return u + quaternion[..., 3:] * t + _cross(quaternion[..., :3], t)
+    vector = _part(quaternion, 0, 3)
+    t = 2 * _cross(vector, u)
+    return u + _part(quaternion, 3) * t + _cross(vector, t)
 
 
 def _length(x, below: float):
     """|x| along the last axis, read as 0 where it is below ``below`` (so that its derivative
     there is finite: that of |x| at 0 is not)."""
-    squared = (x * x).sum(-1, keepdims=True)
+    squared = _dot(x, x)
     tiny = squared < below * below
     return _where(tiny, 0.0, _where(tiny, 1.0, squared) ** 0.5)
 
@@ -118,16 +168,16 @@ def integrate(q, v, dt=1.0):
     ``integrate(model, q, v * dt)``.  The base moves by the exponential of its twist in its own
     frame (its quaternion normalised), the joints by v dt.  q: (nq,) or (..., nq); v: (n,) or (..., n)."""
     q, v = _as("q", q, nq), _as("v", v, n) * dt
-    quaternion = _unit(q[..., 3:7])
-    linear, angular = v[..., :3], v[..., 3:6]
+    quaternion = _unit(_part(q, 3, 7))
+    linear, angular = _part(v, 0, 3), _part(v, 3, 6)
     theta = _length(angular, 1e-4)  # below, the series below take over
     half = _small(theta, lambda t: _sin(t / 2) / t, lambda t: 0.5 - t * t / 48)
     turn = _join([half * angular, _cos(theta / 2)])
     first = _cross(angular, linear)
     moved = (linear + _small(theta, lambda t: (1 - _cos(t)) / t**2, lambda t: 0.5 - t * t / 24) * first
              + _small(theta, lambda t: (t - _sin(t)) / t**3, lambda t: 1 / 6 - t * t / 120) * _cross(angular, first))
-    position = q[..., :3] + _rotate(quaternion, moved)
-    return _join([position, _unit(_product(quaternion, turn)), q[..., 7:] + v[..., 6:]])
+    position = _part(q, 0, 3) + _rotate(quaternion, moved)
+    return _join([position, _unit(_product(quaternion, turn)), _part(q, 7) + _part(v, 6)])
 
 
 def difference(q0, q1):
@@ -135,23 +185,23 @@ def difference(q0, q1):
     twist, in q0's base frame, is the SE(3) logarithm of its pose in q1 relative to q0 (rotation
     angle at most pi); the joints' entries are q1 - q0.  q0, q1: (nq,) or (..., nq)."""
     q0, q1 = _as("q0", q0, nq), _as("q1", q1, nq)
-    a = _unit(q0[..., 3:7])
-    inverse = _join([-a[..., :3], a[..., 3:]])
-    relative = _product(inverse, _unit(q1[..., 3:7]))
-    relative = _where(relative[..., 3:] < 0, -relative, relative)
-    vector, w = relative[..., :3], relative[..., 3:]
+    a = _unit(_part(q0, 3, 7))
+    inverse = _join([-_part(a, 0, 3), _part(a, 3)])
+    relative = _product(inverse, _unit(_part(q1, 3, 7)))
+    relative = _where(_part(relative, 3) < 0, -relative, relative)
+    vector, w = _part(relative, 0, 3), _part(relative, 3)
     sine = _length(vector, 1e-12)
     theta = 2 * _atan2(sine, w)
     angular = vector * _where(sine > 1e-12, theta / _where(sine > 1e-12, sine, 1.0), 2 / w)
-    p = _rotate(inverse, q1[..., :3] - q0[..., :3])
+    p = _rotate(inverse, _part(q1, 0, 3) - _part(q0, 0, 3))
     first = _cross(angular, p)
     c = _small(theta, lambda t: (1 - t * _sin(t) / (2 * (1 - _cos(t)))) / t**2, lambda t: 1 / 12 + t * t / 720)
     linear = p - first / 2 + c * _cross(angular, first)
-    return _join([linear, angular, q1[..., 7:] - q0[..., 7:]])
+    return _join([linear, angular, _part(q1, 7) - _part(q0, 7)])
 '''
 
 
 def source(namespace: str) -> str:
-    """The helpers of ``namespace`` (numpy, jax, torch) and ``integrate`` and ``difference`` over
-    them: module-level Python that reads ``nq`` and ``n`` and the namespace's import."""
+    """The helpers of ``namespace`` (numpy, jax, torch, casadi) and ``integrate`` and ``difference``
+    over them: module-level Python that reads ``nq`` and ``n`` and the namespace's import."""
     return (NAMESPACES[namespace] + FUNCTIONS).strip() + "\n"

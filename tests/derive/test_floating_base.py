@@ -242,13 +242,17 @@ def test_the_python_back_ends_on_a_floating_base(target, floating, tmp_path):
         args = [framework.tensor(x) for x in (q, v, a)] if target == "torch" else (q, v, a)
         result = np.asarray(package.inverse_dynamics(*args)).ravel()
         assert relative_error(result, module.inverse_dynamics(q, v, a)) < 1e-12
-        if target != "casadi":  # integrate and difference, as the C module's package has them
-            moved = np.asarray(package.integrate(args[0], args[1], 0.3))
-            np.testing.assert_allclose(moved, module.integrate(q, v, 0.3), rtol=0, atol=1e-14)
+        for scale in (0.3, 1e-7):  # integrate and difference, as the C module's package has them (the series too)
+            moved = np.asarray(package.integrate(args[0], args[1], scale)).ravel()
+            np.testing.assert_allclose(moved, module.integrate(q, v, scale), rtol=0, atol=1e-14)
             np.testing.assert_allclose(np.asarray(package.difference(args[0], framework.tensor(moved) if target == "torch"
-                                                                     else moved)), 0.3 * v, rtol=0, atol=1e-12)
+                                                                     else moved)).ravel(), scale * v, rtol=0, atol=1e-12)
     if target == "jax":  # from rest the derivatives stay finite (|ω| at 0 is read as exactly 0)
         gradient = framework.jacfwd(lambda x: package.integrate(q, x, 0.1))(np.zeros(module.nv))
+        assert np.all(np.isfinite(np.asarray(gradient)))
+    if target == "casadi":
+        v = framework.SX.sym("v", module.nv)
+        gradient = framework.Function("j", [v], [framework.jacobian(package.integrate(q, v, 0.1), v)])(np.zeros(module.nv))
         assert np.all(np.isfinite(np.asarray(gradient)))
 
 

@@ -12,7 +12,9 @@ Shapes (rows x columns; inputs are column vectors ``q``, ``qd``, ``qdd``, ``tau`
 ``params`` of the runtime parameters when the build has any): M, C and the other matrices n x n,
 vectors n x 1, energies 1 x 1, the tool pose 4 x 4, the link poses (n + 1) 4 x 4 matrices stacked
 into 4(n + 1) x 4 (rows 4k to 4k + 3 are pose k), the Jacobian 6 x n, J-dot qd 6 x 1, regressors n x p.
-A kernel with several results (``terms``, the derivatives) has one output per result.
+A kernel with several results (``terms``, the derivatives) has one output per result.  On a
+floating base the package has ``integrate(q, v, dt)`` and ``difference(q0, q1)`` as casadi Functions
+too, Pinocchio's (the same arithmetic as the C module's package, ``configuration``).
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import sympy
 from sympy.printing.pycode import PythonCodePrinter
 
 from ...kernels.optimize import Kernel, Kernels
+from .. import configuration
 from ..common import PythonPrinting, context, exported, python_literal, strings, templates
 
 CALLS = {"sin": "ca.sin", "cos": "ca.cos", "sign": "ca.sign", "Abs": "ca.fabs", "tan": "ca.tan", "exp": "ca.exp",
@@ -89,7 +92,8 @@ def emit(kernels: Kernels, text_hash: str) -> dict[str, str]:
     values = context(kernels, text_hash, literal) | {
         "package": package_name(kernels),
         "functions": functions,
-        "exported": exported(kernels, [f.name for f in functions]),
+        "exported": exported(kernels, [f.name for f in functions] + ["integrate", "difference"] * kernels.floating),
+        "configuration": configuration.source("casadi") if kernels.floating else "",
     }
     environment = templates("casadi")
     environment.filters["strings"] = strings
