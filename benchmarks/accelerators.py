@@ -26,6 +26,7 @@ inverse dynamics).
     python benchmarks/accelerators.py                    # CPU (or CUDA where present), 10^3 .. 10^6
     python benchmarks/accelerators.py --device cuda      # the GPU path
     python benchmarks/accelerators.py --quick            # a smoke test: 10^3 and 10^4, few calls
+    python benchmarks/accelerators.py --xla-multi-output-fusion   # XLA's CPU multi-output fusion on
 
 Prints one table per kernel: states per second of each variant and each as a ratio to the C SIMD
 batch (higher is faster), then the first-call times.  Timings are never asserted.
@@ -51,6 +52,9 @@ URDF = ROOT / "examples" / "panda.urdf"
 JOINTS = [f"panda_joint{k}" for k in range(1, 8)]
 LOCKED = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
 KERNELS = ("M", "inverse_dynamics")
+MULTI_OUTPUT = "--xla_backend_extra_options=xla_cpu_use_multi_output_fusion"
+"""XLA's CPU option that fuses the loops of several outputs that share their operands (off by
+default): a kernel's temporaries are then computed once for all its entries, not once an entry."""
 
 
 def states(count: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -318,9 +322,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--eager-max", type=int, default=10**5,
                         help="largest batch for PyTorch eager (default 10^5)")
     parser.add_argument("--quick", action="store_true", help="a smoke test: batches of 10^3 and 10^4, 2 calls")
+    parser.add_argument("--xla-multi-output-fusion", action="store_true",
+                        help=f"XLA on a CPU fuses a kernel's outputs into shared loops ({MULTI_OUTPUT} in XLA_FLAGS, "
+                             "set before JAX starts)")
     args = parser.parse_args(argv)
     if args.quick:
         args.sizes, args.repeat = [10**3, 10**4], 2
+    if args.xla_multi_output_fusion:
+        os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {MULTI_OUTPUT}".strip()
 
     import rrpgen
 
@@ -330,8 +339,9 @@ def main(argv: list[str] | None = None) -> int:
         found = variants(module, Path(folder), device, notes)
         rates, first, errors = measure(found, sorted(args.sizes), args.repeat, args.eager_max)
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    flags = f"; XLA_FLAGS={os.environ['XLA_FLAGS']}" if os.environ.get("XLA_FLAGS") else ""
     print(f"Panda (examples/panda.urdf, fingers locked), float64; {cores} CPU cores; "
-          f"median of {args.repeat} calls per cell")
+          f"median of {args.repeat} calls per cell{flags}")
     print(report(found, sorted(args.sizes), rates, first, errors, device))
     for note in notes:
         print(f"note: {note}")
