@@ -18,6 +18,7 @@ from pathlib import Path
 import sympy
 
 from . import cache
+from ._sympy_floats import zero_from_value
 from ._version import __version__
 from .backends.c import build as c_build
 from .backends.c.emit import Sources, emit
@@ -143,7 +144,8 @@ def _stage(progress: Progress | None, timings: list[tuple[str, float]], label: s
     if progress:
         progress(label, 0, 0)
     start = time.perf_counter()
-    value = function(*args)
+    with zero_from_value():
+        value = function(*args)
     timings.append((label, time.perf_counter() - start))
     return value
 

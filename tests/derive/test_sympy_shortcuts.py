@@ -1,11 +1,11 @@
 """rrpgen's shortcuts around sympy give sympy's own expressions, node for node and with the arguments
 in the order sympy stores them: the tape's derivative (``tape.partial`` against ``sympy.diff``), the
 renaming of a kernel's temps (``optimize.renamed`` against ``xreplace``), the common-subexpression
-pass (``kernels.cse.cse`` against ``sympy.cse``, ``kernels.cse.replace`` against ``xreplace``) and
-the printers' term order (``common.ordered_terms`` against ``as_ordered_terms``), on every
-expression a derivation of two robots makes and on forms the robots may lack (coefficients, powers,
-functions sympy differentiates itself, renamings that reverse the names' order, random sums and
-products of them)."""
+pass (``kernels.cse.cse`` against ``sympy.cse``, ``kernels.cse.replace`` against ``xreplace``), a
+Float's ``is_zero`` during the stages (``_sympy_floats``) and the printers' term order
+(``common.ordered_terms`` against ``as_ordered_terms``), on every expression a derivation of two
+robots makes and on forms the robots may lack (coefficients, powers, functions sympy differentiates
+itself, renamings that reverse the names' order, random sums and products of them)."""
 
 from __future__ import annotations
 
@@ -20,6 +20,7 @@ from rrpgen.derive.dynamics import derive
 from rrpgen.derive.tape import partial
 from rrpgen.frontends.robot import load_robot
 from rrpgen.kernels.catalogue import KERNEL_SPECS
+from rrpgen._sympy_floats import zero_from_value
 from rrpgen.kernels.cse import cse, replace
 from rrpgen.kernels.optimize import program, renamed
 
@@ -132,3 +133,16 @@ def test_cse_is_sympys_on_random_expressions(exprs):
 @given(EXPRESSIONS, st.sampled_from([x, y, z]), EXPRESSIONS)
 def test_replace_is_xreplace_on_random_expressions(expr, symbol, value):
     assert same(replace(expr, {symbol: value}), expr.xreplace({symbol: value}))
+
+
+def test_a_floats_zero_is_sympys_answer_within_the_stages_and_sympy_is_restored():
+    values = [0.0, -0.0, 5e-324, -2.5, 1e300, sympy.Float("1e-400"), sympy.Float(0, 30), sympy.Float(3, 30)]
+    theirs = [sympy.Float(v).is_zero for v in values]
+    with zero_from_value():
+        with zero_from_value():  # nested, as one stage inside another
+            assert "is_zero" in sympy.Float.__dict__
+            assert [sympy.Float(v).is_zero for v in values] == theirs
+        assert "is_zero" in sympy.Float.__dict__
+        assert (sympy.Float(0.5) * x).args[0] == sympy.Float(0.5) and sympy.Float(0.0) * x == 0
+    assert "is_zero" not in sympy.Float.__dict__ and [sympy.Float(v).is_zero for v in values] == theirs
+    assert theirs == [True, True, False, False, False, False, True, False]
