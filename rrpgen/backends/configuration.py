@@ -6,6 +6,17 @@ and casadi in theirs, so that all do the same arithmetic."""
 
 from __future__ import annotations
 
+LAST_AXIS = '''
+
+def _part(x, start: int, stop: int | None = None):
+    return x[..., start:stop]
+
+
+def _dot(a, b):
+    return (a * b).sum(-1, keepdims=True)
+'''
+"""The array namespaces' ``_part`` and ``_dot``: along the last axis, any batch shape before it."""
+
 NAMESPACES = {
     "numpy": '''
 def _as(label: str, value, size: int):
@@ -28,15 +39,7 @@ _cross, _where, _sin, _cos, _atan2 = _np.cross, _np.where, _np.sin, _np.cos, _np
 
 def _join(parts: list):
     return _np.concatenate(parts, -1)
-
-
-def _part(x, start: int, stop: int | None = None):
-    return x[..., start:stop]
-
-
-def _dot(a, b):
-    return (a * b).sum(-1, keepdims=True)
-''',
+''' + LAST_AXIS,
     "jax": '''
 def _as(label: str, value, size: int):
     """``value`` as an array whose last axis has ``size`` entries."""
@@ -59,15 +62,7 @@ _cross, _where, _sin, _cos, _atan2 = jnp.cross, jnp.where, jnp.sin, jnp.cos, jnp
 
 def _join(parts: list):
     return jnp.concatenate(parts, -1)
-
-
-def _part(x, start: int, stop: int | None = None):
-    return x[..., start:stop]
-
-
-def _dot(a, b):
-    return (a * b).sum(-1, keepdims=True)
-''',
+''' + LAST_AXIS,
     "torch": '''
 def _as(label: str, value, size: int):
     """``value`` as a floating tensor whose last axis has ``size`` entries."""
@@ -94,15 +89,7 @@ _where, _sin, _cos, _atan2 = torch.where, torch.sin, torch.cos, torch.atan2
 
 def _join(parts: list):
     return torch.cat(parts, -1)
-
-
-def _part(x, start: int, stop: int | None = None):
-    return x[..., start:stop]
-
-
-def _dot(a, b):
-    return (a * b).sum(-1, keepdims=True)
-''',
+''' + LAST_AXIS,
     "casadi": '''
 def _as(label: str, value, size: int):
     """``value`` (SX, MX or DM) as it is: the casadi Functions below check their inputs' shapes."""
