@@ -16,7 +16,7 @@ from rrpgen.compiler import source_fingerprint
 PACKAGE = ROOT / "rrpgen"
 
 LAYERS = [
-    {"_sympy_cache", "_version", "errors", "arithmetic", "model", "cache"},
+    {"_sympy_cache", "_sympy_floats", "_version", "errors", "arithmetic", "model", "cache"},
     {"frontends"},
     {"derive"},
     {"kernels"},
