@@ -11,9 +11,9 @@ dynamics M qdd + h + damping qd with h its bias force at zero base velocity, und
 Pinocchio's gravity (9.81 m/s²; adam's default is 9.80665).  adam 0.5 runs on jax <= 0.6 only (a
 newer jax fails in its arrays), so that comparison runs in an environment of its own:
 ``pip install -e '.[jax,torch]' 'jax==0.6.0' 'jaxlib==0.6.0' adam-robotics``.  Each variant's
-results are checked against the C module's (the largest relative difference is printed), then timed: the
-median of ``--repeat`` calls, on inputs already on the device, synchronised after each call
-(``block_until_ready``, ``torch.cuda.synchronize``).  The first call's time (jit or torch.compile
+results are checked against the C module's (the largest relative difference is printed), then
+timed: the median of ``--repeat`` calls, on inputs already on the device, synchronised after each
+call (``block_until_ready``, ``torch.cuda.synchronize``).  The first call's time (jit or torch.compile
 compile, then one run) is reported apart, per kernel, at the smallest batch.
 
 The C batch runs on the CPU with the module's default threads; JAX and PyTorch run on

@@ -20,12 +20,19 @@ from collections.abc import Iterator, Sequence
 
 import sympy
 from sympy.core.containers import OrderedSet
-from sympy.simplify.cse_main import Unevaluated, match_common_args
+from sympy.simplify.cse_main import Unevaluated, match_common_args, opt_cse
 
 Expr = sympy.Expr
 
 CANONICAL = functools.cmp_to_key(sympy.Basic.compare)
 """The order of the terms of sympy's sums and products (``Add.flatten``, ``Mul.flatten``)."""
+
+
+def canonical(func, args: list[Expr], commutative: bool = True) -> Expr:
+    """The sum or product (``func``) of ``args``, none of which combine, as sympy stores it: a
+    leading number first, the other terms or factors in ``CANONICAL`` order."""
+    first = 1 if args and args[0].is_Number else 0
+    return func._from_args(args[:first] + sorted(args[first:], key=CANONICAL), commutative)
 
 Replacements = list[tuple[sympy.Symbol, Expr]]
 
@@ -106,18 +113,17 @@ def _sum(terms: list[Expr]) -> Expr | None:
     others = [term for term in terms if not term.is_Number]
     if any(term.is_Add for term in others) or len({term.as_coeff_Mul()[1] for term in others}) < len(others):
         return None
-    return sympy.Add._from_args(numbers + sorted(others, key=CANONICAL), True)
+    return canonical(sympy.Add, numbers + others)
 
 
 def _product(factors: list[Expr]) -> Expr | None:
     coefficient, others = sympy.S.One, []
     for factor in factors:
         for part in factor.args if factor.is_Mul else (factor,):
-            if part.is_Number:
-                if not _finite(part) or (coefficient.is_Number and abs(coefficient) is not sympy.S.One
-                                         and abs(part) is not sympy.S.One):
+            if part.is_Number:  # one coefficient, times -1 or 1 at most: a product sympy rounds is left to it
+                if not _finite(part) or not (_unit(coefficient) or _unit(part)):
                     return None
-                coefficient = part * coefficient if abs(part) is sympy.S.One else coefficient * part
+                coefficient = coefficient * part
             elif part.is_Symbol or part.is_Add or (part.is_Pow and part.base.is_Symbol and part.exp.is_Integer) \
                     or (isinstance(part, _FUNCTIONS) and part.args[0].is_Symbol):
                 others.append(part)
@@ -129,10 +135,15 @@ def _product(factors: list[Expr]) -> Expr | None:
     distributed = coefficient is not sympy.S.One and len(others) == 1 and others[0].is_Add  # 2 (a + b) = 2 a + 2 b
     if len(bases) < len(others) or _sign(coefficient) == 0 or distributed:
         return None
-    return sympy.Mul._from_args(([] if coefficient is sympy.S.One else [coefficient]) + sorted(others, key=CANONICAL), True)
+    return canonical(sympy.Mul, ([] if coefficient is sympy.S.One else [coefficient]) + others)
 
 
 _FUNCTIONS = (sympy.sin, sympy.cos, sympy.sign, sympy.Abs)
+
+
+def _unit(number: Expr) -> bool:
+    """Whether ``number`` is sympy's 1 or -1 (not a Float equal to one)."""
+    return number is sympy.S.One or number is sympy.S.NegativeOne
 
 
 def _finite(number: Expr) -> bool:
@@ -193,9 +204,7 @@ def _negated_product(expr: Expr) -> Expr:
 def _negated_sum(expr: Expr) -> Expr:
     """``Add(*(-t for t in expr.args))``: each term negated, in sympy's order (a bijection of the
     terms, so nothing combines)."""
-    terms = [_negated_term(term) for term in expr.args]
-    first = 1 if terms[0].is_Number else 0
-    return sympy.Add._from_args(terms[:first] + sorted(terms[first:], key=CANONICAL))
+    return canonical(sympy.Add, [_negated_term(term) for term in expr.args])
 
 
 def _opportunities(exprs: list[Expr]) -> dict:
@@ -231,8 +240,6 @@ def _opportunities(exprs: list[Expr]) -> dict:
         if any(not m.is_commutative for m in muls):
             raise _Unusual
     except _Unusual:
-        from sympy.simplify.cse_main import opt_cse
-
         return opt_cse(exprs, "none")
     match_common_args(sympy.Add, adds, substitutions)
     match_common_args(sympy.Mul, muls, substitutions)  # opt_cse's commutative products: each product itself

@@ -22,7 +22,7 @@ from ..arithmetic import count_ops
 from ..derive.tape import Tape, is_free
 from ..derive.types import Dynamics
 from .catalogue import KERNEL_SPECS, KernelSpec, result_shape
-from .cse import CANONICAL, cse, replace
+from .cse import canonical, cse, replace
 
 Expr = sympy.Expr
 
@@ -209,14 +209,11 @@ def renamed(expr: Expr, renaming: dict[Expr, Expr]) -> Expr:
     if all(new is old for new, old in zip(args, expr.args)):
         result = expr
     elif expr.is_Add or expr.is_Mul:
-        first = 1 if args[0].is_Number else 0  # sympy keeps the numeric coefficient in front, the rest sorted
-        result = expr.func._from_args(args[:first] + sorted(args[first:], key=CANONICAL), expr.is_commutative)
+        result = canonical(expr.func, args, expr.is_commutative)
     else:
         result = expr.func(*args)
     renaming[expr] = result
     return result
-
-
 
 
 def _temp_prefix(dynamics: Dynamics) -> str:

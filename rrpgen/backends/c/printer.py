@@ -21,6 +21,8 @@ class KernelPrinter(ArithmeticPrinting, C99CodePrinter):
     the sine and cosine of the k-th of ``angles`` as ``sine[k]`` and ``cosine[k]`` (the kernel's
     table of them, computed together).  ``printed`` collects the arrays it has printed elements of."""
 
+    call_prefix, table_prefix, lane_index = "", "", ""  # of a sin/cos call, of the table's name; a lane
+
     def __init__(self, names: dict[sympy.Symbol, str], angles: tuple[sympy.Expr, ...] = ()):
         super().__init__({"strict": False})
         self.names = names
@@ -36,18 +38,18 @@ class KernelPrinter(ArithmeticPrinting, C99CodePrinter):
         return self.names[expr]
 
     def _print_sin(self, expr: sympy.sin) -> str:
-        k = self.angles.get(expr.args[0])
-        if k is None:
-            return f"sin({self._print(expr.args[0])})"
-        self.printed.add("sine")
-        return f"sine[{k}]"
+        return self._trigonometry(expr, "sin", "sine")
 
     def _print_cos(self, expr: sympy.cos) -> str:
+        return self._trigonometry(expr, "cos", "cosine")
+
+    def _trigonometry(self, expr: sympy.Expr, function: str, entries: str) -> str:
+        """sin or cos of ``expr``'s argument: its entry of the table of angles, else a call."""
         k = self.angles.get(expr.args[0])
         if k is None:
-            return f"cos({self._print(expr.args[0])})"
-        self.printed.add("cosine")
-        return f"cosine[{k}]"
+            return f"{self.call_prefix}{function}({self._print(expr.args[0])})"
+        self.printed.add(self.table_prefix + entries)
+        return f"{self.table_prefix}{entries}[{k}]{self.lane_index}"
 
     @staticmethod
     def literal(value: float) -> str:
@@ -62,23 +64,11 @@ class LanePrinter(KernelPrinter):
     ``soa_q[3][l]``; sin and cos are the block's vector ``rrpgen_sin`` and ``rrpgen_cos``, or, of the
     k-th of ``angles``, the block's table of them, ``soa_sine[k][l]`` and ``soa_cosine[k][l]``."""
 
+    call_prefix, table_prefix, lane_index = "rrpgen_", "soa_", "[l]"
+
     def __init__(self, names: dict[sympy.Symbol, str], arrays: tuple[str, ...], angles: tuple[sympy.Expr, ...] = ()):
         lanes = {}
         for symbol, name in names.items():
             array, _, index = name.partition("[")
             lanes[symbol] = f"soa_{array}[{index}[l]" if array in arrays else name
         super().__init__(lanes, angles)
-
-    def _print_sin(self, expr: sympy.sin) -> str:
-        k = self.angles.get(expr.args[0])
-        if k is None:
-            return f"rrpgen_sin({self._print(expr.args[0])})"
-        self.printed.add("soa_sine")
-        return f"soa_sine[{k}][l]"
-
-    def _print_cos(self, expr: sympy.cos) -> str:
-        k = self.angles.get(expr.args[0])
-        if k is None:
-            return f"rrpgen_cos({self._print(expr.args[0])})"
-        self.printed.add("soa_cosine")
-        return f"soa_cosine[{k}][l]"
