@@ -187,6 +187,7 @@ def child(spec_path: str, method: str, everything: bool) -> None:
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     compiler_peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     warm = None if everything else build(spec_path, Options(method=method, regressor=True))
+    warm_cold = cold_compile(warm) if warm else None
     c_files = list(Path(result.package).glob("*.c"))
     c_file = Path(result.package) / f"{result.robot.name}.c"
     print("RESULT " + json.dumps({
@@ -203,11 +204,32 @@ def child(spec_path: str, method: str, everything: bool) -> None:
         "c_bytes": sum(path.stat().st_size for path in c_files),
         "warm_stages": dict(warm.timings) if warm else {},
         "warm_units": warm.units if warm else None,
+        "warm_cold_build": warm_cold,
         "ops": {k.name: k.ops for k in result.kernels.kernels},
         "ops_unshared": {k.name: k.ops_unshared for k in result.kernels.kernels},
         "c_ops": count_c_ops(c_file.read_text()),
         "c_lines": len(c_file.read_text().splitlines()),
     }))
+
+
+def cold_compile(result) -> float:
+    """Seconds to compile the package of ``result`` (a ``Result`` with kernels) as a cold build's
+    ``build`` stage does, its units all compiled (an empty object cache) on the same cores."""
+    from rrpgen.backends.c import build as c_build
+    from rrpgen.backends.c.emit import emit
+
+    sources = emit(result.kernels, result.robot.key)
+    saved, scratch = dict(os.environ), tempfile.mkdtemp(prefix="rrpgen-cold-compile-")
+    os.environ["RRPGEN_CACHE_DIR"] = scratch
+    try:
+        start = time.perf_counter()
+        c_build.compile_package(sources, [], None, c_build.compile_flags(c_build.default_optimization(), False),
+                                Path(scratch) / "out" / result.robot.name)
+        return time.perf_counter() - start
+    finally:
+        os.environ.clear()
+        os.environ.update(saved)
+        shutil.rmtree(scratch, ignore_errors=True)
 
 
 def cold_build(spec: Path, method: str, everything: bool = False) -> dict:
@@ -262,21 +284,23 @@ def report(results: dict[str, list[dict]], repeat: int) -> str:
 
     out.append("\n## Memory, C size and a warm rebuild (one option more, unchanged kernels from the object cache)\n")
     headers = ["arm", "peak MB", "compiler peak MB", "C bytes", "C units", "warm: added", "warm build s",
-               "warm / cold build without it", "warm units compiled"]
+               "warm / cold build with it", "warm / cold build without it", "warm units compiled"]
     rows = []
     for name, runs in results.items():
         cold = median(runs, lambda r: r["stages"].get("build", 0.0))
         units, warm_units = runs[0]["units"] or (0, 0), runs[0]["warm_units"]
-        cells = ["-"] * 4
+        cells = ["-"] * 5
         if warm_units:
             warm = median(runs, lambda r: r["warm_stages"].get("build", 0.0))
-            cells = ["--regressor", f"{warm:.2f}", f"{warm / cold:.0%}" if cold else "-",
+            cold_with = median(runs, lambda r: r["warm_cold_build"])
+            cells = ["--regressor", f"{warm:.2f}", f"{warm / cold_with:.0%}", f"{warm / cold:.0%}" if cold else "-",
                      f"{warm_units[0]} of {warm_units[1]}"]
         rows.append([name, f"{median(runs, lambda r: r['peak_mb']):.0f}", f"{median(runs, lambda r: r['compiler_peak_mb']):.0f}",
                      f"{runs[0]['c_bytes']:,}", str(units[1]), *cells])
     out.append(table(headers, rows))
-    out.append("\nwarm / cold build without it: the C compile of the rebuild (its `build` stage, the added "
-               "kernels' units and the fast path) over the cold build's, which has no regressor. Peak: "
+    out.append("\nwarm / cold build with it: the C compile of the rebuild (its `build` stage: the added "
+               "kernels' units, the fast path and cffi's wrapper) over the compile of the same sources with an "
+               "empty object cache; without it: over the cold build's, which has no regressor. Peak: "
                "maximum resident set of the build process and of its largest compiler process.")
     growth = [(runs[0]["n"], median(runs, lambda r: r["total"])) for name, runs in results.items()
               if name.startswith("random")]

@@ -146,6 +146,18 @@ def test_adding_kernels_compiles_only_them(tmp_path, monkeypatch):
 
 
 @pytest.mark.slow
+def test_the_regressor_compiles_at_its_ceiling(tmp_path, monkeypatch):
+    """The regressor's unit (GROUP_CEILINGS) and cffi's wrapper (WRAPPER_CEILING) are compiled at
+    -O1 in a build at -O1, -O2 or -O3, so the higher levels take their objects from the cache and
+    compile the other units anew."""
+    monkeypatch.setenv("RRPGEN_CACHE_DIR", str(tmp_path / "cache"))
+    compiled, units = build(RRP, Options(regressor=True, optimize=1)).units
+    assert compiled == units
+    for level in (2, 3):
+        assert build(RRP, Options(regressor=True, optimize=level)).units == (units - 2, units)
+
+
+@pytest.mark.slow
 def test_a_damaged_object_is_compiled_again(tmp_path, monkeypatch):
     cache = tmp_path / "cache"
     monkeypatch.setenv("RRPGEN_CACHE_DIR", str(cache))

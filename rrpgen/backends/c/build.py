@@ -39,6 +39,11 @@ SIMD_FLAGS = ("-DRRPGEN_SIMD", "-fopenmp-simd")
 """Flags that turn on the SIMD batch of the generated C (see ``templates/c/simd.c.jinja``): each
 ``*_batch`` function evaluates its states several at a time in vector lanes."""
 
+WRAPPER_CEILING = 1
+"""The highest optimisation level of cffi's wrapper, which only converts arguments: batch calls take
+the same time with it at -O0, -O1 or -O2 (within the machine's noise, docs/performance.md), and it
+compiles in two thirds of its -O2 time at -O1."""
+
 OPTIMIZATION_LEVELS = (0, 1, 2, 3)
 """The levels a build may compile at (``-O0`` .. ``-O3``)."""
 
@@ -148,7 +153,8 @@ def _compile(sources: Sources, package: Path, work: Path, counts: list[tuple[int
             ffi.set_source(sources.extension, f'#include "{sources.name}.h"')
             wrapper = work / f"{sources.extension}.c"
             ffi.emit_c_code(str(wrapper))
-            units = [*sources.units, Unit(wrapper.name, wrapper.read_text(encoding="utf-8"), sources.files[f"{sources.name}.h"])]
+            units = [*sources.units, Unit(wrapper.name, wrapper.read_text(encoding="utf-8"),
+                                          sources.files[f"{sources.name}.h"], ceiling=WRAPPER_CEILING)]
             objects = compile_units(sources.name, units, flags, work, counts, progress)
             library = package / f"{sources.extension}{sysconfig.get_config_var('EXT_SUFFIX') or '.so'}"
             _c_compiler().link_shared_object([str(path) for path in objects], str(library), libraries=["m"],
@@ -179,9 +185,10 @@ def compile_units(name: str, units: list[Unit], flags: list[str], work: Path, co
     import numpy
 
     compiler = _c_compiler()
-    setup = (*toolchain(), *flags, *compiler.compiler_so)
     simd = SIMD_FLAGS[0] in flags
-    keys = [cache_key(*setup, unit.filename, unit.header, unit.source(simd)) for unit in units]
+    unit_flags = [capped(flags, unit.ceiling) for unit in units]
+    keys = [cache_key(*toolchain(), *unit_flag, *compiler.compiler_so, unit.filename, unit.header, unit.source(simd))
+            for unit, unit_flag in zip(units, unit_flags)]
     found = [cached_object(key) for key in keys]
     missing = [index for index, path in enumerate(found) if path is None]
 
@@ -193,7 +200,7 @@ def compile_units(name: str, units: list[Unit], flags: list[str], work: Path, co
         (compiled,) = compiler.compile([str(folder / unit.filename)], output_dir=str(folder),
                                        include_dirs=[str(folder), numpy.get_include(), get_python_inc(),
                                                      get_python_inc(plat_specific=True)],
-                                       extra_postargs=flags)
+                                       extra_postargs=unit_flags[index])
         return store_object(keys[index], Path(compiled)) or Path(compiled)
 
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
@@ -206,6 +213,12 @@ def compile_units(name: str, units: list[Unit], flags: list[str], work: Path, co
                     progress("build", done, len(missing))
     counts.append((len(missing), len(units)))
     return found
+
+
+def capped(flags: list[str], ceiling: int) -> list[str]:
+    """``flags`` (``compile_flags``) with their level ``-O<n>`` lowered to ``-O<ceiling>`` where it is higher."""
+    return [f"-O{ceiling}" if flag[:2] == "-O" and flag[2:].isdecimal() and int(flag[2:]) > ceiling else flag
+            for flag in flags]
 
 
 @contextmanager

@@ -35,6 +35,7 @@ class Unit:
     text: str
     header: str
     simd: str = ""  # appended where the compiler takes SIMD_FLAGS (the kernels' SIMD batches)
+    ceiling: int = 3  # the highest optimisation level the unit is compiled at (``GROUP_CEILINGS``)
 
     def source(self, simd: bool) -> str:
         """The unit's text, with its SIMD batches if ``simd``."""
@@ -187,6 +188,12 @@ UNIT_OPS = 1500
 group is one unit whose compile is not mostly the headers': a group of ``k`` operations is split
 into ``min(UNIT_PARTS, ceil(k / UNIT_OPS))`` units."""
 
+GROUP_CEILINGS = {"regressor": 1}
+"""The highest optimisation level an option group's units are compiled at, where a higher one buys
+no speed: the regressors' single calls and SIMD batches take the same time at -O1 as at -O2 (the
+Panda, the PUMA 560 and a 12-joint chain; their work is mostly writing Y), and their units compile in
+a quarter less time (docs/performance.md)."""
+
 
 ANGLE_LOOP = 8
 """Sines and cosines a loop of a sectioned SIMD block computes at most (its table of angles, which
@@ -236,7 +243,7 @@ def emit(kernels: Kernels, text_hash: str) -> Sources:
             declarations = "#include <stddef.h>\n" + "".join(f"{f.signature};\n{f.batch_signature};\n"
                                                            for f in alone["functions"])
             units.append(Unit(f"{name}_{group or 'dynamics'}{part}.c", source.render(alone), declarations,
-                              simd.render(alone)))
+                              simd.render(alone), GROUP_CEILINGS.get(group, 3)))
     units.sort(key=lambda unit: -len(unit.text))  # the longest compile first
     units.append(Unit(f"{name}_python.c", files[f"{name}_python.c"], files[f"{name}.h"]))
     cdef = "\n".join(f"{f.signature};\n{f.batch_signature};" for f in functions) + "\n"
