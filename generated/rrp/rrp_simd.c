@@ -1021,36 +1021,15 @@ static void rrp_link_poses_block(const double *q, double *T, int stream)
         const double x11 = soa_q[2][l]*x8 + x9;
         const double x12 = soa_q[2][l]*x2 + 0.4;
         soa_T[0][l] = 1.0;
-        soa_T[1][l] = 0.0;
-        soa_T[2][l] = 0.0;
-        soa_T[3][l] = 0.0;
-        soa_T[4][l] = 0.0;
         soa_T[5][l] = 1.0;
-        soa_T[6][l] = 0.0;
-        soa_T[7][l] = 0.0;
-        soa_T[8][l] = 0.0;
-        soa_T[9][l] = 0.0;
         soa_T[10][l] = 1.0;
-        soa_T[11][l] = 0.0;
-        soa_T[12][l] = 0.0;
-        soa_T[13][l] = 0.0;
-        soa_T[14][l] = 0.0;
         soa_T[15][l] = 1.0;
         soa_T[16][l] = x0;
         soa_T[17][l] = -x1;
-        soa_T[18][l] = 0.0;
-        soa_T[19][l] = 0.0;
         soa_T[20][l] = x1;
         soa_T[21][l] = x0;
-        soa_T[22][l] = 0.0;
-        soa_T[23][l] = 0.0;
-        soa_T[24][l] = 0.0;
-        soa_T[25][l] = 0.0;
         soa_T[26][l] = 1.0;
         soa_T[27][l] = 0.4;
-        soa_T[28][l] = 0.0;
-        soa_T[29][l] = 0.0;
-        soa_T[30][l] = 0.0;
         soa_T[31][l] = 1.0;
         soa_T[32][l] = x3;
         soa_T[33][l] = x5;
@@ -1062,11 +1041,7 @@ static void rrp_link_poses_block(const double *q, double *T, int stream)
         soa_T[39][l] = x9;
         soa_T[40][l] = x4;
         soa_T[41][l] = x2;
-        soa_T[42][l] = 0.0;
         soa_T[43][l] = 0.4;
-        soa_T[44][l] = 0.0;
-        soa_T[45][l] = 0.0;
-        soa_T[46][l] = 0.0;
         soa_T[47][l] = 1.0;
         soa_T[48][l] = x3;
         soa_T[49][l] = -x1;
@@ -1077,14 +1052,20 @@ static void rrp_link_poses_block(const double *q, double *T, int stream)
         soa_T[54][l] = x8;
         soa_T[55][l] = x11;
         soa_T[56][l] = x4;
-        soa_T[57][l] = 0.0;
         soa_T[58][l] = x2;
         soa_T[59][l] = x12;
-        soa_T[60][l] = 0.0;
-        soa_T[61][l] = 0.0;
-        soa_T[62][l] = 0.0;
         soa_T[63][l] = 1.0;
         check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l]);
+    }
+    {
+        static const int zeros[29] = {
+            1, 2, 3, 4, 6, 7, 8, 9, 11, 12, 13, 14, 18, 19, 22, 23,
+            24, 25, 28, 29, 30, 42, 44, 45, 46, 57, 60, 61, 62
+        };
+        int i;
+        for (i = 0; i < 29; ++i) {
+            memset(soa_T[zeros[i]], 0, sizeof soa_T[0]);
+        }
     }
     rrpgen_from_lanes(soa_T[0], RRP_LINK_POSES_LANES, 64, rows, 64);
     rrpgen_store(T, rows, RRP_LINK_POSES_LANES * 64, stream);

@@ -78,7 +78,7 @@ class Section:
     simd_parameters: str
     simd_arguments: str
     simd_temps: tuple[tuple[str, str, str], ...]
-    simd_results: tuple[tuple[int, str], ...]
+    simd_results: tuple[tuple[int, str], ...]  # (output index, expression): the results that are no constant
     simd_check: str  # the last section's: the block's check of each lane (see Function.simd_check)
 
 
@@ -101,7 +101,8 @@ class Function:
     runtime: bool  # takes the runtime parameters in ``params``
     simd_inputs: tuple[str, ...]  # the arrays the SIMD block transposes (used inputs, then "params" if used)
     simd_temps: tuple[tuple[str, str], ...]  # the body again, on one lane of the structure-of-arrays buffers
-    simd_results: tuple[str, ...]
+    simd_results: tuple[tuple[int, str], ...]  # (output index, expression): the results that are no constant
+    simd_zeros: tuple[int, ...]  # the output indices of the results that are 0, if ZERO_RESULTS or more: set apart
     simd_check: str  # per lane: <= RRPGEN_TRIG_BOUND iff every input is finite and the trig arguments in range
     simd_doubles: int  # doubles per lane in the SIMD block's buffers (inputs, output and its transpose)
     cost: float  # estimated ns per state in a SIMD batch (COST_MODEL), which sets the default threads
@@ -194,6 +195,11 @@ no speed: the regressors' single calls and SIMD batches take the same time at -O
 Panda, the PUMA 560 and a 12-joint chain; their work is mostly writing Y), and their units compile in
 a quarter less time (docs/performance.md)."""
 
+ZERO_RESULTS = 8
+"""A SIMD block whose results include at least this many zeros clears their rows of its buffer with
+``memset``, over a table of their indices, rather than storing each in the lanes' body, where each
+takes as long to compile as a store of a computed value: the unit of the Panda's regressor (235 of
+its 490 entries are 0) compiles in a sixth less time (docs/performance.md), the batches as fast."""
 
 ANGLE_LOOP = 8
 """Sines and cosines a loop of a sectioned SIMD block computes at most (its table of angles, which
@@ -283,9 +289,13 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
                  + [f"0.0*({' + '.join(lane.doprint(x) for x in finite)})"] * bool(finite))
         return " + ".join(terms) or "0.0"
 
-    sections, work = _sections(kernels, kernel, symbol, frees, table, arrays, angles, check)
-    printer = KernelPrinter(kernels.input_names, table)
+    results = expressions[len(kernel.temps):]
     lane = LanePrinter(kernels.input_names, arrays)
+    zeros = tuple(index for index, result in enumerate(results) if result.is_zero)
+    zeros = zeros if len(zeros) >= ZERO_RESULTS else ()
+    apart = set(zeros)
+    sections, work = _sections(kernels, kernel, symbol, frees, table, arrays, angles, check, apart)
+    printer = KernelPrinter(kernels.input_names, table)
     whole = not sections
     return Function(
         name=kernel.name,
@@ -303,7 +313,8 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
         runtime=bool(kernels.runtime_names),
         simd_inputs=arrays,
         simd_temps=tuple((s.name, lane.doprint(e)) for s, e in kernel.temps) if whole else (),
-        simd_results=tuple(lane.doprint(e) for e in kernel.results) if whole else (),
+        simd_results=tuple((index, lane.doprint(e)) for index, e in enumerate(results) if index not in apart) if whole else (),
+        simd_zeros=zeros,
         simd_check=check(lane) if whole else "",
         simd_doubles=(2 * len(kernel.results) + work + 2 * len(table) * bool(sections)
                       + sum(kernels.size(name) for name in arrays)),
@@ -318,13 +329,14 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
 
 def _sections(kernels: Kernels, kernel: Kernel, symbol: str, frees: list[set], table: tuple[sympy.Expr, ...],
               arrays: tuple[str, ...], angles: list[sympy.Expr],
-              check: Callable[[LanePrinter], str]) -> tuple[tuple[Section, ...], int]:
+              check: Callable[[LanePrinter], str], apart: set[int]) -> tuple[tuple[Section, ...], int]:
     """The sections of ``kernel``'s body (``SECTION_SIZE`` statements at most, consecutive, of about
     equal length; each result written by the section of its last temp, the SIMD block's ``check`` by
     the last section) and the slots of their work array; ``()`` and 0 for a kernel of at most
     ``SECTION_TEMPS`` statements.  ``frees`` holds the free symbols of each statement, then of each
     result; ``table`` the angles of the scalar kernel's sine and cosine table; ``arrays`` the inputs
-    the SIMD block transposes; ``angles`` every sin/cos argument."""
+    the SIMD block transposes; ``angles`` every sin/cos argument; ``apart`` the results the SIMD
+    block writes outside its sections (``Function.simd_zeros``)."""
     if len(kernel.temps) <= SECTION_TEMPS:
         return (), 0
     count = math.ceil(len(kernel.temps) / min(SECTION_SIZE, SECTION_TEMPS))
@@ -366,7 +378,7 @@ def _sections(kernels: Kernels, kernel: Kernel, symbol: str, frees: list[set], t
         simd_temps = tuple((t.name, lane.doprint(e), f"soa_w[{slots[t]}][l]" if t in slots else "")
                            for t, e in statements[section])
         results = tuple((index, printer.doprint(e)) for index, e in written[section])
-        simd_results = tuple((index, lane.doprint(e)) for index, e in written[section])
+        simd_results = tuple((index, lane.doprint(e)) for index, e in written[section] if index not in apart)
         simd_check = check(lane) if section == count - 1 else ""  # printed before the parameters are listed
         saves = any(save for _, _, save in temps)
         scalar = [name for name in (*inputs, "sine", "cosine") if name in printer.printed]
