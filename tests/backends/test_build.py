@@ -79,6 +79,32 @@ def test_concurrent_builds_of_one_robot(tmp_path):
     assert_whole_objects(cache)
 
 
+@pytest.mark.slow
+def test_concurrent_builds_that_share_objects(tmp_path):
+    """One robot with and without --regressor (the same units of M, C, g ...) and another robot,
+    built at once in one cache: each build succeeds with its own results, every object is whole, and
+    a second round is served by the cache."""
+    specs = [tmp_path / "one.yaml", tmp_path / "two.yaml"]
+    specs[0].write_text(random_arm(7, 3, "modified"))
+    specs[1].write_text(random_arm(8, 3, "standard"))
+    env = dict(os.environ, RRPGEN_CACHE_DIR=str(tmp_path / "cache"))
+    code = ("import sys, rrpgen; m = rrpgen.build(sys.argv[1], regressor=sys.argv[2] == 'Y'); "
+            "print(repr(m.M([0.1, 0.2, 0.3])[0, 0]))")
+    jobs = [(specs[0], "Y"), (specs[0], "N"), (specs[1], "N"), (specs[0], "Y")]
+    runs = [subprocess.Popen([sys.executable, "-c", code, str(spec), flag], env=env, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True) for spec, flag in jobs]
+    outputs = [run.communicate(timeout=300) for run in runs]
+    assert all(run.returncode == 0 for run in runs), [err for _, err in outputs]
+    values = [out.strip() for out, _ in outputs]
+    assert values[0] == values[1] == values[3] != values[2]
+    assert not [p for p in (tmp_path / "cache" / "objects").rglob("*") if p.name.startswith(".")]
+    assert_whole_objects(tmp_path / "cache")
+    again = subprocess.run([sys.executable, "-c", "import sys, rrpgen.compiler as c; "
+                            "print(c.build(sys.argv[1], c.Options(regressor=True)).cached)", str(specs[0])],
+                           env=env, capture_output=True, text=True, timeout=300)
+    assert again.stdout.split() == ["True"], again.stderr
+
+
 def test_cli_build_writes_the_package(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["build", str(RRP), "-o", str(out)]) == 0
