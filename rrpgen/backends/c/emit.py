@@ -78,7 +78,7 @@ class Section:
     simd_parameters: str
     simd_arguments: str
     simd_temps: tuple[tuple[str, str, str], ...]
-    simd_results: tuple[tuple[int, str], ...]  # (output index, expression): the results that are no constant
+    simd_results: tuple[tuple[int, str], ...]  # (output index, expression), but the block's zeros (simd_zeros)
     simd_check: str  # the last section's: the block's check of each lane (see Function.simd_check)
 
 
@@ -101,7 +101,7 @@ class Function:
     runtime: bool  # takes the runtime parameters in ``params``
     simd_inputs: tuple[str, ...]  # the arrays the SIMD block transposes (used inputs, then "params" if used)
     simd_temps: tuple[tuple[str, str], ...]  # the body again, on one lane of the structure-of-arrays buffers
-    simd_results: tuple[tuple[int, str], ...]  # (output index, expression): the results that are no constant
+    simd_results: tuple[tuple[int, str], ...]  # (output index, expression), but those of simd_zeros
     simd_zeros: tuple[int, ...]  # the output indices of the results that are 0, if ZERO_RESULTS or more: set apart
     simd_check: str  # per lane: <= RRPGEN_TRIG_BOUND iff every input is finite and the trig arguments in range
     simd_doubles: int  # doubles per lane in the SIMD block's buffers (inputs, output and its transpose)
@@ -291,7 +291,7 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
 
     results = expressions[len(kernel.temps):]
     lane = LanePrinter(kernels.input_names, arrays)
-    zeros = tuple(index for index, result in enumerate(results) if result.is_zero)
+    zeros = tuple(index for index, result in enumerate(results) if result.is_Number and result.is_zero)
     zeros = zeros if len(zeros) >= ZERO_RESULTS else ()
     apart = set(zeros)
     sections, work = _sections(kernels, kernel, symbol, frees, table, arrays, angles, check, apart)
