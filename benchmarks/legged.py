@@ -5,7 +5,9 @@ Pinocchio's own parser on a ``JointModelFreeFlyer``.
 For M, g, inverse dynamics (ID) and forward dynamics (FD) it times, from Python:
 
 - **rrpgen single**: one call on arrays of shape (nq,) / (nv,), median of timeit loops;
-- **rrpgen batch**: one call on (N, ...) arrays with ``threads=1``, per state;
+- **rrpgen batch**: one call on (N, ...) arrays with ``threads=1``, per state; and the same call
+  writing into a preallocated ``out=`` (a new result of Talos's M is 115 MB, whose first writes
+  fault its pages in; Pinocchio's calls write into their ``data``);
 - **Pinocchio**: ``crba``, ``computeGeneralizedGravity``, ``rnea`` and ``aba`` on its own model of
   the file, one call (a batch would be a Python loop of these).
 
@@ -127,19 +129,24 @@ def main(argv: list[str] | None = None) -> int:
         full_v = oracle.joints(v[0])
         full_tau = pin.rnea(model, data, x, full_v, oracle.joints(a[0]))
         calls = {
-            "M": (lambda: module.M(q[0]), lambda: module.M(q, threads=1), lambda: pin.crba(model, data, x)),
-            "g": (lambda: module.g(q[0]), lambda: module.g(q, threads=1),
+            "M": (lambda: module.M(q[0]), lambda out=None: module.M(q, threads=1, out=out), lambda: pin.crba(model, data, x)),
+            "g": (lambda: module.g(q[0]), lambda out=None: module.g(q, threads=1, out=out),
                   lambda: pin.computeGeneralizedGravity(model, data, x)),
-            "ID": (lambda: module.inverse_dynamics(q[0], v[0], a[0]), lambda: module.inverse_dynamics(q, v, a, threads=1),
+            "ID": (lambda: module.inverse_dynamics(q[0], v[0], a[0]),
+                   lambda out=None: module.inverse_dynamics(q, v, a, threads=1, out=out),
                    lambda: pin.rnea(model, data, x, full_v, full_v)),
             "FD": (lambda: module.forward_dynamics(q[0], v[0], tau[0]),
-                   lambda: module.forward_dynamics(q, v, tau, threads=1), lambda: pin.aba(model, data, x, full_v, full_tau)),
+                   lambda out=None: module.forward_dynamics(q, v, tau, threads=1, out=out),
+                   lambda: pin.aba(model, data, x, full_v, full_tau)),
         }
         for function, (single, batch, peer) in calls.items():
             t_single, t_peer = per_call(single, args.repeat, budget), per_call(peer, args.repeat, budget)
             t_batch = per_call(batch, max(3, args.repeat // 2), budget) / count
-            rows.append([name, function, f"{t_single * 1e6:.2f}", f"{t_batch * 1e6:.3f}", f"{t_peer * 1e6:.2f}",
-                         f"{t_single / t_peer:.2f}", f"{t_batch / t_peer:.3f}"])
+            out = np.empty_like(batch())  # written once, so its pages are mapped before the timing
+            t_out = per_call(lambda: batch(out=out), max(3, args.repeat // 2), budget) / count
+            rows.append([name, function, f"{t_single * 1e6:.2f}", f"{t_batch * 1e6:.3f}", f"{t_out * 1e6:.3f}",
+                         f"{t_peer * 1e6:.2f}", f"{t_single / t_peer:.2f}", f"{t_batch / t_peer:.3f}",
+                         f"{t_out / t_peer:.3f}"])
         chain = result.robot.chain
         coordinates = chain.coordinates
         parents = coordinates.parents or tuple(range(-1, coordinates.n - 1))
@@ -161,8 +168,8 @@ def main(argv: list[str] | None = None) -> int:
         print(table(["robot", "rrpgen nv", "Pinocchio nv", "M nonzeros (upper)", "M ops", "ops per nonzero",
                      "worst rel. error", "build s", "stages"], structure, 1))
         print()
-        print(table(["robot", "function", "rrpgen single µs", "rrpgen batch µs/state", "Pinocchio µs",
-                     "single ratio", "batch ratio"], rows, 2))
+        print(table(["robot", "function", "rrpgen single µs", "rrpgen batch µs/state", "batch, out= µs/state",
+                     "Pinocchio µs", "single ratio", "batch ratio", "batch out= ratio"], rows, 2))
     return 0
 
 
