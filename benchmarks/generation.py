@@ -215,21 +215,18 @@ def child(spec_path: str, method: str, everything: bool) -> None:
 def cold_compile(result) -> float:
     """Seconds to compile the package of ``result`` (a ``Result`` with kernels) as a cold build's
     ``build`` stage does, its units all compiled (an empty object cache) on the same cores."""
+    from unittest import mock
+
     from rrpgen.backends.c import build as c_build
     from rrpgen.backends.c.emit import emit
 
     sources = emit(result.kernels, result.robot.key)
-    saved, scratch = dict(os.environ), tempfile.mkdtemp(prefix="rrpgen-cold-compile-")
-    os.environ["RRPGEN_CACHE_DIR"] = scratch
-    try:
+    with tempfile.TemporaryDirectory(prefix="rrpgen-cold-compile-") as scratch, \
+            mock.patch.dict(os.environ, {"RRPGEN_CACHE_DIR": scratch}):
         start = time.perf_counter()
         c_build.compile_package(sources, [], None, c_build.compile_flags(c_build.default_optimization(), False),
                                 Path(scratch) / "out" / result.robot.name)
         return time.perf_counter() - start
-    finally:
-        os.environ.clear()
-        os.environ.update(saved)
-        shutil.rmtree(scratch, ignore_errors=True)
 
 
 def cold_build(spec: Path, method: str, everything: bool = False) -> dict:

@@ -186,8 +186,9 @@ def compile_units(name: str, units: list[Unit], flags: list[str], work: Path, co
 
     compiler = _c_compiler()
     simd = SIMD_FLAGS[0] in flags
-    unit_flags = [capped(flags, unit.ceiling) for unit in units]
-    keys = [cache_key(*toolchain(), *unit_flag, *compiler.compiler_so, unit.filename, unit.header, unit.source(simd))
+    machine = toolchain()
+    unit_flags = [_capped(flags, unit.ceiling) for unit in units]
+    keys = [cache_key(*machine, *unit_flag, *compiler.compiler_so, unit.filename, unit.header, unit.source(simd))
             for unit, unit_flag in zip(units, unit_flags)]
     found = [cached_object(key) for key in keys]
     missing = [index for index, path in enumerate(found) if path is None]
@@ -215,8 +216,11 @@ def compile_units(name: str, units: list[Unit], flags: list[str], work: Path, co
     return found
 
 
-def capped(flags: list[str], ceiling: int) -> list[str]:
-    """``flags`` (``compile_flags``) with their level ``-O<n>`` lowered to ``-O<ceiling>`` where it is higher."""
+def _capped(flags: list[str], ceiling: int | None) -> list[str]:
+    """``flags`` (``compile_flags``) with their level ``-O<n>`` lowered to ``-O<ceiling>`` where it is
+    higher; all of them as they are for no ceiling."""
+    if ceiling is None:
+        return flags
     return [f"-O{ceiling}" if flag[:2] == "-O" and flag[2:].isdecimal() and int(flag[2:]) > ceiling else flag
             for flag in flags]
 

@@ -35,7 +35,7 @@ class Unit:
     text: str
     header: str
     simd: str = ""  # appended where the compiler takes SIMD_FLAGS (the kernels' SIMD batches)
-    ceiling: int = 3  # the highest optimisation level the unit is compiled at (``GROUP_CEILINGS``)
+    ceiling: int | None = None  # the highest optimisation level it is compiled at (GROUP_CEILINGS); None: the build's
 
     def source(self, simd: bool) -> str:
         """The unit's text, with its SIMD batches if ``simd``."""
@@ -249,7 +249,7 @@ def emit(kernels: Kernels, text_hash: str) -> Sources:
             declarations = "#include <stddef.h>\n" + "".join(f"{f.signature};\n{f.batch_signature};\n"
                                                            for f in alone["functions"])
             units.append(Unit(f"{name}_{group or 'dynamics'}{part}.c", source.render(alone), declarations,
-                              simd.render(alone), GROUP_CEILINGS.get(group, 3)))
+                              simd.render(alone), GROUP_CEILINGS.get(group)))
     units.sort(key=lambda unit: -len(unit.text))  # the longest compile first
     units.append(Unit(f"{name}_python.c", files[f"{name}_python.c"], files[f"{name}.h"]))
     cdef = "\n".join(f"{f.signature};\n{f.batch_signature};" for f in functions) + "\n"
