@@ -21,9 +21,10 @@ What it measures, for each example arm (``examples/*.yaml``):
   the generated C function bodies (binary ``+ - * /`` and math-function calls such as ``sin cos
   sqrt``; unary minus, signs of literals and plain copies count nothing).  The two should agree.
 
-The table puts them next to the peers' figures from ``shared/reference/peers.md`` (SymPyBotics on
-the Panda, a naive sympy Lagrange derivation on the PUMA 560) and the issue's targets (Panda cold
-build < 10 s, goal 5 s; Panda C <= 3259 ops).  Timings are never asserted.
+The tables put them next to the peers' figures from ``shared/reference/peers.md`` (SymPyBotics on
+the Panda, a naive sympy Lagrange derivation on the PUMA 560) and next to the build targets
+(``TARGETS``: the Panda cold, its symbolic stages, the Panda with every optional kernel, a 20-joint
+chain and its peak memory, the warm rebuild), each with its verdict.  Timings are never asserted.
 
 Run from the repository root::
 
@@ -58,7 +59,15 @@ STAGES = ("read", "model", "dynamics", "optimize", "emit", "build")
 # shared/reference/peers.md: SymPyBotics on the Panda (7R, modified DH), same op counter.
 SYMPYBOTICS_PANDA = {"M": (1315, 1.8), "C": (9778, 19.7), "g": (226, 0.3), "inverse_dynamics": (798, 0.3)}
 NAIVE_LAGRANGE_PUMA = (45.0, 10491)  # seconds, ops after CSE (D, Christoffel C, g)
-TARGETS = {"panda_cold_s": 10.0, "panda_cold_goal_s": 5.0, "panda_C_ops": 3259}
+PANDA_C_OPS = 3259
+TARGETS = (  # (what, arm, measure, target, goal, unit): the build targets, medians of the cold builds
+    ("Panda cold build, spec → module", "panda", "total", 5.0, 3.0, "s"),
+    ("Panda symbolic stages (dynamics + optimize + emit)", "panda", "symbolic", 1.5, 0.5, "s"),
+    ("Panda with every optional kernel, cold", "panda+all", "total", 15.0, 6.0, "s"),
+    ("20-joint random chain, cold", "random20", "total", 30.0, 10.0, "s"),
+    ("20-joint random chain, peak memory (build or compiler)", "random20", "peak", 2000.0, None, "MB"),
+    ("Panda warm rebuild with --regressor / cold compile of the same", "panda", "warm_share", 0.40, None, ""),
+)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -344,12 +353,8 @@ def report(results: dict[str, list[dict]], repeat: int) -> str:
         peer_time = sum(v[1] for v in SYMPYBOTICS_PANDA.values())
         rows.append(["Panda generation time", "SymPyBotics (derive M, C, g, tau)", f"~{peer_time:.1f} s",
                      f"{total:.2f} s (all kernels, compiled)", f"{total / peer_time:.2f}"])
-        verdict = ("target met" if total < TARGETS["panda_cold_s"] else "target NOT met") + (
-            ", goal met" if total < TARGETS["panda_cold_goal_s"] else ", goal not met")
-        rows.append(["Panda cold build", "issue target",
-                     f"< {TARGETS['panda_cold_s']:.0f} s (goal {TARGETS['panda_cold_goal_s']:.0f} s)", f"{total:.2f} s", verdict])
-        rows.append(["Panda C ops", "issue target", f"<= {TARGETS['panda_C_ops']}", str(r["ops"]["C"]),
-                     "met" if r["ops"]["C"] <= TARGETS["panda_C_ops"] else "NOT met"])
+        rows.append(["Panda C ops", "target", f"<= {PANDA_C_OPS}", str(r["ops"]["C"]),
+                     "met" if r["ops"]["C"] <= PANDA_C_OPS else "NOT met"])
     else:
         rows.append(["Panda", "SymPyBotics / issue targets", "-", "not built in this run (--arms panda)", "-"])
     if "puma560" in results:
@@ -366,7 +371,39 @@ def report(results: dict[str, list[dict]], repeat: int) -> str:
     out.append(table(headers, rows))
     out.append("\nPeer figures were measured elsewhere on a similar 2-core machine: compare orders of magnitude, "
                "not digits.  rrpgen's time includes the C compile and the import; the peers' do not.")
+    out.append("\n## Build targets (medians of the cold builds)\n")
+    out.append(table(["target", "measured", "at most", "goal", "verdict"], targets(results)))
     return "\n".join(out)
+
+
+def measure(runs: list[dict], what: str) -> float:
+    """The median over ``runs`` of one target's measure (``TARGETS``)."""
+    if what == "symbolic":
+        return median(runs, lambda r: sum(r["stages"].get(s, 0.0) for s in ("dynamics", "optimize", "emit")))
+    if what == "warm_share":
+        return median(runs, lambda r: r["warm_stages"].get("build", 0.0)) / median(runs, lambda r: r["warm_cold_build"])
+    if what == "peak":
+        return median(runs, lambda r: max(r["peak_mb"], r["compiler_peak_mb"]))
+    return median(runs, lambda r: r[what])
+
+
+def shown(value: float, unit: str) -> str:
+    """A target's figure: seconds to 2 places, megabytes whole, a share (no unit) in percent."""
+    return f"{value:.2f} s" if unit == "s" else f"{value:,.0f} {unit}" if unit else f"{value:.0%}"
+
+
+def targets(results: dict[str, list[dict]]) -> list[list[str]]:
+    """One row per target of ``TARGETS``: the measured median, the target, the goal and the verdict."""
+    rows = []
+    for label, arm, what, limit, goal, unit in TARGETS:
+        runs = results.get(arm)
+        if not runs or (what == "warm_share" and not runs[0]["warm_units"]):
+            rows.append([label, f"not built in this run (--arms {arm})", "", "", "-"])
+            continue
+        value = measure(runs, what)
+        verdict = ("met" if value <= limit else "NOT met") + ("" if goal is None else ", goal met" if value <= goal else ", goal not met")
+        rows.append([label, shown(value, unit), shown(limit, unit), "-" if goal is None else shown(goal, unit), verdict])
+    return rows
 
 
 def plot(results: dict[str, list[dict]], path: Path) -> None:
@@ -384,8 +421,8 @@ def plot(results: dict[str, list[dict]], path: Path) -> None:
         bottom = [b + v for b, v in zip(bottom, values)]
     rest = [median(results[n], lambda r: r["total"]) - b for n, b in zip(names, bottom)]
     left.bar(names, rest, bottom=bottom, label="imports + load", color="lightgrey")
-    left.axhline(TARGETS["panda_cold_s"], color="red", ls="--", lw=1, label="Panda target 10 s")
-    left.axhline(TARGETS["panda_cold_goal_s"], color="orange", ls=":", lw=1, label="Panda goal 5 s")
+    left.axhline(TARGETS[0][3], color="red", ls="--", lw=1, label=f"Panda target {TARGETS[0][3]:.0f} s")
+    left.axhline(TARGETS[0][4], color="orange", ls=":", lw=1, label=f"Panda goal {TARGETS[0][4]:.0f} s")
     left.set_ylabel("cold build, s (median)")
     left.set_title("rrpgen cold build: spec → importable module")
     left.legend(fontsize=8)
