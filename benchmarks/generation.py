@@ -305,7 +305,7 @@ def report(results: dict[str, list[dict]], repeat: int) -> str:
                      f"{runs[0]['c_bytes']:,}", str(units[1]), *cells])
     out.append(table(headers, rows))
     out.append("\nwarm / cold build with it: the C compile of the rebuild (its `build` stage: the added "
-               "kernels' units, the fast path and cffi's wrapper) over the compile of the same sources with an "
+               "kernels' units and their fast path, and cffi's wrapper) over the compile of the same sources with an "
                "empty object cache; without it: over the cold build's, which has no regressor. Peak: "
                "maximum resident set of the build process and of its largest compiler process.")
     growth = [(runs[0]["n"], median(runs, lambda r: r["total"])) for name, runs in results.items()

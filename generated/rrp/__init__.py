@@ -34,15 +34,16 @@ from . import _rrp as _extension
 from ._rrp import ffi as _ffi, lib as _lib
 
 
-def _load_fast():
-    """The single-state fast path, whose module init lives in the same shared library as cffi's."""
-    loader = _Loader(f"{__name__}._rrp_fast", _extension.__file__)
+def _load_fast(name: str):
+    """The single-state fast path of one option group's kernels, a module whose init lives in the
+    same shared library as cffi's."""
+    loader = _Loader(f"{__name__}.{name}", _extension.__file__)
     module = _module_from_spec(_spec_from_loader(loader.name, loader))
     loader.exec_module(module)
     return module
 
 
-_fast = _load_fast()
+_fast = tuple(_load_fast(name) for name in ("_rrp_fast",))
 
 __all__ = ["M", "C", "g", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy", "forward_kinematics", "link_poses", "jacobian", "jacobian_dot_qd", "n", "joint_names", "parameter_names", "parameter_values", "inertial_parameter_names", "inertial_parameters"]
 
@@ -194,7 +195,8 @@ def jacobian_dot_qd(q, qd, *, out=None, threads: int | None = None):
 
 
 _GENERAL = (M, C, g, inverse_dynamics, forward_dynamics, kinetic_energy, potential_energy, forward_kinematics, link_poses, jacobian, jacobian_dot_qd, )
-"""The general path of each public function (batches, conversions, out=, threads=, errors)."""
+"""The general path of each public function (batches, conversions, out=, threads=, errors), in the
+order of the fast path modules (``_fast``) that hold them."""
 
 
 def _bind(handle) -> None:
@@ -203,7 +205,7 @@ def _bind(handle) -> None:
     the general path all they cannot take."""
     global _handle, M, C, g, inverse_dynamics, forward_dynamics, kinetic_energy, potential_energy, forward_kinematics, link_poses, jacobian, jacobian_dot_qd
     _handle = handle
-    M, C, g, inverse_dynamics, forward_dynamics, kinetic_energy, potential_energy, forward_kinematics, link_poses, jacobian, jacobian_dot_qd, = _fast.bind(handle, __name__, _GENERAL)
+    M, C, g, inverse_dynamics, forward_dynamics, kinetic_energy, potential_energy, forward_kinematics, link_poses, jacobian, jacobian_dot_qd, = _fast[0].bind(handle, __name__, _GENERAL[0:11])
 
 
 class _Module(_ModuleType):

@@ -334,6 +334,28 @@ def test_fast_path_matches_the_general_path(rrp):
     assert str(inspect.signature(rrp.M)) == "(q, *, out=None, threads=None)" and rrp.M.__doc__.startswith("Joint-space")
 
 
+def test_every_option_group_has_its_fast_path():
+    """Each option group's kernels are served by a fast path module of their own (so that adding a
+    group leaves the others' objects cached): every public function of a build with every option and
+    runtime parameters is a C function, and gives its general path's bits, params= given or not."""
+    module = rrpgen.build(RRP, regressor=True, derivatives=True, terms=True, runtime=["m3"])
+    general = dict(zip((f.__name__ for f in module._GENERAL), module._GENERAL))
+    assert len(module._fast) == 4 and set(general) <= set(module.__all__)
+    rng = np.random.default_rng(11)
+    state = rng.uniform(-1, 1, (3, 3))
+
+    def parts(result) -> tuple:
+        return result if isinstance(result, tuple) else (result,)
+
+    for name, path in general.items():
+        function = getattr(module, name)
+        count = sum(p.kind == p.POSITIONAL_OR_KEYWORD for p in inspect.signature(path).parameters.values())
+        assert type(function).__name__ == "builtin_function_or_method" and function.__module__ == module.__name__, name
+        for keywords in ({}, {"params": np.array([1.25])}):
+            fast, slow = (parts(f(*state[:count], **keywords)) for f in (function, path))
+            assert len(fast) == len(slow) and all(map(np.array_equal, fast, slow)), name
+
+
 @pytest.mark.parametrize("arguments", [
     ([0.0, 0.0, 0.0],), (np.zeros(3, np.float32),), (np.zeros(6)[::2],), (np.zeros((1, 3)),),
 ])

@@ -135,13 +135,14 @@ def test_a_full_disk_stops_with_one_line(tmp_path):
 
 @pytest.mark.slow
 def test_adding_kernels_compiles_only_them(tmp_path, monkeypatch):
-    """M, C, g ... come from the object cache when --regressor adds its kernels; only the units of
-    the new kernels, the fast path and cffi's wrapper (which list every kernel) are compiled."""
+    """M, C, g ... and their fast path come from the object cache when --regressor adds its
+    kernels; only the new kernels' units (their fast path included) and cffi's wrapper (which lists
+    every kernel) are compiled."""
     monkeypatch.setenv("RRPGEN_CACHE_DIR", str(tmp_path / "cache"))
     compiled, units = build(RRP).units
     assert compiled == units
     more = build(RRP, Options(regressor=True))
-    assert more.units[1] > units and more.units[0] == more.units[1] - units + 2
+    assert more.units[1] > units and more.units[0] == more.units[1] - units + 1
     assert_whole_objects(tmp_path / "cache")
 
 

@@ -18,7 +18,7 @@ import sympy
 from ...kernels.catalogue import KERNEL_SPECS
 from ...kernels.optimize import Kernel, Kernels
 from .. import configuration
-from ..common import context, templates
+from ..common import context, strings, templates
 from .printer import KernelPrinter, LanePrinter, literal
 
 
@@ -27,9 +27,10 @@ class Unit:
     """A translation unit the extension is compiled from: some kernels of one option group, their
     functions of ``<name>.c`` followed by their batches of ``<name>_simd.c`` (each rendered by the
     same template with those kernels alone) beside a ``<name>.h`` that declares them alone; or the
-    fast path ``<name>_python.c`` with the whole header.  Its object depends on nothing else, so it
-    is cached by content (``build.compile_units``), and the units of one group are the same
-    whichever other groups a build has."""
+    fast path of one option group (``<name>_python.c``, ``<name>_python_<group>.c``) beside a
+    ``<name>.h`` of the sizes it reads and its kernels' declarations.  Its object depends on nothing
+    else, so it is cached by content (``build.compile_units``), and the units of one group are the
+    same whichever other groups a build has."""
 
     filename: str
     text: str
@@ -56,11 +57,6 @@ class Sources:
     def extension(self) -> str:
         """The cffi extension: every function, batches and conversions."""
         return f"_{self.name}"
-
-    @property
-    def fast_extension(self) -> str:
-        """The CPython extension of the single-state fast path."""
-        return f"_{self.name}_fast"
 
 
 @dataclass(frozen=True)
@@ -220,28 +216,35 @@ statements) compile 25 % faster in sections of 1,000 than of 2,000, and their SI
 
 
 def emit(kernels: Kernels, text_hash: str) -> Sources:
-    """Render the C header, the portable C source, its SIMD batches and the Python wrapper of
-    ``kernels``, and the translation units of the extension: the kernels of each option group
-    (``KernelSpec.group``) in up to ``UNIT_PARTS`` units of at least ``UNIT_OPS`` operations, then
-    the fast path."""
+    """Render the C header, the portable C source, its SIMD batches, the Python wrapper of
+    ``kernels`` and its fast path (a file and a module an option group, ``KernelSpec.group``), and
+    the translation units of the extension: the kernels of each option group in up to
+    ``UNIT_PARTS`` units of at least ``UNIT_OPS`` operations, then each group's fast path."""
     functions = [_function(kernels, kernel) for kernel in kernels.kernels]
+    groups = {spec.name: spec.group for spec in KERNEL_SPECS}
+    grouped = {group: [f for f in functions if groups[f.name] == group]
+               for group in dict.fromkeys(groups[f.name] for f in functions)}
+    name = kernels.name
+    fast = {group: (f"{name}_python{'_' * bool(group)}{group}.c", f"_{name}_fast{'_' * bool(group)}{group}")
+            for group in grouped}  # each group's fast path: (its file, its module in the extension)
     values = context(kernels, text_hash, literal) | {
-        "functions": functions, "configuration": configuration.source("numpy") if kernels.floating else ""}
+        "functions": functions, "configuration": configuration.source("numpy") if kernels.floating else "",
+        "fast_modules": [(fast[group][1], [f.name for f in members]) for group, members in grouped.items()]}
     environment = templates("c")
+    environment.filters["strings"] = strings
     header, source, simd, python = (environment.get_template(f"robot{suffix}.jinja")
                                     for suffix in (".h", ".c", "_simd.c", "_python.c"))
-    name = kernels.name
     files = {
         f"{name}.h": header.render(values),
         f"{name}.c": source.render(values),
         f"{name}_simd.c": simd.render(values),
-        f"{name}_python.c": python.render(values),
+        **{fast[group][0]: python.render(values | {"functions": members, "fast_file": fast[group][0],
+                                                     "module": fast[group][1], "group": group})
+           for group, members in grouped.items()},
         "__init__.py": environment.get_template("__init__.py.jinja").render(values),
     }
-    groups = {spec.name: spec.group for spec in KERNEL_SPECS}
     units = []
-    for group in dict.fromkeys(groups[f.name] for f in functions):
-        members = [f for f in functions if groups[f.name] == group]
+    for group, members in grouped.items():
         sizes = [f.ops for f in members]
         parts = _parts(sizes, min(UNIT_PARTS, max(1, math.ceil(sum(sizes) / UNIT_OPS))))
         for part in range(max(parts) + 1):
@@ -251,7 +254,11 @@ def emit(kernels: Kernels, text_hash: str) -> Sources:
             units.append(Unit(f"{name}_{group or 'dynamics'}{part}.c", source.render(alone), declarations,
                               simd.render(alone), GROUP_CEILINGS.get(group)))
     units.sort(key=lambda unit: -len(unit.text))  # the longest compile first
-    units.append(Unit(f"{name}_python.c", files[f"{name}_python.c"], files[f"{name}.h"]))
+    macros = "".join(f"#define {name.upper()}_{macro} {value}\n" for macro, value in
+                     (("N", kernels.n), ("NQ", kernels.floating and kernels.nq), ("NPARAMS", len(kernels.runtime_names))) if value)
+    for group, members in grouped.items():
+        declarations = "".join(f"{f.signature};\n" for f in members)
+        units.append(Unit(fast[group][0], files[fast[group][0]], f"#include <stddef.h>\n{macros}{declarations}"))
     cdef = "\n".join(f"{f.signature};\n{f.batch_signature};" for f in functions) + "\n"
     return Sources(name, files, cdef, tuple(units))
 
