@@ -6,7 +6,8 @@
  * Compile it with rrp.c, both with -DRRPGEN_SIMD -fopenmp-simd (or -fopenmp) and the target's vector
  * instruction set (e.g. -march=native): the Python extension is built so.  Each *_batch function
  * then evaluates its states RRPGEN_W at a time (RRPGEN_W / 2 for a kernel whose buffers would take
- * more than RRPGEN_SIMD_STACK bytes of stack; a kernel too big even so keeps the scalar loop), one
+ * more than RRPGEN_SIMD_STACK bytes of stack; a kernel too big even so keeps its buffers in
+ * thread-local storage, up to RRPGEN_SIMD_THREAD bytes, or else the scalar loop), one
  * per vector lane: a block's inputs are transposed into structure-of-arrays buffers, the kernel's
  * straight-line body runs in a `#pragma omp simd` loop over the lanes, and the outputs are
  * transposed back (past the caches, by non-temporal stores, for a batch whose output exceeds
@@ -37,6 +38,12 @@
 #endif
 #ifndef RRPGEN_SIMD_STACK /* bytes of stack a block's buffers may take */
 #define RRPGEN_SIMD_STACK 65536
+#endif
+#ifndef RRPGEN_SIMD_THREAD /* bytes of thread-local storage the buffers of a block too big for the stack may take */
+#define RRPGEN_SIMD_THREAD 4194304
+#endif
+#if !defined(RRPGEN_THREAD_LOCAL) && defined(__GNUC__)
+#define RRPGEN_THREAD_LOCAL __thread
 #endif
 #ifndef RRPGEN_STREAM_BYTES /* a batch whose output is larger is written past the caches */
 #define RRPGEN_STREAM_BYTES 1048576
@@ -258,17 +265,22 @@ RRPGEN_INLINE double rrpgen_cos(double x)
 
 #if 21 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_M_LANES RRPGEN_W
+#define RRP_M_BUFFERS
 #elif 21 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_M_LANES (RRPGEN_W / 2)
+#define RRP_M_BUFFERS
+#elif defined(RRPGEN_THREAD_LOCAL) && 21 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#define RRP_M_LANES RRPGEN_W
+#define RRP_M_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
 #if defined(RRP_M_LANES)
 /* RRP_M_LANES states of rrp_M at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_M. */
 static void rrp_M_block(const double *q, double *M, int stream)
 {
-    double soa_q[3][RRP_M_LANES] RRPGEN_ALIGNED;
-    double soa_M[9][RRP_M_LANES] RRPGEN_ALIGNED, rows[RRP_M_LANES * 9] RRPGEN_ALIGNED;
-    double check[RRP_M_LANES];
+    RRP_M_BUFFERS double soa_q[3][RRP_M_LANES] RRPGEN_ALIGNED;
+    RRP_M_BUFFERS double soa_M[9][RRP_M_LANES] RRPGEN_ALIGNED, rows[RRP_M_LANES * 9] RRPGEN_ALIGNED;
+    RRP_M_BUFFERS double check[RRP_M_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_M_LANES);
 #pragma omp simd
@@ -324,18 +336,23 @@ void rrp_M_batch(size_t count, const double *q, double *M)
 
 #if 24 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_C_LANES RRPGEN_W
+#define RRP_C_BUFFERS
 #elif 24 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_C_LANES (RRPGEN_W / 2)
+#define RRP_C_BUFFERS
+#elif defined(RRPGEN_THREAD_LOCAL) && 24 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#define RRP_C_LANES RRPGEN_W
+#define RRP_C_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
 #if defined(RRP_C_LANES)
 /* RRP_C_LANES states of rrp_C at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_C. */
 static void rrp_C_block(const double *q, const double *qd, double *C, int stream)
 {
-    double soa_q[3][RRP_C_LANES] RRPGEN_ALIGNED;
-    double soa_qd[3][RRP_C_LANES] RRPGEN_ALIGNED;
-    double soa_C[9][RRP_C_LANES] RRPGEN_ALIGNED, rows[RRP_C_LANES * 9] RRPGEN_ALIGNED;
-    double check[RRP_C_LANES];
+    RRP_C_BUFFERS double soa_q[3][RRP_C_LANES] RRPGEN_ALIGNED;
+    RRP_C_BUFFERS double soa_qd[3][RRP_C_LANES] RRPGEN_ALIGNED;
+    RRP_C_BUFFERS double soa_C[9][RRP_C_LANES] RRPGEN_ALIGNED, rows[RRP_C_LANES * 9] RRPGEN_ALIGNED;
+    RRP_C_BUFFERS double check[RRP_C_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_C_LANES);
     rrpgen_to_lanes(qd, 3, 3, soa_qd[0], RRP_C_LANES);
@@ -480,17 +497,22 @@ void rrp_C_batch(size_t count, const double *q, const double *qd, double *C)
 
 #if 9 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_G_LANES RRPGEN_W
+#define RRP_G_BUFFERS
 #elif 9 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_G_LANES (RRPGEN_W / 2)
+#define RRP_G_BUFFERS
+#elif defined(RRPGEN_THREAD_LOCAL) && 9 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#define RRP_G_LANES RRPGEN_W
+#define RRP_G_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
 #if defined(RRP_G_LANES)
 /* RRP_G_LANES states of rrp_g at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_g. */
 static void rrp_g_block(const double *q, double *g, int stream)
 {
-    double soa_q[3][RRP_G_LANES] RRPGEN_ALIGNED;
-    double soa_g[3][RRP_G_LANES] RRPGEN_ALIGNED, rows[RRP_G_LANES * 3] RRPGEN_ALIGNED;
-    double check[RRP_G_LANES];
+    RRP_G_BUFFERS double soa_q[3][RRP_G_LANES] RRPGEN_ALIGNED;
+    RRP_G_BUFFERS double soa_g[3][RRP_G_LANES] RRPGEN_ALIGNED, rows[RRP_G_LANES * 3] RRPGEN_ALIGNED;
+    RRP_G_BUFFERS double check[RRP_G_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_G_LANES);
 #pragma omp simd
@@ -533,19 +555,24 @@ void rrp_g_batch(size_t count, const double *q, double *g)
 
 #if 15 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_INVERSE_DYNAMICS_LANES RRPGEN_W
+#define RRP_INVERSE_DYNAMICS_BUFFERS
 #elif 15 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_INVERSE_DYNAMICS_LANES (RRPGEN_W / 2)
+#define RRP_INVERSE_DYNAMICS_BUFFERS
+#elif defined(RRPGEN_THREAD_LOCAL) && 15 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#define RRP_INVERSE_DYNAMICS_LANES RRPGEN_W
+#define RRP_INVERSE_DYNAMICS_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
 #if defined(RRP_INVERSE_DYNAMICS_LANES)
 /* RRP_INVERSE_DYNAMICS_LANES states of rrp_inverse_dynamics at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_inverse_dynamics. */
 static void rrp_inverse_dynamics_block(const double *q, const double *qd, const double *qdd, double *tau, int stream)
 {
-    double soa_q[3][RRP_INVERSE_DYNAMICS_LANES] RRPGEN_ALIGNED;
-    double soa_qd[3][RRP_INVERSE_DYNAMICS_LANES] RRPGEN_ALIGNED;
-    double soa_qdd[3][RRP_INVERSE_DYNAMICS_LANES] RRPGEN_ALIGNED;
-    double soa_tau[3][RRP_INVERSE_DYNAMICS_LANES] RRPGEN_ALIGNED, rows[RRP_INVERSE_DYNAMICS_LANES * 3] RRPGEN_ALIGNED;
-    double check[RRP_INVERSE_DYNAMICS_LANES];
+    RRP_INVERSE_DYNAMICS_BUFFERS double soa_q[3][RRP_INVERSE_DYNAMICS_LANES] RRPGEN_ALIGNED;
+    RRP_INVERSE_DYNAMICS_BUFFERS double soa_qd[3][RRP_INVERSE_DYNAMICS_LANES] RRPGEN_ALIGNED;
+    RRP_INVERSE_DYNAMICS_BUFFERS double soa_qdd[3][RRP_INVERSE_DYNAMICS_LANES] RRPGEN_ALIGNED;
+    RRP_INVERSE_DYNAMICS_BUFFERS double soa_tau[3][RRP_INVERSE_DYNAMICS_LANES] RRPGEN_ALIGNED, rows[RRP_INVERSE_DYNAMICS_LANES * 3] RRPGEN_ALIGNED;
+    RRP_INVERSE_DYNAMICS_BUFFERS double check[RRP_INVERSE_DYNAMICS_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_INVERSE_DYNAMICS_LANES);
     rrpgen_to_lanes(qd, 3, 3, soa_qd[0], RRP_INVERSE_DYNAMICS_LANES);
@@ -657,19 +684,24 @@ void rrp_inverse_dynamics_batch(size_t count, const double *q, const double *qd,
 
 #if 15 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_FORWARD_DYNAMICS_LANES RRPGEN_W
+#define RRP_FORWARD_DYNAMICS_BUFFERS
 #elif 15 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_FORWARD_DYNAMICS_LANES (RRPGEN_W / 2)
+#define RRP_FORWARD_DYNAMICS_BUFFERS
+#elif defined(RRPGEN_THREAD_LOCAL) && 15 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#define RRP_FORWARD_DYNAMICS_LANES RRPGEN_W
+#define RRP_FORWARD_DYNAMICS_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
 #if defined(RRP_FORWARD_DYNAMICS_LANES)
 /* RRP_FORWARD_DYNAMICS_LANES states of rrp_forward_dynamics at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_forward_dynamics. */
 static void rrp_forward_dynamics_block(const double *q, const double *qd, const double *tau, double *qdd, int stream)
 {
-    double soa_q[3][RRP_FORWARD_DYNAMICS_LANES] RRPGEN_ALIGNED;
-    double soa_qd[3][RRP_FORWARD_DYNAMICS_LANES] RRPGEN_ALIGNED;
-    double soa_tau[3][RRP_FORWARD_DYNAMICS_LANES] RRPGEN_ALIGNED;
-    double soa_qdd[3][RRP_FORWARD_DYNAMICS_LANES] RRPGEN_ALIGNED, rows[RRP_FORWARD_DYNAMICS_LANES * 3] RRPGEN_ALIGNED;
-    double check[RRP_FORWARD_DYNAMICS_LANES];
+    RRP_FORWARD_DYNAMICS_BUFFERS double soa_q[3][RRP_FORWARD_DYNAMICS_LANES] RRPGEN_ALIGNED;
+    RRP_FORWARD_DYNAMICS_BUFFERS double soa_qd[3][RRP_FORWARD_DYNAMICS_LANES] RRPGEN_ALIGNED;
+    RRP_FORWARD_DYNAMICS_BUFFERS double soa_tau[3][RRP_FORWARD_DYNAMICS_LANES] RRPGEN_ALIGNED;
+    RRP_FORWARD_DYNAMICS_BUFFERS double soa_qdd[3][RRP_FORWARD_DYNAMICS_LANES] RRPGEN_ALIGNED, rows[RRP_FORWARD_DYNAMICS_LANES * 3] RRPGEN_ALIGNED;
+    RRP_FORWARD_DYNAMICS_BUFFERS double check[RRP_FORWARD_DYNAMICS_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_FORWARD_DYNAMICS_LANES);
     rrpgen_to_lanes(qd, 3, 3, soa_qd[0], RRP_FORWARD_DYNAMICS_LANES);
@@ -796,18 +828,23 @@ void rrp_forward_dynamics_batch(size_t count, const double *q, const double *qd,
 
 #if 8 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_KINETIC_ENERGY_LANES RRPGEN_W
+#define RRP_KINETIC_ENERGY_BUFFERS
 #elif 8 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_KINETIC_ENERGY_LANES (RRPGEN_W / 2)
+#define RRP_KINETIC_ENERGY_BUFFERS
+#elif defined(RRPGEN_THREAD_LOCAL) && 8 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#define RRP_KINETIC_ENERGY_LANES RRPGEN_W
+#define RRP_KINETIC_ENERGY_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
 #if defined(RRP_KINETIC_ENERGY_LANES)
 /* RRP_KINETIC_ENERGY_LANES states of rrp_kinetic_energy at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_kinetic_energy. */
 static void rrp_kinetic_energy_block(const double *q, const double *qd, double *T, int stream)
 {
-    double soa_q[3][RRP_KINETIC_ENERGY_LANES] RRPGEN_ALIGNED;
-    double soa_qd[3][RRP_KINETIC_ENERGY_LANES] RRPGEN_ALIGNED;
-    double soa_T[1][RRP_KINETIC_ENERGY_LANES] RRPGEN_ALIGNED, rows[RRP_KINETIC_ENERGY_LANES * 1] RRPGEN_ALIGNED;
-    double check[RRP_KINETIC_ENERGY_LANES];
+    RRP_KINETIC_ENERGY_BUFFERS double soa_q[3][RRP_KINETIC_ENERGY_LANES] RRPGEN_ALIGNED;
+    RRP_KINETIC_ENERGY_BUFFERS double soa_qd[3][RRP_KINETIC_ENERGY_LANES] RRPGEN_ALIGNED;
+    RRP_KINETIC_ENERGY_BUFFERS double soa_T[1][RRP_KINETIC_ENERGY_LANES] RRPGEN_ALIGNED, rows[RRP_KINETIC_ENERGY_LANES * 1] RRPGEN_ALIGNED;
+    RRP_KINETIC_ENERGY_BUFFERS double check[RRP_KINETIC_ENERGY_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_KINETIC_ENERGY_LANES);
     rrpgen_to_lanes(qd, 3, 3, soa_qd[0], RRP_KINETIC_ENERGY_LANES);
@@ -872,17 +909,22 @@ void rrp_kinetic_energy_batch(size_t count, const double *q, const double *qd, d
 
 #if 5 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_POTENTIAL_ENERGY_LANES RRPGEN_W
+#define RRP_POTENTIAL_ENERGY_BUFFERS
 #elif 5 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_POTENTIAL_ENERGY_LANES (RRPGEN_W / 2)
+#define RRP_POTENTIAL_ENERGY_BUFFERS
+#elif defined(RRPGEN_THREAD_LOCAL) && 5 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#define RRP_POTENTIAL_ENERGY_LANES RRPGEN_W
+#define RRP_POTENTIAL_ENERGY_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
 #if defined(RRP_POTENTIAL_ENERGY_LANES)
 /* RRP_POTENTIAL_ENERGY_LANES states of rrp_potential_energy at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_potential_energy. */
 static void rrp_potential_energy_block(const double *q, double *P, int stream)
 {
-    double soa_q[3][RRP_POTENTIAL_ENERGY_LANES] RRPGEN_ALIGNED;
-    double soa_P[1][RRP_POTENTIAL_ENERGY_LANES] RRPGEN_ALIGNED, rows[RRP_POTENTIAL_ENERGY_LANES * 1] RRPGEN_ALIGNED;
-    double check[RRP_POTENTIAL_ENERGY_LANES];
+    RRP_POTENTIAL_ENERGY_BUFFERS double soa_q[3][RRP_POTENTIAL_ENERGY_LANES] RRPGEN_ALIGNED;
+    RRP_POTENTIAL_ENERGY_BUFFERS double soa_P[1][RRP_POTENTIAL_ENERGY_LANES] RRPGEN_ALIGNED, rows[RRP_POTENTIAL_ENERGY_LANES * 1] RRPGEN_ALIGNED;
+    RRP_POTENTIAL_ENERGY_BUFFERS double check[RRP_POTENTIAL_ENERGY_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_POTENTIAL_ENERGY_LANES);
 #pragma omp simd
@@ -919,17 +961,22 @@ void rrp_potential_energy_batch(size_t count, const double *q, double *P)
 
 #if 35 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_FORWARD_KINEMATICS_LANES RRPGEN_W
+#define RRP_FORWARD_KINEMATICS_BUFFERS
 #elif 35 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_FORWARD_KINEMATICS_LANES (RRPGEN_W / 2)
+#define RRP_FORWARD_KINEMATICS_BUFFERS
+#elif defined(RRPGEN_THREAD_LOCAL) && 35 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#define RRP_FORWARD_KINEMATICS_LANES RRPGEN_W
+#define RRP_FORWARD_KINEMATICS_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
 #if defined(RRP_FORWARD_KINEMATICS_LANES)
 /* RRP_FORWARD_KINEMATICS_LANES states of rrp_forward_kinematics at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_forward_kinematics. */
 static void rrp_forward_kinematics_block(const double *q, double *T, int stream)
 {
-    double soa_q[3][RRP_FORWARD_KINEMATICS_LANES] RRPGEN_ALIGNED;
-    double soa_T[16][RRP_FORWARD_KINEMATICS_LANES] RRPGEN_ALIGNED, rows[RRP_FORWARD_KINEMATICS_LANES * 16] RRPGEN_ALIGNED;
-    double check[RRP_FORWARD_KINEMATICS_LANES];
+    RRP_FORWARD_KINEMATICS_BUFFERS double soa_q[3][RRP_FORWARD_KINEMATICS_LANES] RRPGEN_ALIGNED;
+    RRP_FORWARD_KINEMATICS_BUFFERS double soa_T[16][RRP_FORWARD_KINEMATICS_LANES] RRPGEN_ALIGNED, rows[RRP_FORWARD_KINEMATICS_LANES * 16] RRPGEN_ALIGNED;
+    RRP_FORWARD_KINEMATICS_BUFFERS double check[RRP_FORWARD_KINEMATICS_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_FORWARD_KINEMATICS_LANES);
 #pragma omp simd
@@ -992,17 +1039,22 @@ void rrp_forward_kinematics_batch(size_t count, const double *q, double *T)
 
 #if 131 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_LINK_POSES_LANES RRPGEN_W
+#define RRP_LINK_POSES_BUFFERS
 #elif 131 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_LINK_POSES_LANES (RRPGEN_W / 2)
+#define RRP_LINK_POSES_BUFFERS
+#elif defined(RRPGEN_THREAD_LOCAL) && 131 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#define RRP_LINK_POSES_LANES RRPGEN_W
+#define RRP_LINK_POSES_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
 #if defined(RRP_LINK_POSES_LANES)
 /* RRP_LINK_POSES_LANES states of rrp_link_poses at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_link_poses. */
 static void rrp_link_poses_block(const double *q, double *T, int stream)
 {
-    double soa_q[3][RRP_LINK_POSES_LANES] RRPGEN_ALIGNED;
-    double soa_T[64][RRP_LINK_POSES_LANES] RRPGEN_ALIGNED, rows[RRP_LINK_POSES_LANES * 64] RRPGEN_ALIGNED;
-    double check[RRP_LINK_POSES_LANES];
+    RRP_LINK_POSES_BUFFERS double soa_q[3][RRP_LINK_POSES_LANES] RRPGEN_ALIGNED;
+    RRP_LINK_POSES_BUFFERS double soa_T[64][RRP_LINK_POSES_LANES] RRPGEN_ALIGNED, rows[RRP_LINK_POSES_LANES * 64] RRPGEN_ALIGNED;
+    RRP_LINK_POSES_BUFFERS double check[RRP_LINK_POSES_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_LINK_POSES_LANES);
 #pragma omp simd
@@ -1094,17 +1146,22 @@ void rrp_link_poses_batch(size_t count, const double *q, double *T)
 
 #if 39 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_JACOBIAN_LANES RRPGEN_W
+#define RRP_JACOBIAN_BUFFERS
 #elif 39 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_JACOBIAN_LANES (RRPGEN_W / 2)
+#define RRP_JACOBIAN_BUFFERS
+#elif defined(RRPGEN_THREAD_LOCAL) && 39 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#define RRP_JACOBIAN_LANES RRPGEN_W
+#define RRP_JACOBIAN_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
 #if defined(RRP_JACOBIAN_LANES)
 /* RRP_JACOBIAN_LANES states of rrp_jacobian at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_jacobian. */
 static void rrp_jacobian_block(const double *q, double *J, int stream)
 {
-    double soa_q[3][RRP_JACOBIAN_LANES] RRPGEN_ALIGNED;
-    double soa_J[18][RRP_JACOBIAN_LANES] RRPGEN_ALIGNED, rows[RRP_JACOBIAN_LANES * 18] RRPGEN_ALIGNED;
-    double check[RRP_JACOBIAN_LANES];
+    RRP_JACOBIAN_BUFFERS double soa_q[3][RRP_JACOBIAN_LANES] RRPGEN_ALIGNED;
+    RRP_JACOBIAN_BUFFERS double soa_J[18][RRP_JACOBIAN_LANES] RRPGEN_ALIGNED, rows[RRP_JACOBIAN_LANES * 18] RRPGEN_ALIGNED;
+    RRP_JACOBIAN_BUFFERS double check[RRP_JACOBIAN_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_JACOBIAN_LANES);
 #pragma omp simd
@@ -1172,18 +1229,23 @@ void rrp_jacobian_batch(size_t count, const double *q, double *J)
 
 #if 18 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_JACOBIAN_DOT_QD_LANES RRPGEN_W
+#define RRP_JACOBIAN_DOT_QD_BUFFERS
 #elif 18 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_JACOBIAN_DOT_QD_LANES (RRPGEN_W / 2)
+#define RRP_JACOBIAN_DOT_QD_BUFFERS
+#elif defined(RRPGEN_THREAD_LOCAL) && 18 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#define RRP_JACOBIAN_DOT_QD_LANES RRPGEN_W
+#define RRP_JACOBIAN_DOT_QD_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
 #if defined(RRP_JACOBIAN_DOT_QD_LANES)
 /* RRP_JACOBIAN_DOT_QD_LANES states of rrp_jacobian_dot_qd at once, one per vector lane; a state with an input that is not
  * finite or a sin/cos argument out of range is then recomputed by the scalar rrp_jacobian_dot_qd. */
 static void rrp_jacobian_dot_qd_block(const double *q, const double *qd, double *a, int stream)
 {
-    double soa_q[3][RRP_JACOBIAN_DOT_QD_LANES] RRPGEN_ALIGNED;
-    double soa_qd[3][RRP_JACOBIAN_DOT_QD_LANES] RRPGEN_ALIGNED;
-    double soa_a[6][RRP_JACOBIAN_DOT_QD_LANES] RRPGEN_ALIGNED, rows[RRP_JACOBIAN_DOT_QD_LANES * 6] RRPGEN_ALIGNED;
-    double check[RRP_JACOBIAN_DOT_QD_LANES];
+    RRP_JACOBIAN_DOT_QD_BUFFERS double soa_q[3][RRP_JACOBIAN_DOT_QD_LANES] RRPGEN_ALIGNED;
+    RRP_JACOBIAN_DOT_QD_BUFFERS double soa_qd[3][RRP_JACOBIAN_DOT_QD_LANES] RRPGEN_ALIGNED;
+    RRP_JACOBIAN_DOT_QD_BUFFERS double soa_a[6][RRP_JACOBIAN_DOT_QD_LANES] RRPGEN_ALIGNED, rows[RRP_JACOBIAN_DOT_QD_LANES * 6] RRPGEN_ALIGNED;
+    RRP_JACOBIAN_DOT_QD_BUFFERS double check[RRP_JACOBIAN_DOT_QD_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_JACOBIAN_DOT_QD_LANES);
     rrpgen_to_lanes(qd, 3, 3, soa_qd[0], RRP_JACOBIAN_DOT_QD_LANES);

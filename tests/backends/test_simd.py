@@ -22,6 +22,7 @@ import platform
 import re
 import shutil
 import subprocess
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -288,7 +289,9 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
     """Strict C99 without a warning, every lane loop vectorized (gcc's report), and the batch equal
     to the module's single calls within 1e-13; with RRPGEN_W=16 and RRPGEN_SIMD_STACK=20000 the larger
     kernels take half as many lanes (link_poses, 263 doubles a lane), the same again; with RRPGEN_SIMD_STACK=0
-    every kernel keeps the scalar loop and a batch is the single calls bit for bit."""
+    every block keeps its buffers in thread-local storage, the same again, on three threads at once as
+    on one; with RRPGEN_SIMD_THREAD=0 too every kernel keeps the scalar loop and a batch is the single
+    calls bit for bit."""
     if not compiler_takes(["-fopenmp-simd", *flags]):
         pytest.skip(f"gcc does not take {flags}")
     source, simd = panda_sources / "panda.c", panda_sources / "panda_simd.c"
@@ -314,12 +317,14 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
                                                        built.stderr)]
     missed = [line for line in pragmas if not any(line < report <= line + 3 for report in vectorized)]
     assert len(pragmas) == len(kernels(modules["panda"])) and not missed, f"lane loops not vectorized at lines {missed}"
-    halved, plain = (tmp_path / f"libpanda_{label}.so" for label in ("halved", "scalar"))
-    for path, options in ((halved, ["-DRRPGEN_W=16", "-DRRPGEN_SIMD_STACK=20000"]), (plain, ["-DRRPGEN_SIMD_STACK=0"])):
+    halved, threaded, plain = (tmp_path / f"libpanda_{label}.so" for label in ("halved", "threaded", "scalar"))
+    for path, options in ((halved, ["-DRRPGEN_W=16", "-DRRPGEN_SIMD_STACK=20000"]), (threaded, ["-DRRPGEN_SIMD_STACK=0"]),
+                          (plain, ["-DRRPGEN_SIMD_STACK=0", "-DRRPGEN_SIMD_THREAD=0"])):
         built = with_batches(path, options)
         assert built.returncode == 0, built.stderr[-3000:]
     text = simd.read_text()
     assert "#define PANDA_LINK_POSES_LANES (RRPGEN_W / 2)" in text and "#define PANDA_M_LANES RRPGEN_W" in text
+    assert "#define PANDA_M_BUFFERS static RRPGEN_THREAD_LOCAL" in text
 
     module = modules["panda"]
     count = 103
@@ -327,13 +332,22 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
     data["q"][20, 3] = 1e6
     data["qd"][21, 1] = np.nan
     pointer = lambda a: a.ctypes.data_as(ctypes.c_void_p)  # noqa: E731
-    for path, exact in ((library, False), (halved, False), (plain, True)):
+    for path, exact in ((library, False), (halved, False), (threaded, False), (plain, True)):
         lib = ctypes.CDLL(str(path))
         for name, inputs in kernels(module).items():
             single = singles(module, name, inputs, data)
             batch = np.empty_like(single)
             getattr(lib, f"panda_{name}_batch")(ctypes.c_size_t(count), *(pointer(np.ascontiguousarray(data[i]))
                                                                           for i in inputs), pointer(batch))
+            if path == threaded:  # three threads at once, each on its own third (ctypes lets go of the GIL)
+                parts = np.empty_like(single)
+                bounds = [0, 32, 72, count]
+                with ThreadPoolExecutor(3) as pool:
+                    list(pool.map(lambda k: getattr(lib, f"panda_{name}_batch")(
+                        ctypes.c_size_t(bounds[k + 1] - bounds[k]),
+                        *(pointer(np.ascontiguousarray(data[i][bounds[k]:bounds[k + 1]])) for i in inputs),
+                        pointer(parts[bounds[k]:bounds[k + 1]])), range(3)))
+                np.testing.assert_array_equal(parts, batch, err_msg=f"{label} {name} on three threads")
             if exact:
                 np.testing.assert_array_equal(batch, single, err_msg=f"{label} {name} without SIMD blocks")
                 continue
