@@ -1,11 +1,16 @@
 """What the benchmarks share: the example arms they run (names in examples/ or paths to spec (YAML) or
-URDF files) and the Markdown tables they print."""
+URDF files) and the Markdown tables they print.  Importing it puts the repository it belongs to
+first on ``sys.path``, so that a benchmark measures the rrpgen of the checkout it is run from (a
+fresh clone its own), not another one an environment has installed."""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
-EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+REPOSITORY = Path(__file__).resolve().parent.parent
+EXAMPLES = REPOSITORY / "examples"
+sys.path.insert(0, str(REPOSITORY))
 
 
 def find_specs(names: list[str] | None, default: tuple[str, ...]) -> tuple[list[tuple[str, Path]], list[str]]:
