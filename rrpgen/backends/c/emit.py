@@ -225,8 +225,7 @@ def emit(kernels: Kernels, text_hash: str) -> Sources:
     grouped = {group: [f for f in functions if groups[f.name] == group]
                for group in dict.fromkeys(groups[f.name] for f in functions)}
     name = kernels.name
-    fast = {group: (f"{name}_python{'_' * bool(group)}{group}.c", f"_{name}_fast{'_' * bool(group)}{group}")
-            for group in grouped}  # each group's fast path: (its file, its module in the extension)
+    fast = {group: _fast_path(name, group) for group in grouped}
     values = context(kernels, text_hash, literal) | {
         "functions": functions, "configuration": configuration.source("numpy") if kernels.floating else "",
         "fast_modules": [(fast[group][1], [f.name for f in members]) for group, members in grouped.items()]}
@@ -254,13 +253,25 @@ def emit(kernels: Kernels, text_hash: str) -> Sources:
             units.append(Unit(f"{name}_{group or 'dynamics'}{part}.c", source.render(alone), declarations,
                               simd.render(alone), GROUP_CEILINGS.get(group)))
     units.sort(key=lambda unit: -len(unit.text))  # the longest compile first
-    macros = "".join(f"#define {name.upper()}_{macro} {value}\n" for macro, value in
-                     (("N", kernels.n), ("NQ", kernels.floating and kernels.nq), ("NPARAMS", len(kernels.runtime_names))) if value)
-    for group, members in grouped.items():
-        declarations = "".join(f"{f.signature};\n" for f in members)
-        units.append(Unit(fast[group][0], files[fast[group][0]], f"#include <stddef.h>\n{macros}{declarations}"))
+    units += [Unit(fast[group][0], files[fast[group][0]], _fast_header(kernels, members)) for group, members in grouped.items()]
     cdef = "\n".join(f"{f.signature};\n{f.batch_signature};" for f in functions) + "\n"
     return Sources(name, files, cdef, tuple(units))
+
+
+def _fast_path(name: str, group: str) -> tuple[str, str]:
+    """The file and the module (in the extension) of option group ``group``'s fast path:
+    ``<name>_python.c`` and ``_<name>_fast`` for the default kernels, else ``<name>_python_<group>.c``
+    and ``_<name>_fast_<group>``."""
+    suffix = f"_{group}" if group else ""
+    return f"{name}_python{suffix}.c", f"_{name}_fast{suffix}"
+
+
+def _fast_header(kernels: Kernels, members: list[Function]) -> str:
+    """The ``<name>.h`` beside a group's fast path: the sizes it reads and its kernels' declarations
+    (nothing of other groups, so that its object is the same whichever groups a build has)."""
+    sizes = (("N", kernels.n), ("NQ", kernels.floating and kernels.nq), ("NPARAMS", len(kernels.runtime_names)))
+    macros = "".join(f"#define {kernels.name.upper()}_{macro} {value}\n" for macro, value in sizes if value)
+    return "#include <stddef.h>\n" + macros + "".join(f"{f.signature};\n" for f in members)
 
 
 def _parts(sizes: list[int], count: int) -> list[int]:
