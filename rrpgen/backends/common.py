@@ -213,10 +213,10 @@ def template_root() -> Path:
 @functools.cache
 def templates(folder: str) -> jinja2.Environment:
     """The templates of one back end (``templates/<folder>/``): strict about undefined names, no
-    escaping, block tags taking their own lines; one environment a process, so that each template
-    is compiled once."""
+    escaping, block tags taking their own lines, the filter ``strings``; one environment a process,
+    so that each template is compiled once."""
     source = template_root() / folder
-    return jinja2.Environment(
+    environment = jinja2.Environment(
         loader=jinja2.FunctionLoader(lambda name: (source / name).read_text(encoding="utf-8")),
         undefined=jinja2.StrictUndefined,
         keep_trailing_newline=True,
@@ -224,6 +224,8 @@ def templates(folder: str) -> jinja2.Environment:
         lstrip_blocks=True,
         autoescape=False,
     )
+    environment.filters["strings"] = strings
+    return environment
 
 
 def context(kernels: Kernels, text_hash: str, literal: Callable[[float], str]) -> dict:

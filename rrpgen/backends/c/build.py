@@ -41,8 +41,8 @@ SIMD_FLAGS = ("-DRRPGEN_SIMD", "-fopenmp-simd")
 
 WRAPPER_CEILING = 1
 """The highest optimisation level of cffi's wrapper, which only converts arguments: batch calls take
-the same time with it at -O0, -O1 or -O2 (within the machine's noise, docs/performance.md), and it
-compiles in two thirds of its -O2 time at -O1."""
+the same time with it at -O1 as at -O2 (within the machine's noise; at -O0 some are slower,
+docs/performance.md), and it compiles in two thirds of its -O2 time at -O1."""
 
 OPTIMIZATION_LEVELS = (0, 1, 2, 3)
 """The levels a build may compile at (``-O0`` .. ``-O3``)."""

@@ -18,7 +18,7 @@ import sympy
 from ...kernels.catalogue import KERNEL_SPECS
 from ...kernels.optimize import Kernel, Kernels
 from .. import configuration
-from ..common import context, strings, templates
+from ..common import context, templates
 from .printer import KernelPrinter, LanePrinter, literal
 
 
@@ -230,7 +230,6 @@ def emit(kernels: Kernels, text_hash: str) -> Sources:
         "functions": functions, "configuration": configuration.source("numpy") if kernels.floating else "",
         "fast_modules": [(fast[group][1], [f.name for f in members]) for group, members in grouped.items()]}
     environment = templates("c")
-    environment.filters["strings"] = strings
     header, source, simd, python = (environment.get_template(f"robot{suffix}.jinja")
                                     for suffix in (".h", ".c", "_simd.c", "_python.c"))
     files = {

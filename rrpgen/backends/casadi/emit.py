@@ -26,7 +26,7 @@ from sympy.printing.pycode import PythonCodePrinter
 
 from ...kernels.optimize import Kernel, Kernels
 from .. import configuration
-from ..common import PythonPrinting, context, exported, python_literal, strings, templates
+from ..common import PythonPrinting, context, exported, python_literal, templates
 
 CALLS = {"sin": "ca.sin", "cos": "ca.cos", "sign": "ca.sign", "Abs": "ca.fabs", "tan": "ca.tan", "exp": "ca.exp",
          "log": "ca.log"}
@@ -96,7 +96,6 @@ def emit(kernels: Kernels, text_hash: str) -> dict[str, str]:
         "configuration": configuration.source("casadi") if kernels.floating else "",
     }
     environment = templates("casadi")
-    environment.filters["strings"] = strings
     return {"__init__.py": environment.get_template("__init__.py.jinja").render(values)}
 
 

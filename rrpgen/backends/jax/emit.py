@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from ...kernels.optimize import Kernels
 from .. import arrays, configuration
-from ..common import context, exported, strings, templates
+from ..common import context, exported, templates
 
 
 def package_name(kernels: Kernels) -> str:
@@ -32,5 +32,4 @@ def emit(kernels: Kernels, text_hash: str) -> dict[str, str]:
         "configuration": configuration.source("jax") if kernels.floating else "",
     }
     environment = templates("jax")
-    environment.filters["strings"] = strings
     return {"__init__.py": environment.get_template("__init__.py.jinja").render(values)}

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from ...kernels.optimize import Kernels
 from .. import arrays, configuration
-from ..common import context, exported, strings, templates
+from ..common import context, exported, templates
 
 
 def package_name(kernels: Kernels) -> str:
@@ -34,5 +34,4 @@ def emit(kernels: Kernels, text_hash: str) -> dict[str, str]:
         "configuration": configuration.source("torch") if kernels.floating else "",
     }
     environment = templates("torch")
-    environment.filters["strings"] = strings
     return {"__init__.py": environment.get_template("__init__.py.jinja").render(values)}
