@@ -30,9 +30,10 @@ from . import (
     lagrange,
     newton_euler,
     regressor,
+    rnea_derivatives,
 )
 from .coupling import Coupling
-from .frames import floating_base, frames
+from .frames import bodies, floating_base, frames
 from .linalg import reversed_pays, solve_sparse, solve_spd
 from .tape import Tape
 from .types import Dynamics
@@ -88,11 +89,13 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     base = base_parameters.find(chain, tape, Y, names) if with_regressor else None
     floating = floating_base(chain, tape)
     pose = floating and (floating.rotation, floating.position)
+    candidates = []
     if with_derivatives:
-        dtau = derivatives.inverse_dynamics_derivatives(coordinates, tape, tau, pose)
-        derived_derivatives = (*dtau, *derivatives.forward_dynamics_derivatives(coordinates, tape, M, dtau, solution))
-    else:
-        derived_derivatives = None
+        candidates.append(derivatives.inverse_dynamics_derivatives(coordinates, tape, tau, pose))
+        if rnea_derivatives.applies(chain):
+            candidates.append(rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, bodies(chain, tape), floating))
+    derived_derivatives = [(*dtau, *derivatives.forward_dynamics_derivatives(coordinates, tape, M, dtau, solution))
+                           for dtau in derivatives.likely_cheapest(tape, candidates)] + [None, None]
     poses = kinematics.body_poses(chain, tape, kin, pose)
     tools = kinematics.tool_poses(chain, tape, poses)
     tool_pose = tuple(entry for tool in tools for entry in kinematics.flat(tool))
@@ -102,5 +105,5 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
         tool_pose, link_poses = (tuple(coupling.substitute(v)) for v in (tool_pose, link_poses))
         J = coupling.columns(coupling.substitute_rows(J))
     return Dynamics(chain, coordinates, method, tape, tau_in, M, C, g, friction, tau, bias, tuple(solution),
-                    kinetic, potential, Y, base, derived_derivatives, names, values, tool_pose,
-                    link_poses, J, kinematics.jacobian_dot_qd(coordinates, tape, J, poses[-1]))
+                    kinetic, potential, Y, base, derived_derivatives[0], names, values, tool_pose,
+                    link_poses, J, kinematics.jacobian_dot_qd(coordinates, tape, J, poses[-1]), derived_derivatives[1])

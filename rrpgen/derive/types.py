@@ -26,7 +26,9 @@ class Dynamics:
     ``kinetic``/``potential`` energies (the rotors' ½ Ia q̇² included), ``regressor`` Y (None
     unless asked for) with τ = Y π for the inertial parameters π named ``parameter_names`` with
     values ``parameter_values``, and ``base`` its base parameters (None without the regressor);
-    ``derivatives`` (None unless asked for) holds ∂τ/∂q, ∂τ/∂q̇, ∂q̈/∂q, ∂q̈/∂q̇ and M⁻¹.
+    ``derivatives`` (None unless asked for) holds ∂τ/∂q, ∂τ/∂q̇, ∂q̈/∂q, ∂q̈/∂q̇ and M⁻¹, and
+    ``alternative_derivatives`` the same by a second algorithm where it may take fewer operations
+    (the kernels keep whichever does).
     All are in the ``coordinates`` (the chain's joints but its mimic joints), expressions in their
     q, q̇, q̈, ``tau_in`` and temps.
     """
@@ -54,6 +56,7 @@ class Dynamics:
     link_poses: Vector
     jacobian: Rows
     jacobian_dot_qd: Vector
+    alternative_derivatives: tuple[Rows, Rows, Rows, Rows, Rows] | None = None
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ import math
 import re
 from collections import Counter
 from collections.abc import Callable
+import dataclasses
 from dataclasses import dataclass
 
 import sympy
@@ -109,8 +110,12 @@ def optimize(dynamics: Dynamics, shared: bool = True, terms: bool = False,
     present = {"": True, "terms": terms, "regressor": dynamics.regressor is not None, "derivatives": dynamics.derivatives is not None}
     specs = [spec for spec in KERNEL_SPECS if present[spec.group]]
     kernels = []
+    other = dynamics.alternative_derivatives and dataclasses.replace(dynamics, derivatives=dynamics.alternative_derivatives)
     for spec in specs:
-        kernels.append(_kernel(dynamics, spec, shared))
+        kernel = _kernel(dynamics, spec, shared)
+        if other and spec.group == "derivatives" and spec.select(other) != spec.select(dynamics):
+            kernel = min(kernel, _kernel(other, spec, shared), key=lambda k: k.ops)  # a tie keeps the first
+        kernels.append(kernel)
         if tick:
             tick(len(kernels), len(specs))
     kernels = tuple(kernels)

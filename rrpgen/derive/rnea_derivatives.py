@@ -1,0 +1,224 @@
+"""∂τ/∂q and ∂τ/∂q̇ of recursive Newton-Euler by the analytical algorithm of Carpentier and Mansard
+(RSS 2018; Pinocchio's ``computeRNEADerivatives``), on the tape, for a fixed-base tree without mimic
+joints.
+
+Every spatial quantity is in the base frame at its origin (Pinocchio's world frame), rows linear
+then angular: a body's motion subspace J_i, velocity v_i, acceleration a_i (the base accelerating at
+-gravity), inertia Y_i, momentum h_i = Y_i v_i and force f_i = Y_i a_i + v_i ×* h_i.  One pass base to
+tip gives each joint's columns ∂v/∂q_i = v_λ × J_i, ∂a/∂q_i = a_λ × J_i + v_λ × ∂v/∂q_i and
+∂a/∂q̇_i = v_i × J_i + ∂v/∂q_i; one pass tip to base sums each subtree's inertia Y, its matrix
+B = (v ×*) Y - Y (v ×) + (· ×* h) (Pinocchio's ``doYcrb``) and its force, and fills column i below
+joint i and row i across its subtree with products of 6-vectors.  B has no linear columns:
+B = [[0, -2[p]×], [0, S - [L]×]] for the momentum h = (p, L) and the symmetric
+S = [ω]× I - I [ω]× - [v]×[c]× - [c]×[v]× (c the first moment, I the inertia about the origin), so a
+subtree's B is three vectors and a symmetric matrix.  Per joint the work is a fixed number of
+6-vector products, where forward mode carries each direction through the whole subtree.
+"""
+
+from __future__ import annotations
+
+import sympy
+from sympy import ImmutableMatrix as Matrix
+
+from ..model import Chain
+from .frames import ZERO3, Base, Body, Frames, column, cross
+from .tape import Tape
+from .types import Rows
+
+Spatial = tuple[Matrix, Matrix]  # (linear, angular), each 3 x 1
+
+
+def applies(chain: Chain) -> bool:
+    """Whether the analytical algorithm covers ``chain``: no mimic joints."""
+    return not chain.coupled
+
+
+def inverse_dynamics_derivatives(chain: Chain, tape: Tape, kin: Frames, body: list[Body],
+                                 base: Base | None = None) -> tuple[Rows, Rows]:
+    """(∂τ/∂q, ∂τ/∂q̇) of ``chain`` (``applies``), nv x nv: the rigid-body terms of Carpentier and
+    Mansard's algorithm, plus viscous friction on ∂τ/∂q̇'s diagonal (Coulomb friction's sign(q̇)
+    counts as constant; armature does not depend on q or q̇).  A floating ``base`` is a joint of six
+    columns, its unit twists in its own frame (Pinocchio's free flyer), the world frame the base's
+    world; its own block of columns is read before the terms J ×* f that only its descendants'
+    rows take (Pinocchio's order)."""
+    offset = 6 if base else 0
+    nv = chain.n + offset
+    # units: the floating base (unit 0, six columns) and the joints (one column each), parents first
+    parent = ([-1] if base else []) + [p + offset // 6 if p >= 0 else (0 if base else -1) for p in chain.parent]
+    first = ([0] if base else []) + [offset + i for i in range(chain.n)]
+    zero: Spatial = (ZERO3, ZERO3)
+    gravity = chain.gravity if base else chain.base_gravity
+    velocity, acceleration = {-1: zero}, {-1: (column(tape, -gravity), ZERO3)}
+    poses: dict[int, tuple[Matrix, Matrix]] = {-1: (base.rotation, base.position) if base else (Matrix.eye(3), ZERO3)}
+    J, dJ, dv_dq, da_dq, da_dqd = [], [], [], [], []  # per unit, a list of columns
+    inertia, momentum, force, spin = [], [], [], []
+    rates, accelerations = [], []
+    if base:
+        rates.append([*base.linear, *base.angular])
+        accelerations.append([*base.linear_rate, *base.angular_rate])
+    rates += [[rate] for rate in chain.qd]
+    accelerations += [[rate] for rate in chain.qdd]
+    units = ([(None, base.body)] if base else []) + list(zip(chain.joints, body))
+    for u, (joint, mass) in enumerate(units):
+        i = u - offset // 6
+        if joint is None:
+            poses[u] = poses[-1]
+            rotation, origin = poses[u]
+            J.append([(rotation[:, k], ZERO3) for k in range(3)] + [(cross(tape, origin, rotation[:, k]), rotation[:, k])
+                                                                   for k in range(3)])
+        else:
+            R, p = at_zero(chain, tape, i) if not base and invariant(chain, i) else (kin.rotations[i], kin.origins[i])
+            Rp, pp = poses[parent[u]]
+            poses[u] = (R, p) if parent[u] < 0 else (column(tape, Rp * R), column(tape, pp + Rp * p))
+            rotation, origin = poses[u]
+            axis = column(tape, rotation * joint.axis)
+            J.append([(cross(tape, origin, axis), axis) if joint.revolute else (axis, ZERO3)])
+        v_parent, a_parent = velocity[parent[u]], acceleration[parent[u]]
+        v = add(tape, v_parent, *(scale(c, r) for c, r in zip(J[u], rates[u])))
+        dJ.append([motion_cross(tape, v, c) for c in J[u]])
+        velocity[u] = v
+        acceleration[u] = add(tape, a_parent, *(scale(c, a) for c, a in zip(J[u], accelerations[u])),
+                              *(scale(c, r) for c, r in zip(dJ[u], rates[u]) if joint is not None))  # the base's: v × v = 0
+        dv_dq.append([motion_cross(tape, v_parent, c) for c in J[u]])
+        da_dq.append([add(tape, motion_cross(tape, a_parent, c), motion_cross(tape, v_parent, d)) for c, d in zip(J[u], dv_dq[u])])
+        da_dqd.append([add(tape, c, d) for c, d in zip(dJ[u], dv_dq[u])])
+        inertia.append(world_inertia(tape, mass, rotation, origin))
+        momentum.append(apply_inertia(tape, inertia[u], v))
+        force.append(add(tape, apply_inertia(tape, inertia[u], acceleration[u]), force_cross(tape, v, momentum[u])))
+        spin.append(spin_matrix(tape, inertia[u], v))
+    zeros = [[sympy.S.Zero] * nv for _ in range(nv)]
+    dq, dqd = [row[:] for row in zeros], [row[:] for row in zeros]
+    dF_da, dYt_J, dF_dq, dF_dqd = {}, {}, {}, {}
+    below = {u: [w for w in range(u + 1, len(units)) if u in ancestors(parent, w)] for u in range(len(units))}
+    for u in reversed(range(len(units))):
+        Y, (linear, angular), S, f = inertia[u], momentum[u], spin[u], force[u]
+        B = (column(tape, -2 * linear), angular, S)
+        own = range(first[u], first[u] + len(J[u]))
+        for k, c in zip(own, range(len(J[u]))):
+            dF_da[k] = apply_inertia(tape, Y, J[u][c])
+            dYt_J[k] = transposed_spin(tape, B, J[u][c])
+            dF_dq[k] = add(tape, apply_spin(tape, B, dv_dq[u][c]), apply_inertia(tape, Y, da_dq[u][c]))
+            dF_dqd[k] = add(tape, apply_spin(tape, B, J[u][c]), apply_inertia(tape, Y, da_dqd[u][c]))
+        lower = [k for w in below[u] for k in range(first[w], first[w] + len(J[w]))]
+        for k, c in zip(own, range(len(J[u]))):
+            for r in lower:
+                dq[r][k] = tape.let(pair(dF_da[r], da_dq[u][c]) + dot(dYt_J[r], dv_dq[u][c][1]))
+                dqd[r][k] = tape.let(pair(dF_da[r], da_dqd[u][c]) + dot(dYt_J[r], J[u][c][1]))
+            for r in (*own, *lower):
+                dq[k][r] = tape.let(pair(J[u][c], dF_dq[r]))
+                dqd[k][r] = tape.let(pair(J[u][c], dF_dqd[r]))
+        for k, c in zip(own, range(len(J[u]))):
+            dF_dq[k] = add(tape, dF_dq[k], force_cross(tape, J[u][c], f))
+        if u >= offset // 6:
+            k = first[u]
+            dqd[k][k] = tape.let(dqd[k][k] + chain.joints[u - offset // 6].viscous)
+        if parent[u] >= 0:
+            w = parent[u]
+            inertia[w] = tuple(column(tape, a + b) if isinstance(a, Matrix) else tape.let(a + b)
+                               for a, b in zip(inertia[w], Y))
+            momentum[w] = add(tape, momentum[w], momentum[u])
+            spin[w] = column(tape, spin[w] + S)
+            force[w] = add(tape, force[w], f)
+    return tuple(map(tuple, dq)), tuple(map(tuple, dqd))
+
+
+def ancestors(parent: list[int], unit: int) -> set[int]:
+    """The units that ``unit`` hangs from, down to the base."""
+    found = set()
+    while parent[unit] >= 0:
+        unit = parent[unit]
+        found.add(unit)
+    return found
+
+
+def invariant(chain: Chain, i: int) -> bool:
+    """Whether τ and its derivatives do not depend on q_i: joint ``i`` hangs from the base and moves
+    everything it carries along a symmetry of uniform gravity (a translation, or a rotation about an
+    axis along gravity or without gravity)."""
+    joint = chain.joints[i]
+    if chain.parent[i] >= 0:
+        return False
+    return not joint.revolute or all(entry.is_zero for entry in (joint.rotation * joint.axis).cross(chain.base_gravity))
+
+
+def at_zero(chain: Chain, tape: Tape, i: int) -> tuple[Matrix, Matrix]:
+    """The pose of body ``i`` in its parent's frame at q_i = 0, recorded on the tape."""
+    rotation, origin = (part.xreplace({chain.q[i]: 0}) for part in chain.motion(i))
+    return column(tape, rotation), column(tape, origin)
+
+
+def world_inertia(tape: Tape, body: Body, rotation: Matrix, origin: Matrix) -> tuple:
+    """(m, c, I) of ``body`` in the base frame: mass, first moment m x_com and inertia about the
+    base origin, for a body frame at ``origin`` with ``rotation``."""
+    moment = column(tape, rotation * body.moment)
+    half = column(tape, rotation * body.inertia)
+    m, p = body.mass, origin
+    shift = (p.T * p)[0] * m + 2 * (p.T * moment)[0]
+    upper = {(r, k): tape.let(dot(half[r, :].T, rotation[k, :].T) + (shift if r == k else 0) - m * p[r] * p[k]
+                              - p[r] * moment[k] - moment[r] * p[k]) for r in range(3) for k in range(r, 3)}
+    inertia = Matrix(3, 3, [upper[min(r, k), max(r, k)] for r in range(3) for k in range(3)])
+    return tape.let(m), column(tape, m * p + moment), inertia
+
+
+def apply_inertia(tape: Tape, inertia: tuple, motion: Spatial) -> Spatial:
+    """Y m: the momentum (force) of a body of ``inertia`` (m, c, I) moving at ``motion``."""
+    m, c, I = inertia
+    u, w = motion
+    return column(tape, m * u - cross(tape, c, w)), column(tape, I * w + cross(tape, c, u))
+
+
+def spin_matrix(tape: Tape, inertia: tuple, motion: Spatial) -> Matrix:
+    """S = [ω]× I - I [ω]× - [v]×[c]× - [c]×[v]× (symmetric) for ``motion`` (v, ω)."""
+    _, c, I = inertia
+    v, w = motion
+    K = Matrix(3, 3, [tape.let(w[(r + 1) % 3] * I[(r + 2) % 3, k] - w[(r + 2) % 3] * I[(r + 1) % 3, k])
+                      for r in range(3) for k in range(3)])  # [ω]× I
+    vc = tape.let(2 * (v.T * c)[0])
+    return column(tape, K + K.T + vc * Matrix.eye(3) - c * v.T - v * c.T)
+
+
+def apply_spin(tape: Tape, B: tuple, motion: Spatial) -> Spatial:
+    """B m for B = (-2p, L, S) and m = (u, η): (-2p × η, S η + η × L)."""
+    minus_2p, L, S = B
+    _, w = motion
+    return cross(tape, minus_2p, w), column(tape, S * w + cross(tape, w, L))
+
+
+def transposed_spin(tape: Tape, B: tuple, motion: Spatial) -> Matrix:
+    """The angular part of Bᵀ m (its linear part is 0): 2p × u + S η + L × η."""
+    minus_2p, L, S = B
+    u, w = motion
+    return column(tape, S * w + cross(tape, L, w) - cross(tape, minus_2p, u))
+
+
+def motion_cross(tape: Tape, a: Spatial, b: Spatial) -> Spatial:
+    """a × b of motions (v, ω): (ω_a × v_b + v_a × ω_b, ω_a × ω_b)."""
+    return column(tape, cross(tape, a[1], b[0]) + cross(tape, a[0], b[1])), cross(tape, a[1], b[1])
+
+
+def force_cross(tape: Tape, motion: Spatial, force: Spatial) -> Spatial:
+    """motion ×* force: (ω × f, ω × n + v × f)."""
+    v, w = motion
+    f, n = force
+    return cross(tape, w, f), column(tape, cross(tape, w, n) + cross(tape, v, f))
+
+
+def add(tape: Tape, *terms: Spatial) -> Spatial:
+    """The sum of spatial vectors, entry by entry."""
+    return (column(tape, sum((t[0] for t in terms[1:]), terms[0][0])),
+            column(tape, sum((t[1] for t in terms[1:]), terms[0][1])))
+
+
+def scale(vector: Spatial, factor: sympy.Expr) -> Spatial:
+    """``vector`` times ``factor`` (unrecorded: ``add`` records the sums it goes into)."""
+    return vector[0] * factor, vector[1] * factor
+
+
+def pair(motion: Spatial, force: Spatial) -> sympy.Expr:
+    """The power of ``force`` on ``motion``: v · f + ω · n."""
+    return dot(motion[0], force[0]) + dot(motion[1], force[1])
+
+
+def dot(a: Matrix, b: Matrix) -> sympy.Expr:
+    """a · b of 3-vectors."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
