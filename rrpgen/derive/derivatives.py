@@ -3,9 +3,9 @@
 - ∂τ/∂q and ∂τ/∂q̇ of inverse dynamics (∂τ/∂q̈ is M): each column is the forward-mode derivative
   of τ along one joint coordinate or rate (on a floating base, along one of the base's six
   tangent directions, as Pinocchio's: the pose moved by a unit twist in its own frame).  Coulomb
-  friction's sign(q̇) counts as constant.  On a fixed-base tree without mimic joints, Carpentier and
-  Mansard's analytical algorithm (``rnea_derivatives``) gives them too, with fewer operations on
-  most arms of six joints or more; ``likely_cheapest`` keeps what may be the cheaper.
+  friction's sign(q̇) counts as constant.  Carpentier and Mansard's analytical algorithm
+  (``rnea_derivatives``) gives them too, with fewer operations on most arms of general geometry
+  with six joints or more; ``likely_cheapest`` says which may be the cheaper.
 - ∂q̈/∂q, ∂q̈/∂q̇ of forward dynamics and ∂q̈/∂τ = M⁻¹, as Pinocchio's ABA derivatives (Carpentier
   and Mansard, RSS 2018) give them: differentiating M(q) q̈ + b(q, q̇) = τ at the solution
   q̈ = FD(q, q̇, τ) gives ∂q̈/∂x = -M⁻¹ ∂τ/∂x |_{q̈ = FD}, solved with the LDLᵀ factors of forward
@@ -46,16 +46,16 @@ other is dropped unoptimized: within it, the optimizer's counts decide (measured
 random arms: the tape's count is 4-8 % above the optimized one and picked wrong only within 2 %)."""
 
 
-def likely_cheapest(tape: Tape, candidates: list[tuple[Rows, Rows]]) -> list[tuple[Rows, Rows]]:
-    """``candidates`` (the same derivatives, as (∂τ/∂q, ∂τ/∂q̇)) that may take the fewest operations,
-    the likeliest first: those whose tape count is within ``MARGIN`` of the least."""
+def likely_cheapest(tape: Tape, candidates: list[tuple[Rows, Rows]]) -> list[int]:
+    """The indices of ``candidates`` (the same derivatives, as (∂τ/∂q, ∂τ/∂q̇)) that may take the
+    fewest operations, the likeliest first: those whose tape count is within ``MARGIN`` of the least."""
     def cost(candidate: tuple[Rows, Rows]) -> int:
         entries = [entry for matrix in candidate for row in matrix for entry in row]
         return sum(count_ops(tape.definitions[s]) for s in tape.dependencies(entries)) + sum(map(count_ops, entries))
 
     costs = [cost(candidate) for candidate in candidates]
     order = sorted(range(len(candidates)), key=costs.__getitem__)
-    return [candidates[k] for k in order if costs[k] <= (1 + MARGIN) * costs[order[0]]]
+    return [k for k in order if costs[k] <= (1 + MARGIN) * costs[order[0]]]
 
 
 def mass_matrix_inverse(tape: Tape, M: Rows, parents: tuple[int, ...] = ()) -> Rows:

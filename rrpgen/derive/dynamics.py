@@ -39,13 +39,17 @@ from .tape import Tape
 from .types import Dynamics
 
 METHODS = ("newton_euler", "lagrange")
+DERIVATIVE_ALGORITHMS = ("forward", "analytic")
+"""∂τ/∂q and ∂τ/∂q̇ by forward mode on the tape (``derivatives``) and by Carpentier and Mansard's
+analytical algorithm (``rnea_derivatives``)."""
 
 
 def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = False,
-           with_derivatives: bool = False) -> Dynamics:
+           with_derivatives: bool = False, derivative_algorithms: tuple[str, ...] = DERIVATIVE_ALGORITHMS) -> Dynamics:
     """Derive every dynamics quantity of ``chain`` with ``method`` (one of ``METHODS``); the
     regressor only ``with_regressor`` and the derivatives only ``with_derivatives`` (they cost
-    build time that most users do not need)."""
+    build time that most users do not need), by those of ``derivative_algorithms`` that may take
+    the fewest operations (``derivatives.likely_cheapest``)."""
 
     derivations = {"newton_euler": newton_euler.derive, "lagrange": lagrange.derive}
     if method not in derivations:
@@ -89,13 +93,10 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     base = base_parameters.find(chain, tape, Y, names) if with_regressor else None
     floating = floating_base(chain, tape)
     pose = floating and (floating.rotation, floating.position)
-    candidates = []
-    if with_derivatives:
-        candidates.append(derivatives.inverse_dynamics_derivatives(coordinates, tape, tau, pose))
-        if rnea_derivatives.applies(chain):
-            candidates.append(rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, bodies(chain, tape), floating))
-    derived_derivatives = [(*dtau, *derivatives.forward_dynamics_derivatives(coordinates, tape, M, dtau, solution))
-                           for dtau in derivatives.likely_cheapest(tape, candidates)] + [None, None]
+    forward = None
+    if with_derivatives and "forward" in derivative_algorithms:
+        forward = derivatives.inverse_dynamics_derivatives(coordinates, tape, tau, pose)
+        forward = (*forward, *derivatives.forward_dynamics_derivatives(coordinates, tape, M, forward, solution))
     poses = kinematics.body_poses(chain, tape, kin, pose)
     tools = kinematics.tool_poses(chain, tape, poses)
     tool_pose = tuple(entry for tool in tools for entry in kinematics.flat(tool))
@@ -104,6 +105,16 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     if coupling:
         tool_pose, link_poses = (tuple(coupling.substitute(v)) for v in (tool_pose, link_poses))
         J = coupling.columns(coupling.substitute_rows(J))
+    jacobian_dot_qd = kinematics.jacobian_dot_qd(coordinates, tape, J, poses[-1])
+    sets = [forward] if forward else []
+    if with_derivatives and "analytic" in derivative_algorithms:  # recorded last: the rest is on the tape as without it
+        analytic = rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, bodies(chain, tape), floating)
+        if coupling:  # in joint space: Gᵀ D G at q_joints = G q + offsets
+            analytic = tuple(coupling.both(coupling.substitute_rows(D)) for D in analytic)
+        kept = derivatives.likely_cheapest(tape, [s[:2] for s in sets] + [analytic])
+        sets = [sets[k] if k < len(sets) else (*analytic, *derivatives.forward_dynamics_derivatives(
+            coordinates, tape, M, analytic, solution)) for k in kept]
+    sets += [None, None]
     return Dynamics(chain, coordinates, method, tape, tau_in, M, C, g, friction, tau, bias, tuple(solution),
-                    kinetic, potential, Y, base, derived_derivatives[0], names, values, tool_pose,
-                    link_poses, J, kinematics.jacobian_dot_qd(coordinates, tape, J, poses[-1]), derived_derivatives[1])
+                    kinetic, potential, Y, base, sets[0], names, values, tool_pose,
+                    link_poses, J, jacobian_dot_qd, sets[1])

@@ -1,6 +1,6 @@
 """∂τ/∂q and ∂τ/∂q̇ of recursive Newton-Euler by the analytical algorithm of Carpentier and Mansard
-(RSS 2018; Pinocchio's ``computeRNEADerivatives``), on the tape, for a fixed-base tree without mimic
-joints.
+(RSS 2018; Pinocchio's ``computeRNEADerivatives``), on the tape, for a tree on a fixed or a floating
+base, in joint space (``dynamics`` carries mimic joints into the coordinates as it does C).
 
 Every spatial quantity is in the base frame at its origin (Pinocchio's world frame), rows linear
 then angular: a body's motion subspace J_i, velocity v_i, acceleration a_i (the base accelerating at
@@ -28,14 +28,10 @@ from .types import Rows
 Spatial = tuple[Matrix, Matrix]  # (linear, angular), each 3 x 1
 
 
-def applies(chain: Chain) -> bool:
-    """Whether the analytical algorithm covers ``chain``: no mimic joints."""
-    return not chain.coupled
-
-
 def inverse_dynamics_derivatives(chain: Chain, tape: Tape, kin: Frames, body: list[Body],
                                  base: Base | None = None) -> tuple[Rows, Rows]:
-    """(∂τ/∂q, ∂τ/∂q̇) of ``chain`` (``applies``), nv x nv: the rigid-body terms of Carpentier and
+    """(∂τ/∂q, ∂τ/∂q̇) of ``chain`` in joint space (every joint its own variable, mimic joints too),
+    nv x nv: the rigid-body terms of Carpentier and
     Mansard's algorithm, plus viscous friction on ∂τ/∂q̇'s diagonal (Coulomb friction's sign(q̇)
     counts as constant; armature does not depend on q or q̇).  A floating ``base`` is a joint of six
     columns, its unit twists in its own frame (Pinocchio's free flyer), the world frame the base's
@@ -75,11 +71,11 @@ def inverse_dynamics_derivatives(chain: Chain, tape: Tape, kin: Frames, body: li
             J.append([(cross(tape, origin, axis), axis) if joint.revolute else (axis, ZERO3)])
         v_parent, a_parent = velocity[parent[u]], acceleration[parent[u]]
         v = add(tape, v_parent, *(scale(c, r) for c, r in zip(J[u], rates[u])))
-        dJ.append([motion_cross(tape, v, c) for c in J[u]])
+        dv_dq.append([motion_cross(tape, v_parent, c) for c in J[u]])
+        dJ.append([motion_cross(tape, v, c) for c in J[u]] if joint is None else dv_dq[u])  # v × J = v_λ × J: J × J = 0
         velocity[u] = v
         acceleration[u] = add(tape, a_parent, *(scale(c, a) for c, a in zip(J[u], accelerations[u])),
                               *(scale(c, r) for c, r in zip(dJ[u], rates[u]) if joint is not None))  # the base's: v × v = 0
-        dv_dq.append([motion_cross(tape, v_parent, c) for c in J[u]])
         da_dq.append([add(tape, motion_cross(tape, a_parent, c), motion_cross(tape, v_parent, d)) for c, d in zip(J[u], dv_dq[u])])
         da_dqd.append([add(tape, c, d) for c, d in zip(dJ[u], dv_dq[u])])
         inertia.append(world_inertia(tape, mass, rotation, origin))

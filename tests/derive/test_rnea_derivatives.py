@@ -2,7 +2,7 @@
 evaluated on the tape whichever algorithm the kernels keep: against Pinocchio's
 computeRNEADerivatives on random arms of both conventions (revolute and prismatic joints, tilted
 and vertical gravity, viscous friction) and random trees read from URDF, on a fixed and a floating
-base; the symmetry that drops
+base, with mimic joints; the symmetry that drops
 a base joint's coordinate; and the choice between the two algorithms, which never costs an
 operation."""
 
@@ -13,7 +13,7 @@ import pinocchio as pin
 import pytest
 from support import random_arm, relative_error, with_joint_terms
 
-from rrpgen.derive import derivatives, rnea_derivatives
+from rrpgen.derive import rnea_derivatives
 from rrpgen.derive.dynamics import derive
 from rrpgen.derive.frames import bodies, floating_base, frames
 from rrpgen.derive.tape import Tape
@@ -107,27 +107,37 @@ def test_prismatic_base_joints_drop_their_coordinate():
     assert all(row[0] == 0 for row in dq)
 
 
-def test_mimic_joints_keep_forward_mode():
-    assert not rnea_derivatives.applies(parse_urdf(random_tree_urdf(6, 5, mimic=1), "tree.urdf").chain)
-    assert rnea_derivatives.applies(parse_urdf(random_tree_urdf(6, 5, heavy_base=True), "tree.urdf", floating_base=True).chain)
+def test_mimic_joints_agree_with_pinocchio():
+    """Mimic joints: Gᵀ (∂τ/∂q_joints) G at q_joints = G q + offsets, from Pinocchio's RNEA
+    derivatives of the uncoupled model (the build's dynamics, the analytical algorithm alone)."""
+    text = random_tree_urdf(8, 6, mimic=2)
+    oracle = PinocchioUrdf(text)
+    chain = parse_urdf(text, "tree.urdf").chain.numeric()
+    dynamics = derive(chain, with_derivatives=True, derivative_algorithms=("analytic",))
+    G, model, data = oracle.coupling, oracle.model, oracle.data
+    rng = np.random.default_rng(8)
+    for q, qd, qdd in rng.uniform(-1.5, 1.5, (3, 3, chain.coordinates.n)):
+        dq, dv, _ = pin.computeRNEADerivatives(model, data, oracle.configuration(q), G @ qd, G @ qdd)
+        tau_q, tau_qd = evaluate(chain, dynamics.tape, dynamics.derivatives[:2], q, qd, qdd)
+        assert relative_error(tau_q, G.T @ dq @ G) < 1e-12
+        assert relative_error(tau_qd, G.T @ (dv + np.diag(model.damping)) @ G) < 1e-12
 
 
-@pytest.mark.parametrize("text", [
-    random_arm(59, 7, "modified", "RRRRRRR", tilt=False),  # the analytical algorithm wins
-    random_arm(60, 3, "standard"),  # forward mode wins
-    random_arm(61, 6, "standard", "RRRRRR", tilt=False),
-], ids=["seven", "three", "six"])
-def test_the_kernels_keep_the_cheaper_algorithm(text, monkeypatch):
-    """Every derivative kernel takes at most the operations of forward mode alone and of the
-    analytical algorithm alone."""
-    chain = as_robot(parse_spec(text)).numeric(())
+@pytest.mark.parametrize("robot, fewer", [
+    (parse_spec(random_arm(62, 7, "standard", "RRRRRRR", tilt=False)), (True, True)),  # the analytical algorithm wins
+    (parse_spec(random_arm(67, 3, "standard")), (False, False)),  # forward mode wins
+    (parse_spec(random_arm(75, 5, "standard")), (True, False)),  # both kept: ∂τ analytical, ∂q̈ by forward mode
+], ids=["seven", "three", "mixed"])
+def test_no_derivative_kernel_takes_more_than_forward_mode(robot, fewer):
+    """A build records forward mode as it would alone and keeps the analytical algorithm, a kernel
+    at a time, only where that takes fewer operations; the other kernels are as without it."""
+    chain = as_robot(robot).numeric(())
     ops = {}
-    for label, pick in (("either", None), ("forward", 0), ("analytic", -1)):
-        with monkeypatch.context() as patch:
-            if pick is not None:
-                patch.setattr(derivatives, "likely_cheapest", lambda _, candidates, pick=pick: [candidates[pick]])
-            kernels = optimize(derive(chain, with_derivatives=True))
-        ops[label] = {k.name: k.ops for k in kernels.kernels if k.name.endswith("derivatives")}
-    assert ops["forward"] != ops["analytic"]
-    for name, count in ops["either"].items():
-        assert count == min(ops["forward"][name], ops["analytic"][name])
+    for algorithms in (("forward", "analytic"), ("forward",)):
+        kernels = optimize(derive(chain, with_derivatives=True, derivative_algorithms=algorithms))
+        ops[algorithms] = {k.name: k.ops for k in kernels.kernels}
+    both, forward = ops["forward", "analytic"], ops["forward",]
+    assert all(both[name] == forward[name] for name in forward if not name.endswith("_derivatives"))
+    names = ("inverse_dynamics_derivatives", "forward_dynamics_derivatives")
+    assert all(both[name] <= forward[name] for name in names)
+    assert tuple(both[name] < forward[name] for name in names) == fewer
