@@ -31,17 +31,16 @@ Spatial = tuple[Matrix, Matrix]  # (linear, angular), each 3 x 1
 def inverse_dynamics_derivatives(chain: Chain, tape: Tape, kin: Frames, body: list[Body],
                                  base: Base | None = None) -> tuple[Rows, Rows]:
     """(∂τ/∂q, ∂τ/∂q̇) of ``chain`` in joint space (every joint its own variable, mimic joints too),
-    nv x nv: the rigid-body terms of Carpentier and
-    Mansard's algorithm, plus viscous friction on ∂τ/∂q̇'s diagonal (Coulomb friction's sign(q̇)
-    counts as constant; armature does not depend on q or q̇).  A floating ``base`` is a joint of six
-    columns, its unit twists in its own frame (Pinocchio's free flyer), the world frame the base's
-    world; its own block of columns is read before the terms J ×* f that only its descendants'
-    rows take (Pinocchio's order)."""
-    offset = 6 if base else 0
-    nv = chain.n + offset
+    nv x nv: the rigid-body terms of Carpentier and Mansard's algorithm, plus viscous friction on
+    ∂τ/∂q̇'s diagonal (Coulomb friction's sign(q̇) counts as constant; armature does not depend on
+    q or q̇).  A floating ``base`` is a joint of six columns, its unit twists in its own frame
+    (Pinocchio's free flyer), the world frame the base's world; its own block of columns is read
+    before the terms J ×* f that only its descendants' rows take (Pinocchio's order)."""
     # units: the floating base (unit 0, six columns) and the joints (one column each), parents first
-    parent = ([-1] if base else []) + [p + offset // 6 if p >= 0 else (0 if base else -1) for p in chain.parent]
-    first = ([0] if base else []) + [offset + i for i in range(chain.n)]
+    shift, offset = (1, 6) if base else (0, 0)
+    nv = chain.n + offset
+    parent = [-1] * shift + [p + shift if p >= 0 else shift - 1 for p in chain.parent]
+    first = [0] * shift + [offset + i for i in range(chain.n)]
     zero: Spatial = (ZERO3, ZERO3)
     gravity = chain.gravity if base else chain.base_gravity
     velocity, acceleration = {-1: zero}, {-1: (column(tape, -gravity), ZERO3)}
@@ -56,7 +55,7 @@ def inverse_dynamics_derivatives(chain: Chain, tape: Tape, kin: Frames, body: li
     accelerations += [[rate] for rate in chain.qdd]
     units = ([(None, base.body)] if base else []) + list(zip(chain.joints, body))
     for u, (joint, mass) in enumerate(units):
-        i = u - offset // 6
+        i = u - shift
         if joint is None:
             poses[u] = poses[-1]
             rotation, origin = poses[u]
@@ -90,24 +89,24 @@ def inverse_dynamics_derivatives(chain: Chain, tape: Tape, kin: Frames, body: li
         Y, (linear, angular), S, f = inertia[u], momentum[u], spin[u], force[u]
         B = (column(tape, -2 * linear), angular, S)
         own = range(first[u], first[u] + len(J[u]))
-        for k, c in zip(own, range(len(J[u]))):
+        for c, k in enumerate(own):
             dF_da[k] = apply_inertia(tape, Y, J[u][c])
             dYt_J[k] = transposed_spin(tape, B, J[u][c])
             dF_dq[k] = add(tape, apply_spin(tape, B, dv_dq[u][c]), apply_inertia(tape, Y, da_dq[u][c]))
             dF_dqd[k] = add(tape, apply_spin(tape, B, J[u][c]), apply_inertia(tape, Y, da_dqd[u][c]))
         lower = [k for w in below[u] for k in range(first[w], first[w] + len(J[w]))]
-        for k, c in zip(own, range(len(J[u]))):
+        for c, k in enumerate(own):
             for r in lower:
                 dq[r][k] = tape.let(pair(dF_da[r], da_dq[u][c]) + dot(dYt_J[r], dv_dq[u][c][1]))
                 dqd[r][k] = tape.let(pair(dF_da[r], da_dqd[u][c]) + dot(dYt_J[r], J[u][c][1]))
             for r in (*own, *lower):
                 dq[k][r] = tape.let(pair(J[u][c], dF_dq[r]))
                 dqd[k][r] = tape.let(pair(J[u][c], dF_dqd[r]))
-        for k, c in zip(own, range(len(J[u]))):
+        for c, k in enumerate(own):  # what only the rows of the joints it carries read
             dF_dq[k] = add(tape, dF_dq[k], force_cross(tape, J[u][c], f))
-        if u >= offset // 6:
+        if u >= shift:
             k = first[u]
-            dqd[k][k] = tape.let(dqd[k][k] + chain.joints[u - offset // 6].viscous)
+            dqd[k][k] = tape.let(dqd[k][k] + chain.joints[u - shift].viscous)
         if parent[u] >= 0:
             w = parent[u]
             inertia[w] = tuple(column(tape, a + b) if isinstance(a, Matrix) else tape.let(a + b)
