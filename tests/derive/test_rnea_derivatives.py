@@ -141,3 +141,17 @@ def test_no_derivative_kernel_takes_more_than_forward_mode(robot, fewer):
     names = ("inverse_dynamics_derivatives", "forward_dynamics_derivatives")
     assert all(both[name] <= forward[name] for name in names)
     assert tuple(both[name] < forward[name] for name in names) == fewer
+
+
+def test_the_lagrange_method_gets_the_same_derivatives():
+    """The derivatives do not depend on the method that derived τ: Lagrange-Euler's build takes
+    them from forward mode on its own τ or from the analytical algorithm, the same numbers."""
+    chain = as_robot(parse_spec(random_arm(63, 4, "modified"))).numeric(())
+    values = np.random.default_rng(63).uniform(-1.5, 1.5, (3, chain.n))
+    results = []
+    for method in ("newton_euler", "lagrange"):
+        for algorithms in (("forward",), ("analytic",)):
+            dynamics = derive(chain, method, with_derivatives=True, derivative_algorithms=algorithms)
+            results.append(evaluate(chain, dynamics.tape, dynamics.derivatives[:2], *values))
+    for result in results[1:]:
+        assert relative_error(result, results[0]) < 1e-12
