@@ -123,6 +123,7 @@ def test_mimic_joints_agree_with_pinocchio():
         assert relative_error(tau_qd, G.T @ (dv + np.diag(model.damping)) @ G) < 1e-12
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("robot, fewer", [
     (parse_spec(random_arm(62, 7, "standard", "RRRRRRR", tilt=False)), (True, True)),  # the analytical algorithm wins
     (parse_spec(random_arm(67, 3, "standard")), (False, False)),  # forward mode wins
