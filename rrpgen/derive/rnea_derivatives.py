@@ -54,7 +54,7 @@ def inverse_dynamics_derivatives(chain: Chain, tape: Tape, kin: Frames, body: li
     rates += [[rate] for rate in chain.qd]
     accelerations += [[rate] for rate in chain.qdd]
     units = ([(None, base.body)] if base else []) + list(zip(chain.joints, body))
-    for u, (joint, mass) in enumerate(units):
+    for u, (joint, inertial) in enumerate(units):
         i = u - shift
         if joint is None:
             poses[u] = poses[-1]
@@ -77,7 +77,7 @@ def inverse_dynamics_derivatives(chain: Chain, tape: Tape, kin: Frames, body: li
                               *(scale(c, r) for c, r in zip(dJ[u], rates[u]) if joint is not None))  # the base's: v × v = 0
         da_dq.append([add(tape, motion_cross(tape, a_parent, c), motion_cross(tape, v_parent, d)) for c, d in zip(J[u], dv_dq[u])])
         da_dqd.append([add(tape, c, d) for c, d in zip(dJ[u], dv_dq[u])])
-        inertia.append(world_inertia(tape, mass, rotation, origin))
+        inertia.append(world_inertia(tape, inertial, rotation, origin))
         momentum.append(apply_inertia(tape, inertia[u], v))
         force.append(add(tape, apply_inertia(tape, inertia[u], acceleration[u]), force_cross(tape, v, momentum[u])))
         spin.append(spin_matrix(tape, inertia[u], v))
