@@ -4,7 +4,9 @@
  * generated: do not edit.
  *
  * Compile it with rrp.c, both with -DRRPGEN_SIMD -fopenmp-simd (or -fopenmp) and the target's vector
- * instruction set (e.g. -march=native): the Python extension is built so.  Each *_batch function
+ * instruction set (e.g. -march=native), with gcc also --param=loop-max-datarefs-for-datadeps=10000
+ * (a section of a long kernel has more memory references than gcc's default bound lets it vectorize):
+ * the Python extension is built so.  Each *_batch function
  * then evaluates its states RRPGEN_W at a time (RRPGEN_W / 2 for a kernel whose buffers would take
  * more than RRPGEN_SIMD_STACK bytes of stack; a kernel too big even so keeps its buffers in
  * thread-local storage, up to RRPGEN_SIMD_THREAD bytes, or else the scalar loop), one

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import ctypes
 import inspect
+import os
 import platform
 import re
 import shutil
@@ -274,6 +275,15 @@ def compiler_takes(flags: list[str]) -> bool:
     return probe.returncode == 0
 
 
+def lane_loops(simd: Path, report: str) -> tuple[list[int], list[int]]:
+    """The lines of ``simd``'s lane loops (``#pragma omp simd``), and those of them that gcc's
+    ``-fopt-info-vec`` ``report`` does not say it vectorized."""
+    pragmas = [k + 1 for k, line in enumerate(simd.read_text().splitlines()) if line.strip() == "#pragma omp simd"]
+    vectorized = [int(m.group(1)) for m in re.finditer(rf"{re.escape(simd.name)}:(\d+):\d+: optimized: loop vectorized",
+                                                       report)]
+    return pragmas, [line for line in pragmas if not any(line < found <= line + 3 for found in vectorized)]
+
+
 @pytest.fixture(scope="module")
 def panda_sources(tmp_path_factory) -> Path:
     folder = tmp_path_factory.mktemp("panda_c")
@@ -312,10 +322,7 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
     built = with_batches(library, [], report=True)
     report = [line for line in built.stderr.splitlines() if "optimized:" not in line]
     assert built.returncode == 0 and not report, built.stderr[-3000:]
-    pragmas = [k + 1 for k, line in enumerate(simd.read_text().splitlines()) if line.strip() == "#pragma omp simd"]
-    vectorized = [int(m.group(1)) for m in re.finditer(r"panda_simd\.c:(\d+):\d+: optimized: loop vectorized",
-                                                       built.stderr)]
-    missed = [line for line in pragmas if not any(line < report <= line + 3 for report in vectorized)]
+    pragmas, missed = lane_loops(simd, built.stderr)
     assert len(pragmas) == len(kernels(modules["panda"])) and not missed, f"lane loops not vectorized at lines {missed}"
     halved, threaded, plain = (tmp_path / f"libpanda_{label}.so" for label in ("halved", "threaded", "scalar"))
     for path, options in ((halved, ["-DRRPGEN_W=16", "-DRRPGEN_SIMD_STACK=20000"]), (threaded, ["-DRRPGEN_SIMD_STACK=0"]),
@@ -356,6 +363,32 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
                     np.testing.assert_array_equal(batch[row], single[row], err_msg=f"{label} {name} state {row}")
             error = errors(module, name, data, batch, single)
             assert error[np.isfinite(error)].max() < TOLERANCE, f"{label} {name}: {error.max():.2e}"
+
+
+@pytest.mark.skipif(GCC is None, reason="gcc is not installed")
+def test_the_build_vectorizes_lane_loops_of_more_than_a_thousand_references(tmp_path):
+    """A section of a long kernel's SIMD block (here a 12-joint arm's C, in sections) reads and
+    writes more slots than gcc's default bound on a loop it vectorizes (1,000 references); with the
+    flags a build compiles with, every lane loop is vectorized all the same."""
+    from rrpgen.backends.c.build import VECTORIZER_FLAGS, compile_flags
+
+    if not compiler_takes(list(VECTORIZER_FLAGS)):
+        pytest.skip(f"gcc does not take {VECTORIZER_FLAGS}")
+    path = tmp_path / "arm12.yaml"
+    path.write_text(random_arm(3, 12, "standard"))
+    _, sources = generate(load_robot(path))
+    for filename, text in sources.files.items():
+        (tmp_path / filename).write_text(text)
+    simd = next(tmp_path / filename for filename in sources.files if filename.endswith("_simd.c"))
+    loops = re.findall(r"#pragma omp simd\n(.*?)\n    \}\n", simd.read_text(), re.S)
+    assert max(body.count("[l]") for body in loops) > 1000
+    flags = compile_flags(2, False)
+    assert set(VECTORIZER_FLAGS) <= set(flags)
+    built = subprocess.run([GCC, *flags, "-fopt-info-vec-optimized", "-c", "-o", os.devnull, simd.name],
+                           capture_output=True, text=True, cwd=tmp_path)
+    assert built.returncode == 0, built.stderr[-3000:]
+    pragmas, missed = lane_loops(simd, built.stderr)
+    assert pragmas and not missed, f"lane loops not vectorized at lines {missed}"
 
 
 # ---------------------------------------------------------------------------------------------

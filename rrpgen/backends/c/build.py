@@ -39,6 +39,12 @@ SIMD_FLAGS = ("-DRRPGEN_SIMD", "-fopenmp-simd")
 """Flags that turn on the SIMD batch of the generated C (see ``templates/c/simd.c.jinja``): each
 ``*_batch`` function evaluates its states several at a time in vector lanes."""
 
+VECTORIZER_FLAGS = ("--param=loop-max-datarefs-for-datadeps=10000",)
+"""gcc's bound on the memory references of a loop it vectorizes, raised from its default of 1,000: a
+section of a long kernel's SIMD block reads and writes up to about 2,600 slots of the work array and
+the results (Talos's Coriolis matrix), and above the bound gcc leaves the lane loop scalar (Talos's
+forward dynamics batch took 2.7 times as long, docs/performance.md).  Compile time is unchanged."""
+
 WRAPPER_CEILING = 1
 """The highest optimisation level of cffi's wrapper, which only converts arguments: batch calls take
 the same time with it at -O1 as at -O2 (within the machine's noise; at -O0 some are slower,
@@ -82,21 +88,22 @@ def compile_flags(optimize: int, fast_math: bool) -> tuple[str, ...]:
 def machine_flags() -> tuple[tuple[str, ...], str]:
     """The flags for the machine that builds, and what they resolve to (the compiler's expansion of
     them), which goes into the cache key: a cache shared by different machines never serves one's
-    build to another.  The flags are ``-march=native`` where the C compiler takes it, and
-    ``SIMD_FLAGS`` where it takes ``-fopenmp-simd``.
+    build to another.  The flags are ``-march=native``, ``SIMD_FLAGS`` and ``VECTORIZER_FLAGS``, each
+    where the C compiler compiles an empty file with it.
 
     ISO C mode keeps floating-point contraction off, so the single-state kernels give the same
     results as a portable build's, bit for bit; the SIMD batch differs from them only through its
     vector sin and cos (within 1 ulp of libm's), a few ulps in the results."""
     compiler = shlex.split(sysconfig.get_config_var("CC") or "cc")
     flags, expansions = [], []
-    for candidate in (("-march=native",), SIMD_FLAGS):
+    for candidate in (("-march=native",), SIMD_FLAGS, VECTORIZER_FLAGS):
+        empty = ("-x", "c", "-c", os.devnull, "-o", os.devnull)
         try:
-            probe = subprocess.run([*compiler, *candidate, "-###", "-x", "c", "-c", os.devnull, "-o", os.devnull],
-                                   capture_output=True, text=True, timeout=60)
+            compiled = subprocess.run([*compiler, *candidate, *empty], capture_output=True, timeout=60).returncode == 0
+            probe = subprocess.run([*compiler, *candidate, "-###", *empty], capture_output=True, text=True, timeout=60)
         except (OSError, subprocess.SubprocessError):
             continue
-        if probe.returncode == 0:
+        if compiled and probe.returncode == 0:
             flags += candidate
             expansions.append(" ".join(token for token in probe.stderr.split() if "/" not in token))  # temp names vary
     if not flags:
