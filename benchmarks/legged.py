@@ -62,6 +62,29 @@ def per_call(call, repeat: int, budget: float) -> float:
     return statistics.median(timeit.timeit(call, number=count) / count for _ in range(repeat))
 
 
+def structural_nonzeros(chain) -> int:
+    """The entries of M's upper triangle that ``chain``'s tree lets be nonzero: two coordinates
+    couple where a joint of one (the coordinate's own or one that mimics it) is a joint of the
+    other or an ancestor of one; a floating base's six velocities couple with every coordinate."""
+    def lineage(joint: int) -> set[int]:
+        line = set()
+        while joint >= 0:
+            line.add(joint)
+            joint = chain.parent[joint]
+        return line
+
+    groups = {i: {i} for i, joint in enumerate(chain.joints) if joint.follows is None}
+    for i, joint in enumerate(chain.joints):
+        if joint.follows is not None:
+            groups[joint.follows[0]].add(i)
+    lines = [lineage(i) for i in range(chain.n)]
+    own = list(groups)
+    count = sum(any(a in lines[b] or b in lines[a] for a in groups[x] for b in groups[y])
+                for k, x in enumerate(own) for y in own[k:])
+    base = 6 if chain.floating else 0
+    return count + base * (base + 1) // 2 + base * len(own)
+
+
 def chain_of(joints: int) -> list:
     """The structure row of a random serial chain of ``joints`` revolute joints on a floating base."""
     from rrpgen.compiler import Options, build
@@ -149,13 +172,7 @@ def main(argv: list[str] | None = None) -> int:
                          f"{t_out / t_peer:.3f}"])
         chain = result.robot.chain
         coordinates = chain.coordinates
-        parents = coordinates.parents or tuple(range(-1, coordinates.n - 1))
-        nonzeros = 0
-        for i in range(coordinates.n):
-            j = i
-            while j >= 0:
-                nonzeros += 1
-                j = parents[j]
+        nonzeros = structural_nonzeros(chain)
         source = (result.package / f"{result.robot.name}.c").read_text()
         ops = int(re.search(r"Joint-space mass matrix[^*]*?([\d,]+) operations", source).group(1).replace(",", ""))
         stages = ", ".join(f"{stage} {seconds:.1f} s" for stage, seconds in result.timings) if not result.cached else "cached"

@@ -1112,13 +1112,13 @@ static void rrp_link_poses_block(const double *q, double *T, int stream)
         check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l]);
     }
     {
-        static const int zeros[29] = {
-            1, 2, 3, 4, 6, 7, 8, 9, 11, 12, 13, 14, 18, 19, 22, 23,
-            24, 25, 28, 29, 30, 42, 44, 45, 46, 57, 60, 61, 62
+        static const int zeros[10][2] = { /* first output index, length */
+            {1, 4}, {6, 4}, {11, 4}, {18, 2}, {22, 4}, {28, 3}, {42, 1}, {44, 3},
+            {57, 1}, {60, 3}
         };
         int i;
-        for (i = 0; i < 29; ++i) {
-            memset(soa_T[zeros[i]], 0, sizeof soa_T[0]);
+        for (i = 0; i < 10; ++i) {
+            memset(soa_T[zeros[i][0]], 0, zeros[i][1] * sizeof soa_T[0]);
         }
     }
     rrpgen_from_lanes(soa_T[0], RRP_LINK_POSES_LANES, 64, rows, 64);

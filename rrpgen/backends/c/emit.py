@@ -98,7 +98,7 @@ class Function:
     simd_inputs: tuple[str, ...]  # the arrays the SIMD block transposes (used inputs, then "params" if used)
     simd_temps: tuple[tuple[str, str], ...]  # the body again, on one lane of the structure-of-arrays buffers
     simd_results: tuple[tuple[int, str], ...]  # (output index, expression), but those of simd_zeros
-    simd_zeros: tuple[int, ...]  # the output indices of the results that are 0, if ZERO_RESULTS or more: set apart
+    simd_zeros: tuple[tuple[int, int], ...]  # runs (first output index, length) of the results that are 0, if ZERO_RESULTS or more: set apart
     simd_check: str  # per lane: <= RRPGEN_TRIG_BOUND iff every input is finite and the trig arguments in range
     simd_doubles: int  # doubles per lane in the SIMD block's buffers (inputs, output and its transpose)
     cost: float  # estimated ns per state in a SIMD batch (COST_MODEL), which sets the default threads
@@ -193,8 +193,8 @@ a quarter less time (docs/performance.md)."""
 
 ZERO_RESULTS = 8
 """A SIMD block whose results include at least this many zeros clears their rows of its buffer with
-``memset``, over a table of their indices, rather than storing each in the lanes' body, where each
-takes as long to compile as a store of a computed value: the unit of the Panda's regressor (235 of
+``memset``, over a table of their runs of consecutive indices, rather than storing each in the
+lanes' body, where each takes as long to compile as a store of a computed value: the unit of the Panda's regressor (235 of
 its 490 entries are 0) compiles in a sixth less time (docs/performance.md), the batches as fast."""
 
 ANGLE_LOOP = 8
@@ -331,7 +331,7 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
         simd_inputs=arrays,
         simd_temps=tuple((s.name, lane.doprint(e)) for s, e in kernel.temps) if whole else (),
         simd_results=tuple((index, lane.doprint(e)) for index, e in enumerate(results) if index not in apart) if whole else (),
-        simd_zeros=zeros,
+        simd_zeros=_runs(zeros),
         simd_check=check(lane) if whole else "",
         simd_doubles=(2 * len(kernel.results) + work + 2 * len(table) * bool(sections)
                       + sum(kernels.size(name) for name in arrays)),
@@ -342,6 +342,17 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
         simd_angles=_loops(tuple(lane.doprint(angle) for angle in table) if sections else ()),
         work=work,
     )
+
+
+def _runs(indices: tuple[int, ...]) -> tuple[tuple[int, int], ...]:
+    """The increasing ``indices`` as runs of consecutive ones: (first, length) each."""
+    runs: list[list[int]] = []
+    for index in indices:
+        if runs and runs[-1][0] + runs[-1][1] == index:
+            runs[-1][1] += 1
+        else:
+            runs.append([index, 1])
+    return tuple((first, length) for first, length in runs)
 
 
 def _sections(kernels: Kernels, kernel: Kernel, symbol: str, frees: list[set], table: tuple[sympy.Expr, ...],
