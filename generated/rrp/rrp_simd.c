@@ -177,28 +177,76 @@ static inline void rrpgen_from_lanes(const double *soa, int lanes, int count, do
     }
 }
 
-/* rows[0 .. count) to out; with stream set (and AVX-512 or AVX), the whole aligned vectors by
- * non-temporal stores, which write a large batch's output without first reading its cache lines
- * (the caller then ends with rrpgen_fence). */
-static inline void rrpgen_store(double *out, const double *rows, size_t count, int stream)
-{
-    size_t i = 0;
+#define RRPGEN_LINE 8 /* doubles in a cache line */
 #if defined(RRPGEN_TILE)
-    if (stream) {
-        for (; i < count && (uintptr_t)(out + i) % (RRPGEN_TILE * sizeof(double)) != 0; ++i) {
-            out[i] = rows[i];
+/* from[0 .. count) to out: the whole 64-byte lines by non-temporal stores, which write a large
+ * batch's output without first reading its cache lines, the part lines at either end by ordinary
+ * stores. */
+static inline void rrpgen_stream(double *out, const double *from, int count)
+{
+    int i = 0, k;
+    for (; i < count && (uintptr_t)(out + i) % (RRPGEN_LINE * sizeof(double)) != 0; ++i) {
+        out[i] = from[i];
+    }
+    for (; i + RRPGEN_LINE <= count; i += RRPGEN_LINE) {
+        for (k = 0; k < RRPGEN_LINE; k += RRPGEN_TILE) {
+            RRPGEN_STREAM(out + i + k, from + i + k);
         }
-        for (; i + RRPGEN_TILE <= count; i += RRPGEN_TILE) {
-            RRPGEN_STREAM(out + i, rows + i);
+    }
+    for (; i < count; ++i) {
+        out[i] = from[i];
+    }
+}
+#endif
+
+/* The block's results, soa[lanes * i + l] for i < count, to out[count * l + i] (rrpgen_from_lanes
+ * straight into out).  With stream set (and AVX-512 or AVX) they pass instead through a stage
+ * small enough for the first-level cache and leave it by rrpgen_stream: the block's results at
+ * once if a state has at most RRPGEN_CHUNK, else RRPGEN_CHUNK entries of each state at a time, a
+ * state's entries in lines that end in the next chunk waiting in the stage for it, and the part
+ * lines at either end of a state's results written by ordinary stores (the caller then ends with
+ * rrpgen_fence). */
+#define RRPGEN_CHUNK 64
+static inline void rrpgen_write_lanes(const double *soa, int lanes, int count, double *out, int stream)
+{
+#if defined(RRPGEN_TILE)
+    if (stream && (uintptr_t)out % sizeof(double) == 0) {
+        double stage[RRPGEN_W][RRPGEN_LINE + RRPGEN_CHUNK] RRPGEN_ALIGNED;
+        int next[RRPGEN_W]; /* per state: its first entry not yet written */
+        int i, l;
+        if (count <= RRPGEN_CHUNK) {
+            rrpgen_from_lanes(soa, lanes, count, stage[0], (size_t)count);
+            rrpgen_stream(out, stage[0], lanes * count);
+            return;
         }
+        for (l = 0; l < lanes; ++l) {
+            next[l] = 0;
+        }
+        for (i = 0; i < count; i += RRPGEN_CHUNK) {
+            const int end = count - i < RRPGEN_CHUNK ? count : i + RRPGEN_CHUNK;
+            rrpgen_from_lanes(soa + lanes * i, lanes, end - i, stage[0] + RRPGEN_LINE, RRPGEN_LINE + RRPGEN_CHUNK);
+            for (l = 0; l < lanes; ++l) {
+                double *row = out + (size_t)count * l;
+                const double *held = stage[l] + RRPGEN_LINE - i; /* held[j]: entry j, for next[l] <= j < end */
+                const int j = next[l];
+                /* up to the last line boundary before end, but the last chunk to the end */
+                const int stop = end == count ? count
+                    : (int)(((uintptr_t)(row + end) / sizeof(double) / RRPGEN_LINE * RRPGEN_LINE * sizeof(double) - (uintptr_t)row) / sizeof(double));
+                const int upto = stop > j ? stop : j;
+                rrpgen_stream(row + j, held + j, upto - j);
+                memmove(stage[l] + RRPGEN_LINE - (end - upto), held + upto, (size_t)(end - upto) * sizeof(double));
+                next[l] = upto;
+            }
+        }
+        return;
     }
 #else
     (void)stream;
 #endif
-    memcpy(out + i, rows + i, (count - i) * sizeof *out);
+    rrpgen_from_lanes(soa, lanes, count, out, (size_t)count);
 }
 
-/* Orders the non-temporal stores of rrpgen_store before any later store. */
+/* Orders the non-temporal stores of rrpgen_write_lanes before any later store. */
 static inline void rrpgen_fence(int stream)
 {
 #if defined(RRPGEN_TILE)
@@ -265,13 +313,13 @@ RRPGEN_INLINE double rrpgen_cos(double x)
     return cosine;
 }
 
-#if 21 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+#if 84 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_M_LANES RRPGEN_W
 #define RRP_M_BUFFERS
-#elif 21 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
+#elif 84 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_M_LANES (RRPGEN_W / 2)
 #define RRP_M_BUFFERS
-#elif defined(RRPGEN_THREAD_LOCAL) && 21 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#elif defined(RRPGEN_THREAD_LOCAL) && 84 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
 #define RRP_M_LANES RRPGEN_W
 #define RRP_M_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
@@ -281,7 +329,7 @@ RRPGEN_INLINE double rrpgen_cos(double x)
 static void rrp_M_block(const double *q, double *M, int stream)
 {
     RRP_M_BUFFERS double soa_q[3][RRP_M_LANES] RRPGEN_ALIGNED;
-    RRP_M_BUFFERS double soa_M[9][RRP_M_LANES] RRPGEN_ALIGNED, rows[RRP_M_LANES * 9] RRPGEN_ALIGNED;
+    RRP_M_BUFFERS double soa_M[9][RRP_M_LANES] RRPGEN_ALIGNED;
     RRP_M_BUFFERS double check[RRP_M_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_M_LANES);
@@ -311,8 +359,7 @@ static void rrp_M_block(const double *q, double *M, int stream)
         soa_M[8][l] = 1.5;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l]);
     }
-    rrpgen_from_lanes(soa_M[0], RRP_M_LANES, 9, rows, 9);
-    rrpgen_store(M, rows, RRP_M_LANES * 9, stream);
+    rrpgen_write_lanes(soa_M[0], RRP_M_LANES, 9, M, stream);
     for (l = 0; l < RRP_M_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_M(q + 3 * l, M + 9 * l);
@@ -336,13 +383,13 @@ void rrp_M_batch(size_t count, const double *q, double *M)
     }
 }
 
-#if 24 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+#if 87 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_C_LANES RRPGEN_W
 #define RRP_C_BUFFERS
-#elif 24 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
+#elif 87 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_C_LANES (RRPGEN_W / 2)
 #define RRP_C_BUFFERS
-#elif defined(RRPGEN_THREAD_LOCAL) && 24 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#elif defined(RRPGEN_THREAD_LOCAL) && 87 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
 #define RRP_C_LANES RRPGEN_W
 #define RRP_C_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
@@ -353,7 +400,7 @@ static void rrp_C_block(const double *q, const double *qd, double *C, int stream
 {
     RRP_C_BUFFERS double soa_q[3][RRP_C_LANES] RRPGEN_ALIGNED;
     RRP_C_BUFFERS double soa_qd[3][RRP_C_LANES] RRPGEN_ALIGNED;
-    RRP_C_BUFFERS double soa_C[9][RRP_C_LANES] RRPGEN_ALIGNED, rows[RRP_C_LANES * 9] RRPGEN_ALIGNED;
+    RRP_C_BUFFERS double soa_C[9][RRP_C_LANES] RRPGEN_ALIGNED;
     RRP_C_BUFFERS double check[RRP_C_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_C_LANES);
@@ -472,8 +519,7 @@ static void rrp_C_block(const double *q, const double *qd, double *C, int stream
         soa_C[8][l] = 0.0;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l]);
     }
-    rrpgen_from_lanes(soa_C[0], RRP_C_LANES, 9, rows, 9);
-    rrpgen_store(C, rows, RRP_C_LANES * 9, stream);
+    rrpgen_write_lanes(soa_C[0], RRP_C_LANES, 9, C, stream);
     for (l = 0; l < RRP_C_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_C(q + 3 * l, qd + 3 * l, C + 9 * l);
@@ -497,13 +543,13 @@ void rrp_C_batch(size_t count, const double *q, const double *qd, double *C)
     }
 }
 
-#if 9 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+#if 78 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_G_LANES RRPGEN_W
 #define RRP_G_BUFFERS
-#elif 9 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
+#elif 78 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_G_LANES (RRPGEN_W / 2)
 #define RRP_G_BUFFERS
-#elif defined(RRPGEN_THREAD_LOCAL) && 9 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#elif defined(RRPGEN_THREAD_LOCAL) && 78 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
 #define RRP_G_LANES RRPGEN_W
 #define RRP_G_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
@@ -513,7 +559,7 @@ void rrp_C_batch(size_t count, const double *q, const double *qd, double *C)
 static void rrp_g_block(const double *q, double *g, int stream)
 {
     RRP_G_BUFFERS double soa_q[3][RRP_G_LANES] RRPGEN_ALIGNED;
-    RRP_G_BUFFERS double soa_g[3][RRP_G_LANES] RRPGEN_ALIGNED, rows[RRP_G_LANES * 3] RRPGEN_ALIGNED;
+    RRP_G_BUFFERS double soa_g[3][RRP_G_LANES] RRPGEN_ALIGNED;
     RRP_G_BUFFERS double check[RRP_G_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_G_LANES);
@@ -530,8 +576,7 @@ static void rrp_g_block(const double *q, double *g, int stream)
         soa_g[2][l] = x5;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l]);
     }
-    rrpgen_from_lanes(soa_g[0], RRP_G_LANES, 3, rows, 3);
-    rrpgen_store(g, rows, RRP_G_LANES * 3, stream);
+    rrpgen_write_lanes(soa_g[0], RRP_G_LANES, 3, g, stream);
     for (l = 0; l < RRP_G_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_g(q + 3 * l, g + 3 * l);
@@ -555,13 +600,13 @@ void rrp_g_batch(size_t count, const double *q, double *g)
     }
 }
 
-#if 15 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+#if 84 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_INVERSE_DYNAMICS_LANES RRPGEN_W
 #define RRP_INVERSE_DYNAMICS_BUFFERS
-#elif 15 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
+#elif 84 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_INVERSE_DYNAMICS_LANES (RRPGEN_W / 2)
 #define RRP_INVERSE_DYNAMICS_BUFFERS
-#elif defined(RRPGEN_THREAD_LOCAL) && 15 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#elif defined(RRPGEN_THREAD_LOCAL) && 84 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
 #define RRP_INVERSE_DYNAMICS_LANES RRPGEN_W
 #define RRP_INVERSE_DYNAMICS_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
@@ -573,7 +618,7 @@ static void rrp_inverse_dynamics_block(const double *q, const double *qd, const 
     RRP_INVERSE_DYNAMICS_BUFFERS double soa_q[3][RRP_INVERSE_DYNAMICS_LANES] RRPGEN_ALIGNED;
     RRP_INVERSE_DYNAMICS_BUFFERS double soa_qd[3][RRP_INVERSE_DYNAMICS_LANES] RRPGEN_ALIGNED;
     RRP_INVERSE_DYNAMICS_BUFFERS double soa_qdd[3][RRP_INVERSE_DYNAMICS_LANES] RRPGEN_ALIGNED;
-    RRP_INVERSE_DYNAMICS_BUFFERS double soa_tau[3][RRP_INVERSE_DYNAMICS_LANES] RRPGEN_ALIGNED, rows[RRP_INVERSE_DYNAMICS_LANES * 3] RRPGEN_ALIGNED;
+    RRP_INVERSE_DYNAMICS_BUFFERS double soa_tau[3][RRP_INVERSE_DYNAMICS_LANES] RRPGEN_ALIGNED;
     RRP_INVERSE_DYNAMICS_BUFFERS double check[RRP_INVERSE_DYNAMICS_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_INVERSE_DYNAMICS_LANES);
@@ -659,8 +704,7 @@ static void rrp_inverse_dynamics_block(const double *q, const double *qd, const 
         soa_tau[2][l] = x59;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l] + soa_qdd[0][l] + soa_qdd[1][l] + soa_qdd[2][l]);
     }
-    rrpgen_from_lanes(soa_tau[0], RRP_INVERSE_DYNAMICS_LANES, 3, rows, 3);
-    rrpgen_store(tau, rows, RRP_INVERSE_DYNAMICS_LANES * 3, stream);
+    rrpgen_write_lanes(soa_tau[0], RRP_INVERSE_DYNAMICS_LANES, 3, tau, stream);
     for (l = 0; l < RRP_INVERSE_DYNAMICS_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_inverse_dynamics(q + 3 * l, qd + 3 * l, qdd + 3 * l, tau + 3 * l);
@@ -684,13 +728,13 @@ void rrp_inverse_dynamics_batch(size_t count, const double *q, const double *qd,
     }
 }
 
-#if 15 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+#if 84 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_FORWARD_DYNAMICS_LANES RRPGEN_W
 #define RRP_FORWARD_DYNAMICS_BUFFERS
-#elif 15 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
+#elif 84 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_FORWARD_DYNAMICS_LANES (RRPGEN_W / 2)
 #define RRP_FORWARD_DYNAMICS_BUFFERS
-#elif defined(RRPGEN_THREAD_LOCAL) && 15 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#elif defined(RRPGEN_THREAD_LOCAL) && 84 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
 #define RRP_FORWARD_DYNAMICS_LANES RRPGEN_W
 #define RRP_FORWARD_DYNAMICS_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
@@ -702,7 +746,7 @@ static void rrp_forward_dynamics_block(const double *q, const double *qd, const 
     RRP_FORWARD_DYNAMICS_BUFFERS double soa_q[3][RRP_FORWARD_DYNAMICS_LANES] RRPGEN_ALIGNED;
     RRP_FORWARD_DYNAMICS_BUFFERS double soa_qd[3][RRP_FORWARD_DYNAMICS_LANES] RRPGEN_ALIGNED;
     RRP_FORWARD_DYNAMICS_BUFFERS double soa_tau[3][RRP_FORWARD_DYNAMICS_LANES] RRPGEN_ALIGNED;
-    RRP_FORWARD_DYNAMICS_BUFFERS double soa_qdd[3][RRP_FORWARD_DYNAMICS_LANES] RRPGEN_ALIGNED, rows[RRP_FORWARD_DYNAMICS_LANES * 3] RRPGEN_ALIGNED;
+    RRP_FORWARD_DYNAMICS_BUFFERS double soa_qdd[3][RRP_FORWARD_DYNAMICS_LANES] RRPGEN_ALIGNED;
     RRP_FORWARD_DYNAMICS_BUFFERS double check[RRP_FORWARD_DYNAMICS_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_FORWARD_DYNAMICS_LANES);
@@ -803,8 +847,7 @@ static void rrp_forward_dynamics_block(const double *q, const double *qd, const 
         soa_qdd[2][l] = x85;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l] + soa_tau[0][l] + soa_tau[1][l] + soa_tau[2][l]);
     }
-    rrpgen_from_lanes(soa_qdd[0], RRP_FORWARD_DYNAMICS_LANES, 3, rows, 3);
-    rrpgen_store(qdd, rows, RRP_FORWARD_DYNAMICS_LANES * 3, stream);
+    rrpgen_write_lanes(soa_qdd[0], RRP_FORWARD_DYNAMICS_LANES, 3, qdd, stream);
     for (l = 0; l < RRP_FORWARD_DYNAMICS_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_forward_dynamics(q + 3 * l, qd + 3 * l, tau + 3 * l, qdd + 3 * l);
@@ -828,13 +871,13 @@ void rrp_forward_dynamics_batch(size_t count, const double *q, const double *qd,
     }
 }
 
-#if 8 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+#if 79 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_KINETIC_ENERGY_LANES RRPGEN_W
 #define RRP_KINETIC_ENERGY_BUFFERS
-#elif 8 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
+#elif 79 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_KINETIC_ENERGY_LANES (RRPGEN_W / 2)
 #define RRP_KINETIC_ENERGY_BUFFERS
-#elif defined(RRPGEN_THREAD_LOCAL) && 8 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#elif defined(RRPGEN_THREAD_LOCAL) && 79 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
 #define RRP_KINETIC_ENERGY_LANES RRPGEN_W
 #define RRP_KINETIC_ENERGY_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
@@ -845,7 +888,7 @@ static void rrp_kinetic_energy_block(const double *q, const double *qd, double *
 {
     RRP_KINETIC_ENERGY_BUFFERS double soa_q[3][RRP_KINETIC_ENERGY_LANES] RRPGEN_ALIGNED;
     RRP_KINETIC_ENERGY_BUFFERS double soa_qd[3][RRP_KINETIC_ENERGY_LANES] RRPGEN_ALIGNED;
-    RRP_KINETIC_ENERGY_BUFFERS double soa_T[1][RRP_KINETIC_ENERGY_LANES] RRPGEN_ALIGNED, rows[RRP_KINETIC_ENERGY_LANES * 1] RRPGEN_ALIGNED;
+    RRP_KINETIC_ENERGY_BUFFERS double soa_T[1][RRP_KINETIC_ENERGY_LANES] RRPGEN_ALIGNED;
     RRP_KINETIC_ENERGY_BUFFERS double check[RRP_KINETIC_ENERGY_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_KINETIC_ENERGY_LANES);
@@ -884,8 +927,7 @@ static void rrp_kinetic_energy_block(const double *q, const double *qd, double *
         soa_T[0][l] = x28;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l]);
     }
-    rrpgen_from_lanes(soa_T[0], RRP_KINETIC_ENERGY_LANES, 1, rows, 1);
-    rrpgen_store(T, rows, RRP_KINETIC_ENERGY_LANES * 1, stream);
+    rrpgen_write_lanes(soa_T[0], RRP_KINETIC_ENERGY_LANES, 1, T, stream);
     for (l = 0; l < RRP_KINETIC_ENERGY_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_kinetic_energy(q + 3 * l, qd + 3 * l, T + 1 * l);
@@ -909,13 +951,13 @@ void rrp_kinetic_energy_batch(size_t count, const double *q, const double *qd, d
     }
 }
 
-#if 5 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+#if 76 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_POTENTIAL_ENERGY_LANES RRPGEN_W
 #define RRP_POTENTIAL_ENERGY_BUFFERS
-#elif 5 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
+#elif 76 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_POTENTIAL_ENERGY_LANES (RRPGEN_W / 2)
 #define RRP_POTENTIAL_ENERGY_BUFFERS
-#elif defined(RRPGEN_THREAD_LOCAL) && 5 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#elif defined(RRPGEN_THREAD_LOCAL) && 76 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
 #define RRP_POTENTIAL_ENERGY_LANES RRPGEN_W
 #define RRP_POTENTIAL_ENERGY_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
@@ -925,7 +967,7 @@ void rrp_kinetic_energy_batch(size_t count, const double *q, const double *qd, d
 static void rrp_potential_energy_block(const double *q, double *P, int stream)
 {
     RRP_POTENTIAL_ENERGY_BUFFERS double soa_q[3][RRP_POTENTIAL_ENERGY_LANES] RRPGEN_ALIGNED;
-    RRP_POTENTIAL_ENERGY_BUFFERS double soa_P[1][RRP_POTENTIAL_ENERGY_LANES] RRPGEN_ALIGNED, rows[RRP_POTENTIAL_ENERGY_LANES * 1] RRPGEN_ALIGNED;
+    RRP_POTENTIAL_ENERGY_BUFFERS double soa_P[1][RRP_POTENTIAL_ENERGY_LANES] RRPGEN_ALIGNED;
     RRP_POTENTIAL_ENERGY_BUFFERS double check[RRP_POTENTIAL_ENERGY_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_POTENTIAL_ENERGY_LANES);
@@ -936,8 +978,7 @@ static void rrp_potential_energy_block(const double *q, double *P, int stream)
         soa_P[0][l] = x1;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l]);
     }
-    rrpgen_from_lanes(soa_P[0], RRP_POTENTIAL_ENERGY_LANES, 1, rows, 1);
-    rrpgen_store(P, rows, RRP_POTENTIAL_ENERGY_LANES * 1, stream);
+    rrpgen_write_lanes(soa_P[0], RRP_POTENTIAL_ENERGY_LANES, 1, P, stream);
     for (l = 0; l < RRP_POTENTIAL_ENERGY_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_potential_energy(q + 3 * l, P + 1 * l);
@@ -961,13 +1002,13 @@ void rrp_potential_energy_batch(size_t count, const double *q, double *P)
     }
 }
 
-#if 35 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+#if 91 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_FORWARD_KINEMATICS_LANES RRPGEN_W
 #define RRP_FORWARD_KINEMATICS_BUFFERS
-#elif 35 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
+#elif 91 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_FORWARD_KINEMATICS_LANES (RRPGEN_W / 2)
 #define RRP_FORWARD_KINEMATICS_BUFFERS
-#elif defined(RRPGEN_THREAD_LOCAL) && 35 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#elif defined(RRPGEN_THREAD_LOCAL) && 91 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
 #define RRP_FORWARD_KINEMATICS_LANES RRPGEN_W
 #define RRP_FORWARD_KINEMATICS_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
@@ -977,7 +1018,7 @@ void rrp_potential_energy_batch(size_t count, const double *q, double *P)
 static void rrp_forward_kinematics_block(const double *q, double *T, int stream)
 {
     RRP_FORWARD_KINEMATICS_BUFFERS double soa_q[3][RRP_FORWARD_KINEMATICS_LANES] RRPGEN_ALIGNED;
-    RRP_FORWARD_KINEMATICS_BUFFERS double soa_T[16][RRP_FORWARD_KINEMATICS_LANES] RRPGEN_ALIGNED, rows[RRP_FORWARD_KINEMATICS_LANES * 16] RRPGEN_ALIGNED;
+    RRP_FORWARD_KINEMATICS_BUFFERS double soa_T[16][RRP_FORWARD_KINEMATICS_LANES] RRPGEN_ALIGNED;
     RRP_FORWARD_KINEMATICS_BUFFERS double check[RRP_FORWARD_KINEMATICS_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_FORWARD_KINEMATICS_LANES);
@@ -1014,8 +1055,7 @@ static void rrp_forward_kinematics_block(const double *q, double *T, int stream)
         soa_T[15][l] = 1.0;
         check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l]);
     }
-    rrpgen_from_lanes(soa_T[0], RRP_FORWARD_KINEMATICS_LANES, 16, rows, 16);
-    rrpgen_store(T, rows, RRP_FORWARD_KINEMATICS_LANES * 16, stream);
+    rrpgen_write_lanes(soa_T[0], RRP_FORWARD_KINEMATICS_LANES, 16, T, stream);
     for (l = 0; l < RRP_FORWARD_KINEMATICS_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_forward_kinematics(q + 3 * l, T + 16 * l);
@@ -1039,13 +1079,13 @@ void rrp_forward_kinematics_batch(size_t count, const double *q, double *T)
     }
 }
 
-#if 131 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+#if 139 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_LINK_POSES_LANES RRPGEN_W
 #define RRP_LINK_POSES_BUFFERS
-#elif 131 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
+#elif 139 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_LINK_POSES_LANES (RRPGEN_W / 2)
 #define RRP_LINK_POSES_BUFFERS
-#elif defined(RRPGEN_THREAD_LOCAL) && 131 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#elif defined(RRPGEN_THREAD_LOCAL) && 139 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
 #define RRP_LINK_POSES_LANES RRPGEN_W
 #define RRP_LINK_POSES_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
@@ -1055,7 +1095,7 @@ void rrp_forward_kinematics_batch(size_t count, const double *q, double *T)
 static void rrp_link_poses_block(const double *q, double *T, int stream)
 {
     RRP_LINK_POSES_BUFFERS double soa_q[3][RRP_LINK_POSES_LANES] RRPGEN_ALIGNED;
-    RRP_LINK_POSES_BUFFERS double soa_T[64][RRP_LINK_POSES_LANES] RRPGEN_ALIGNED, rows[RRP_LINK_POSES_LANES * 64] RRPGEN_ALIGNED;
+    RRP_LINK_POSES_BUFFERS double soa_T[64][RRP_LINK_POSES_LANES] RRPGEN_ALIGNED;
     RRP_LINK_POSES_BUFFERS double check[RRP_LINK_POSES_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_LINK_POSES_LANES);
@@ -1121,8 +1161,7 @@ static void rrp_link_poses_block(const double *q, double *T, int stream)
             memset(soa_T[zeros[i][0]], 0, zeros[i][1] * sizeof soa_T[0]);
         }
     }
-    rrpgen_from_lanes(soa_T[0], RRP_LINK_POSES_LANES, 64, rows, 64);
-    rrpgen_store(T, rows, RRP_LINK_POSES_LANES * 64, stream);
+    rrpgen_write_lanes(soa_T[0], RRP_LINK_POSES_LANES, 64, T, stream);
     for (l = 0; l < RRP_LINK_POSES_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_link_poses(q + 3 * l, T + 64 * l);
@@ -1146,13 +1185,13 @@ void rrp_link_poses_batch(size_t count, const double *q, double *T)
     }
 }
 
-#if 39 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+#if 93 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_JACOBIAN_LANES RRPGEN_W
 #define RRP_JACOBIAN_BUFFERS
-#elif 39 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
+#elif 93 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_JACOBIAN_LANES (RRPGEN_W / 2)
 #define RRP_JACOBIAN_BUFFERS
-#elif defined(RRPGEN_THREAD_LOCAL) && 39 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#elif defined(RRPGEN_THREAD_LOCAL) && 93 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
 #define RRP_JACOBIAN_LANES RRPGEN_W
 #define RRP_JACOBIAN_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
@@ -1162,7 +1201,7 @@ void rrp_link_poses_batch(size_t count, const double *q, double *T)
 static void rrp_jacobian_block(const double *q, double *J, int stream)
 {
     RRP_JACOBIAN_BUFFERS double soa_q[3][RRP_JACOBIAN_LANES] RRPGEN_ALIGNED;
-    RRP_JACOBIAN_BUFFERS double soa_J[18][RRP_JACOBIAN_LANES] RRPGEN_ALIGNED, rows[RRP_JACOBIAN_LANES * 18] RRPGEN_ALIGNED;
+    RRP_JACOBIAN_BUFFERS double soa_J[18][RRP_JACOBIAN_LANES] RRPGEN_ALIGNED;
     RRP_JACOBIAN_BUFFERS double check[RRP_JACOBIAN_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_JACOBIAN_LANES);
@@ -1204,8 +1243,7 @@ static void rrp_jacobian_block(const double *q, double *J, int stream)
         soa_J[17][l] = 0.0;
         check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l]);
     }
-    rrpgen_from_lanes(soa_J[0], RRP_JACOBIAN_LANES, 18, rows, 18);
-    rrpgen_store(J, rows, RRP_JACOBIAN_LANES * 18, stream);
+    rrpgen_write_lanes(soa_J[0], RRP_JACOBIAN_LANES, 18, J, stream);
     for (l = 0; l < RRP_JACOBIAN_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_jacobian(q + 3 * l, J + 18 * l);
@@ -1229,13 +1267,13 @@ void rrp_jacobian_batch(size_t count, const double *q, double *J)
     }
 }
 
-#if 18 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+#if 84 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_JACOBIAN_DOT_QD_LANES RRPGEN_W
 #define RRP_JACOBIAN_DOT_QD_BUFFERS
-#elif 18 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
+#elif 84 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_JACOBIAN_DOT_QD_LANES (RRPGEN_W / 2)
 #define RRP_JACOBIAN_DOT_QD_BUFFERS
-#elif defined(RRPGEN_THREAD_LOCAL) && 18 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#elif defined(RRPGEN_THREAD_LOCAL) && 84 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
 #define RRP_JACOBIAN_DOT_QD_LANES RRPGEN_W
 #define RRP_JACOBIAN_DOT_QD_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
@@ -1246,7 +1284,7 @@ static void rrp_jacobian_dot_qd_block(const double *q, const double *qd, double 
 {
     RRP_JACOBIAN_DOT_QD_BUFFERS double soa_q[3][RRP_JACOBIAN_DOT_QD_LANES] RRPGEN_ALIGNED;
     RRP_JACOBIAN_DOT_QD_BUFFERS double soa_qd[3][RRP_JACOBIAN_DOT_QD_LANES] RRPGEN_ALIGNED;
-    RRP_JACOBIAN_DOT_QD_BUFFERS double soa_a[6][RRP_JACOBIAN_DOT_QD_LANES] RRPGEN_ALIGNED, rows[RRP_JACOBIAN_DOT_QD_LANES * 6] RRPGEN_ALIGNED;
+    RRP_JACOBIAN_DOT_QD_BUFFERS double soa_a[6][RRP_JACOBIAN_DOT_QD_LANES] RRPGEN_ALIGNED;
     RRP_JACOBIAN_DOT_QD_BUFFERS double check[RRP_JACOBIAN_DOT_QD_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_JACOBIAN_DOT_QD_LANES);
@@ -1291,8 +1329,7 @@ static void rrp_jacobian_dot_qd_block(const double *q, const double *qd, double 
         soa_a[5][l] = 0.0;
         check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l]);
     }
-    rrpgen_from_lanes(soa_a[0], RRP_JACOBIAN_DOT_QD_LANES, 6, rows, 6);
-    rrpgen_store(a, rows, RRP_JACOBIAN_DOT_QD_LANES * 6, stream);
+    rrpgen_write_lanes(soa_a[0], RRP_JACOBIAN_DOT_QD_LANES, 6, a, stream);
     for (l = 0; l < RRP_JACOBIAN_DOT_QD_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_jacobian_dot_qd(q + 3 * l, qd + 3 * l, a + 6 * l);

@@ -45,7 +45,7 @@ _LINK_KEYS = ("name", "parent", "joint", "gamma", "b", "placement", "a", "alpha"
               "friction", "armature", "motor")
 _FRICTION_KEYS = ("viscous", "coulomb")
 _MOTOR_KEYS = ("inertia", "gear_ratio")
-_MAX_LINKS = 30
+_MAX_LINKS = 64
 
 
 @dataclass(frozen=True)

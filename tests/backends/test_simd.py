@@ -251,6 +251,37 @@ def test_threads_give_the_one_thread_batch_bit_for_bit(modules, arm):
                           params if params is None or params.ndim == 1 else params[rows]).max() < TOLERANCE
 
 
+STREAM_BYTES = 1 << 20  # RRPGEN_STREAM_BYTES
+
+
+@pytest.mark.parametrize("arm", ["panda", "derivatives"])
+def test_a_batch_written_past_the_caches_is_the_cached_batch_bit_for_bit(modules, arm):
+    """A batch whose output exceeds RRPGEN_STREAM_BYTES leaves its blocks by non-temporal stores
+    through a stage of 64 entries a state: into a new array and into out= at each of the eight
+    8-byte offsets from a cache line, it equals the same states in batches of 64, whose output
+    stays in the caches, bit for bit (kernels of 7 to 490 entries a state: part lines at both ends
+    of a state's results and lines split between two chunks of the stage)."""
+    module = modules[arm]
+    for name, inputs in kernels(module).items():
+        size = flat(call(module, name, inputs, states(module, 1, seed=13)), 1).shape[1]
+        count = (STREAM_BYTES // (8 * size) // 64 + 2) * 64
+        data = states(module, count, seed=14)
+        data["q"][70, 0] = np.nan  # a state of the scalar kernel inside a streamed block
+        cached = np.concatenate([flat(call(module, name, inputs, data, slice(k, k + 64), threads=1), 64)
+                                 for k in range(0, count, 64)])
+        streamed = call(module, name, inputs, data, threads=1)
+        np.testing.assert_array_equal(flat(streamed, count), cached, err_msg=f"{arm}.{name}")
+        if isinstance(streamed, tuple):
+            continue
+        memory = np.empty(count * size + 16)
+        start = -(memory.ctypes.data // 8) % 8  # the first double on a 64-byte boundary
+        for offset in range(8):
+            out = memory[start + offset:start + offset + count * size].reshape(streamed.shape)
+            out.fill(np.pi)
+            call(module, name, inputs, data, threads=1, out=out)
+            np.testing.assert_array_equal(out.reshape(count, -1), cached, err_msg=f"{arm}.{name}, offset {offset}")
+
+
 # ---------------------------------------------------------------------------------------------
 # The generated C on its own, SIMD path on.
 
@@ -298,7 +329,9 @@ def panda_sources(tmp_path_factory) -> Path:
 def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules, panda_sources, tmp_path):
     """Strict C99 without a warning, every lane loop vectorized (gcc's report), and the batch equal
     to the module's single calls within 1e-13; with RRPGEN_W=16 and RRPGEN_SIMD_STACK=20000 the larger
-    kernels take half as many lanes (link_poses, 263 doubles a lane), the same again; with RRPGEN_SIMD_STACK=0
+    kernels take half as many lanes (link_poses, 207 doubles a lane), the same again; with RRPGEN_STREAM_BYTES=0
+every batch streams its output past the caches, into out at each 8-byte offset from a cache line,
+the same bits as the default build's; with RRPGEN_SIMD_STACK=0
     every block keeps its buffers in thread-local storage, the same again, on three threads at once as
     on one; with RRPGEN_SIMD_THREAD=0 too every kernel keeps the scalar loop and a batch is the single
     calls bit for bit."""
@@ -324,9 +357,10 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
     assert built.returncode == 0 and not report, built.stderr[-3000:]
     pragmas, missed = lane_loops(simd, built.stderr)
     assert len(pragmas) == len(kernels(modules["panda"])) and not missed, f"lane loops not vectorized at lines {missed}"
-    halved, threaded, plain = (tmp_path / f"libpanda_{label}.so" for label in ("halved", "threaded", "scalar"))
+    halved, threaded, plain, streamed = (tmp_path / f"libpanda_{label}.so" for label in ("halved", "threaded", "scalar",
+                                                                                        "streamed"))
     for path, options in ((halved, ["-DRRPGEN_W=16", "-DRRPGEN_SIMD_STACK=20000"]), (threaded, ["-DRRPGEN_SIMD_STACK=0"]),
-                          (plain, ["-DRRPGEN_SIMD_STACK=0", "-DRRPGEN_SIMD_THREAD=0"])):
+                          (plain, ["-DRRPGEN_SIMD_STACK=0", "-DRRPGEN_SIMD_THREAD=0"]), (streamed, ["-DRRPGEN_STREAM_BYTES=0"])):
         built = with_batches(path, options)
         assert built.returncode == 0, built.stderr[-3000:]
     text = simd.read_text()
@@ -339,6 +373,7 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
     data["q"][20, 3] = 1e6
     data["qd"][21, 1] = np.nan
     pointer = lambda a: a.ctypes.data_as(ctypes.c_void_p)  # noqa: E731
+    batches = {}
     for path, exact in ((library, False), (halved, False), (threaded, False), (plain, True)):
         lib = ctypes.CDLL(str(path))
         for name, inputs in kernels(module).items():
@@ -346,6 +381,7 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
             batch = np.empty_like(single)
             getattr(lib, f"panda_{name}_batch")(ctypes.c_size_t(count), *(pointer(np.ascontiguousarray(data[i]))
                                                                           for i in inputs), pointer(batch))
+            batches.setdefault(name, batch)
             if path == threaded:  # three threads at once, each on its own third (ctypes lets go of the GIL)
                 parts = np.empty_like(single)
                 bounds = [0, 32, 72, count]
@@ -363,6 +399,15 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
                     np.testing.assert_array_equal(batch[row], single[row], err_msg=f"{label} {name} state {row}")
             error = errors(module, name, data, batch, single)
             assert error[np.isfinite(error)].max() < TOLERANCE, f"{label} {name}: {error.max():.2e}"
+    lib = ctypes.CDLL(str(streamed))  # every batch past the caches, out at each 8-byte offset from a line
+    for name, inputs in kernels(module).items():
+        memory = np.empty(batches[name].size + 16)
+        start = -(memory.ctypes.data // 8) % 8
+        for offset in range(8):
+            out = memory[start + offset:start + offset + batches[name].size].reshape(batches[name].shape)
+            getattr(lib, f"panda_{name}_batch")(ctypes.c_size_t(count), *(pointer(np.ascontiguousarray(data[i]))
+                                                                          for i in inputs), pointer(out))
+            np.testing.assert_array_equal(out, batches[name], err_msg=f"{label} {name} streamed, offset {offset}")
 
 
 @pytest.mark.skipif(GCC is None, reason="gcc is not installed")
@@ -564,6 +609,7 @@ def test_simd_batches_under_address_and_undefined_sanitizers(arm, modules, tmp_p
     program = tmp_path / "driver"
     built = subprocess.run([GCC, "-std=c99", "-O1", "-ftree-loop-vectorize", "-g1", *SANITIZE, "-Wall", "-Wextra",
                             "-march=native", "-DRRPGEN_SIMD", "-fopenmp-simd", "-I", str(tmp_path),
+                            *["-DRRPGEN_STREAM_BYTES=0"] * (arm != "rrp"),  # its batches streamed past the caches
                             str(tmp_path / f"{name}.c"), str(tmp_path / f"{name}_simd.c"), str(tmp_path / "driver.c"),
                             "-o", str(program), "-lm"],
                            capture_output=True, text=True, timeout=600)

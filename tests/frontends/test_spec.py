@@ -118,6 +118,12 @@ def test_defaults():
     assert spec.links[0].com == (0, 0, 0) and spec.links[0].inertia[3:] == (0, 0, 0)
 
 
+def test_links_are_counted_up_to_64():
+    assert len(parse_spec(HEAD + LINK * 64).links) == 64
+    with pytest.raises(SpecError, match=r"^<spec>: links: at most 64 links are supported, got 65$"):
+        parse_spec(HEAD + LINK * 65)
+
+
 @pytest.mark.parametrize("text, value", [
     ("90 deg", sympy.pi / 2), ("-90deg", -sympy.pi / 2), ("pi/2", sympy.pi / 2), ("2**3", 8), ("-2**2", -4),
     ("sqrt(4)", 2), ("cos(pi)", -1), ("(1 + 2) * 3", 9), ("1e-3", sympy.Float(0.001)), (".5", sympy.Float(0.5)),

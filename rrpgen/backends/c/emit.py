@@ -100,7 +100,7 @@ class Function:
     simd_results: tuple[tuple[int, str], ...]  # (output index, expression), but those of simd_zeros
     simd_zeros: tuple[tuple[int, int], ...]  # runs (first output index, length) of the results that are 0, if ZERO_RESULTS or more: set apart
     simd_check: str  # per lane: <= RRPGEN_TRIG_BOUND iff every input is finite and the trig arguments in range
-    simd_doubles: int  # doubles per lane in the SIMD block's buffers (inputs, output and its transpose)
+    simd_doubles: int  # doubles per lane in the SIMD block's buffers (inputs, output, the store's stage)
     cost: float  # estimated ns per state in a SIMD batch (COST_MODEL), which sets the default threads
     angles: tuple[str, ...]  # the angles whose sines and cosines the scalar kernel computes together
     angle_slots: int  # their table's length, a multiple of ANGLE_LANES
@@ -196,6 +196,10 @@ ZERO_RESULTS = 8
 ``memset``, over a table of their runs of consecutive indices, rather than storing each in the
 lanes' body, where each takes as long to compile as a store of a computed value: the unit of the Panda's regressor (235 of
 its 490 entries are 0) compiles in a sixth less time (docs/performance.md), the batches as fast."""
+
+STAGE = 72
+"""Doubles per lane of the stage through which a SIMD block streams its results (``RRPGEN_LINE +
+RRPGEN_CHUNK`` of ``rrpgen_write_lanes`` in ``templates/c/simd_support.c.jinja``)."""
 
 ANGLE_LOOP = 8
 """Sines and cosines a loop of a sectioned SIMD block computes at most (its table of angles, which
@@ -333,7 +337,7 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
         simd_results=tuple((index, lane.doprint(e)) for index, e in enumerate(results) if index not in apart) if whole else (),
         simd_zeros=_runs(zeros),
         simd_check=check(lane) if whole else "",
-        simd_doubles=(2 * len(kernel.results) + work + 2 * len(table) * bool(sections)
+        simd_doubles=(len(kernel.results) + STAGE + work + 2 * len(table) * bool(sections)
                       + sum(kernels.size(name) for name in arrays)),
         cost=round(sum(c * x for c, x in zip(COST_MODEL, (kernel.ops, len(angles), len(kernel.results)))), 1),
         angles=tuple(plain.doprint(angle) for angle in table),
