@@ -64,7 +64,9 @@
 #endif
 
 /* Structure-of-arrays and back: soa[lanes * i + l] = rows[step * l + i] for i < count and l < lanes
- * (rrpgen_to_lanes), and the reverse (rrpgen_from_lanes).  With AVX-512 or AVX, tiles of 8 x 8
+ * (rrpgen_to_lanes), and the reverse (rrpgen_from_lanes) of the entries first .. first + count,
+ * entry e read from soa's row source[e] (several entries may share a row), or e if source is NULL:
+ * rows[step * l + i] = soa[lanes * source[first + i] + l].  With AVX-512 or AVX, tiles of 8 x 8
  * or 4 x 4 are transposed in registers, the last rows of a tile through masked loads and stores
  * (which touch nothing outside the arrays); otherwise element by element. */
 #if defined(__AVX512F__)
@@ -146,15 +148,17 @@ static inline void rrpgen_to_lanes(const double *rows, size_t step, int count, d
     }
 }
 
-static inline void rrpgen_from_lanes(const double *soa, int lanes, int count, double *rows, size_t step)
+static inline void rrpgen_from_lanes(const double *soa, int lanes, const int *source, int first, int count,
+                                     double *rows, size_t step)
 {
     int i = 0, l;
+#define RRPGEN_ROW(e) (source != NULL ? source[first + (e)] : first + (e))
 #if defined(RRPGEN_TILE)
     for (; i < count; i += RRPGEN_TILE) {
         const int width = count - i < RRPGEN_TILE ? count - i : RRPGEN_TILE;
         const rrpgen_mask mask = RRPGEN_MASK(width);
         for (l = 0; l < lanes; l += RRPGEN_TILE) {
-#define RRPGEN_LOAD_ROW(k) rrpgen_vector r##k = RRPGEN_LOAD_LANES(soa + lanes * (i + (k < width ? k : 0)) + l);
+#define RRPGEN_LOAD_ROW(k) rrpgen_vector r##k = RRPGEN_LOAD_LANES(soa + lanes * RRPGEN_ROW(i + (k < width ? k : 0)) + l);
             RRPGEN_TILE_ROWS(RRPGEN_LOAD_ROW)
 #undef RRPGEN_LOAD_ROW
             RRPGEN_TRANSPOSE(r);
@@ -172,9 +176,10 @@ static inline void rrpgen_from_lanes(const double *soa, int lanes, int count, do
 #endif
     for (; i < count; ++i) {
         for (l = 0; l < lanes; ++l) {
-            rows[step * (size_t)l + i] = soa[lanes * i + l];
+            rows[step * (size_t)l + i] = soa[lanes * RRPGEN_ROW(i) + l];
         }
     }
+#undef RRPGEN_ROW
 }
 
 #define RRPGEN_LINE 8 /* doubles in a cache line */
@@ -199,15 +204,16 @@ static inline void rrpgen_stream(double *out, const double *from, int count)
 }
 #endif
 
-/* The block's results, soa[lanes * i + l] for i < count, to out[count * l + i] (rrpgen_from_lanes
- * straight into out).  With stream set (and AVX-512 or AVX) they pass instead through a stage
- * small enough for the first-level cache and leave it by rrpgen_stream: the block's results at
- * once if a state has at most RRPGEN_CHUNK, else RRPGEN_CHUNK entries of each state at a time, a
- * state's entries in lines that end in the next chunk waiting in the stage for it, and the part
- * lines at either end of a state's results written by ordinary stores (the caller then ends with
- * rrpgen_fence). */
+/* The block's results, entry i of lane l from soa's row source[i] (i if source is NULL) for
+ * i < count, to out[count * l + i] (rrpgen_from_lanes straight into out).  With stream set (and
+ * AVX-512 or AVX) they pass instead through a stage small enough for the first-level cache and
+ * leave it by rrpgen_stream: the block's results at once if a state has at most RRPGEN_CHUNK,
+ * else RRPGEN_CHUNK entries of each state at a time, a state's entries in lines that end in the
+ * next chunk waiting in the stage for it, and the part lines at either end of a state's results
+ * written by ordinary stores (the caller then ends with rrpgen_fence). */
 #define RRPGEN_CHUNK 64
-static inline void rrpgen_write_lanes(const double *soa, int lanes, int count, double *out, int stream)
+static inline void rrpgen_write_lanes(const double *soa, int lanes, int count, const int *source, double *out,
+                                      int stream)
 {
 #if defined(RRPGEN_TILE)
     if (stream && (uintptr_t)out % sizeof(double) == 0) {
@@ -215,7 +221,7 @@ static inline void rrpgen_write_lanes(const double *soa, int lanes, int count, d
         int next[RRPGEN_W]; /* per state: its first entry not yet written */
         int i, l;
         if (count <= RRPGEN_CHUNK) {
-            rrpgen_from_lanes(soa, lanes, count, stage[0], (size_t)count);
+            rrpgen_from_lanes(soa, lanes, source, 0, count, stage[0], (size_t)count);
             rrpgen_stream(out, stage[0], lanes * count);
             return;
         }
@@ -224,7 +230,7 @@ static inline void rrpgen_write_lanes(const double *soa, int lanes, int count, d
         }
         for (i = 0; i < count; i += RRPGEN_CHUNK) {
             const int end = count - i < RRPGEN_CHUNK ? count : i + RRPGEN_CHUNK;
-            rrpgen_from_lanes(soa + lanes * i, lanes, end - i, stage[0] + RRPGEN_LINE, RRPGEN_LINE + RRPGEN_CHUNK);
+            rrpgen_from_lanes(soa, lanes, source, i, end - i, stage[0] + RRPGEN_LINE, RRPGEN_LINE + RRPGEN_CHUNK);
             for (l = 0; l < lanes; ++l) {
                 double *row = out + (size_t)count * l;
                 const double *held = stage[l] + RRPGEN_LINE - i; /* held[j]: entry j, for next[l] <= j < end */
@@ -243,7 +249,7 @@ static inline void rrpgen_write_lanes(const double *soa, int lanes, int count, d
 #else
     (void)stream;
 #endif
-    rrpgen_from_lanes(soa, lanes, count, out, (size_t)count);
+    rrpgen_from_lanes(soa, lanes, source, 0, count, out, (size_t)count);
 }
 
 /* Orders the non-temporal stores of rrpgen_write_lanes before any later store. */
@@ -313,13 +319,13 @@ RRPGEN_INLINE double rrpgen_cos(double x)
     return cosine;
 }
 
-#if 84 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+#if 81 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_M_LANES RRPGEN_W
 #define RRP_M_BUFFERS
-#elif 84 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
+#elif 81 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_M_LANES (RRPGEN_W / 2)
 #define RRP_M_BUFFERS
-#elif defined(RRPGEN_THREAD_LOCAL) && 84 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#elif defined(RRPGEN_THREAD_LOCAL) && 81 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
 #define RRP_M_LANES RRPGEN_W
 #define RRP_M_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
@@ -329,7 +335,7 @@ RRPGEN_INLINE double rrpgen_cos(double x)
 static void rrp_M_block(const double *q, double *M, int stream)
 {
     RRP_M_BUFFERS double soa_q[3][RRP_M_LANES] RRPGEN_ALIGNED;
-    RRP_M_BUFFERS double soa_M[9][RRP_M_LANES] RRPGEN_ALIGNED;
+    RRP_M_BUFFERS double soa_M[6][RRP_M_LANES] RRPGEN_ALIGNED;
     RRP_M_BUFFERS double check[RRP_M_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_M_LANES);
@@ -351,15 +357,17 @@ static void rrp_M_block(const double *q, double *M, int stream)
         soa_M[0][l] = x7;
         soa_M[1][l] = -x10;
         soa_M[2][l] = x11;
-        soa_M[3][l] = -x10;
-        soa_M[4][l] = x12;
-        soa_M[5][l] = 0.0;
-        soa_M[6][l] = x11;
-        soa_M[7][l] = 0.0;
-        soa_M[8][l] = 1.5;
+        soa_M[3][l] = x12;
+        soa_M[4][l] = 1.5;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l]);
     }
-    rrpgen_write_lanes(soa_M[0], RRP_M_LANES, 9, M, stream);
+    memset(soa_M[5], 0, sizeof soa_M[0]);
+    {
+        static const int source[9] = { /* the row of soa_M that holds each entry */
+            0, 1, 2, 1, 3, 5, 2, 5, 4
+        };
+        rrpgen_write_lanes(soa_M[0], RRP_M_LANES, 9, source, M, stream);
+    }
     for (l = 0; l < RRP_M_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_M(q + 3 * l, M + 9 * l);
@@ -516,10 +524,10 @@ static void rrp_C_block(const double *q, const double *qd, double *C, int stream
         soa_C[5][l] = x100;
         soa_C[6][l] = x43;
         soa_C[7][l] = x71;
-        soa_C[8][l] = 0.0;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l]);
     }
-    rrpgen_write_lanes(soa_C[0], RRP_C_LANES, 9, C, stream);
+    memset(soa_C[8], 0, sizeof soa_C[0]);
+    rrpgen_write_lanes(soa_C[0], RRP_C_LANES, 9, NULL, C, stream);
     for (l = 0; l < RRP_C_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_C(q + 3 * l, qd + 3 * l, C + 9 * l);
@@ -571,12 +579,17 @@ static void rrp_g_block(const double *q, double *g, int stream)
         const double x3 = -x1*x2;
         const double x4 = rrpgen_cos(soa_q[1][l]);
         const double x5 = 14.715*x4;
-        soa_g[0][l] = 0.0;
-        soa_g[1][l] = x3;
-        soa_g[2][l] = x5;
+        soa_g[0][l] = x3;
+        soa_g[1][l] = x5;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l]);
     }
-    rrpgen_write_lanes(soa_g[0], RRP_G_LANES, 3, g, stream);
+    memset(soa_g[2], 0, sizeof soa_g[0]);
+    {
+        static const int source[3] = { /* the row of soa_g that holds each entry */
+            2, 0, 1
+        };
+        rrpgen_write_lanes(soa_g[0], RRP_G_LANES, 3, source, g, stream);
+    }
     for (l = 0; l < RRP_G_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_g(q + 3 * l, g + 3 * l);
@@ -704,7 +717,7 @@ static void rrp_inverse_dynamics_block(const double *q, const double *qd, const 
         soa_tau[2][l] = x59;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l] + soa_qdd[0][l] + soa_qdd[1][l] + soa_qdd[2][l]);
     }
-    rrpgen_write_lanes(soa_tau[0], RRP_INVERSE_DYNAMICS_LANES, 3, tau, stream);
+    rrpgen_write_lanes(soa_tau[0], RRP_INVERSE_DYNAMICS_LANES, 3, NULL, tau, stream);
     for (l = 0; l < RRP_INVERSE_DYNAMICS_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_inverse_dynamics(q + 3 * l, qd + 3 * l, qdd + 3 * l, tau + 3 * l);
@@ -847,7 +860,7 @@ static void rrp_forward_dynamics_block(const double *q, const double *qd, const 
         soa_qdd[2][l] = x85;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l] + soa_tau[0][l] + soa_tau[1][l] + soa_tau[2][l]);
     }
-    rrpgen_write_lanes(soa_qdd[0], RRP_FORWARD_DYNAMICS_LANES, 3, qdd, stream);
+    rrpgen_write_lanes(soa_qdd[0], RRP_FORWARD_DYNAMICS_LANES, 3, NULL, qdd, stream);
     for (l = 0; l < RRP_FORWARD_DYNAMICS_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_forward_dynamics(q + 3 * l, qd + 3 * l, tau + 3 * l, qdd + 3 * l);
@@ -927,7 +940,7 @@ static void rrp_kinetic_energy_block(const double *q, const double *qd, double *
         soa_T[0][l] = x28;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l]);
     }
-    rrpgen_write_lanes(soa_T[0], RRP_KINETIC_ENERGY_LANES, 1, T, stream);
+    rrpgen_write_lanes(soa_T[0], RRP_KINETIC_ENERGY_LANES, 1, NULL, T, stream);
     for (l = 0; l < RRP_KINETIC_ENERGY_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_kinetic_energy(q + 3 * l, qd + 3 * l, T + 1 * l);
@@ -978,7 +991,7 @@ static void rrp_potential_energy_block(const double *q, double *P, int stream)
         soa_P[0][l] = x1;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l]);
     }
-    rrpgen_write_lanes(soa_P[0], RRP_POTENTIAL_ENERGY_LANES, 1, P, stream);
+    rrpgen_write_lanes(soa_P[0], RRP_POTENTIAL_ENERGY_LANES, 1, NULL, P, stream);
     for (l = 0; l < RRP_POTENTIAL_ENERGY_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_potential_energy(q + 3 * l, P + 1 * l);
@@ -1002,13 +1015,13 @@ void rrp_potential_energy_batch(size_t count, const double *q, double *P)
     }
 }
 
-#if 91 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+#if 88 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_FORWARD_KINEMATICS_LANES RRPGEN_W
 #define RRP_FORWARD_KINEMATICS_BUFFERS
-#elif 91 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
+#elif 88 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_FORWARD_KINEMATICS_LANES (RRPGEN_W / 2)
 #define RRP_FORWARD_KINEMATICS_BUFFERS
-#elif defined(RRPGEN_THREAD_LOCAL) && 91 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#elif defined(RRPGEN_THREAD_LOCAL) && 88 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
 #define RRP_FORWARD_KINEMATICS_LANES RRPGEN_W
 #define RRP_FORWARD_KINEMATICS_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
@@ -1018,7 +1031,7 @@ void rrp_potential_energy_batch(size_t count, const double *q, double *P)
 static void rrp_forward_kinematics_block(const double *q, double *T, int stream)
 {
     RRP_FORWARD_KINEMATICS_BUFFERS double soa_q[3][RRP_FORWARD_KINEMATICS_LANES] RRPGEN_ALIGNED;
-    RRP_FORWARD_KINEMATICS_BUFFERS double soa_T[16][RRP_FORWARD_KINEMATICS_LANES] RRPGEN_ALIGNED;
+    RRP_FORWARD_KINEMATICS_BUFFERS double soa_T[13][RRP_FORWARD_KINEMATICS_LANES] RRPGEN_ALIGNED;
     RRP_FORWARD_KINEMATICS_BUFFERS double check[RRP_FORWARD_KINEMATICS_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_FORWARD_KINEMATICS_LANES);
@@ -1046,16 +1059,18 @@ static void rrp_forward_kinematics_block(const double *q, double *T, int stream)
         soa_T[6][l] = x9;
         soa_T[7][l] = x11;
         soa_T[8][l] = x4;
-        soa_T[9][l] = 0.0;
-        soa_T[10][l] = x1;
-        soa_T[11][l] = x12;
-        soa_T[12][l] = 0.0;
-        soa_T[13][l] = 0.0;
-        soa_T[14][l] = 0.0;
-        soa_T[15][l] = 1.0;
+        soa_T[9][l] = x1;
+        soa_T[10][l] = x12;
+        soa_T[11][l] = 1.0;
         check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l]);
     }
-    rrpgen_write_lanes(soa_T[0], RRP_FORWARD_KINEMATICS_LANES, 16, T, stream);
+    memset(soa_T[12], 0, sizeof soa_T[0]);
+    {
+        static const int source[16] = { /* the row of soa_T that holds each entry */
+            0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 9, 10, 12, 12, 12, 11
+        };
+        rrpgen_write_lanes(soa_T[0], RRP_FORWARD_KINEMATICS_LANES, 16, source, T, stream);
+    }
     for (l = 0; l < RRP_FORWARD_KINEMATICS_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_forward_kinematics(q + 3 * l, T + 16 * l);
@@ -1079,13 +1094,13 @@ void rrp_forward_kinematics_batch(size_t count, const double *q, double *T)
     }
 }
 
-#if 139 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+#if 93 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_LINK_POSES_LANES RRPGEN_W
 #define RRP_LINK_POSES_BUFFERS
-#elif 139 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
+#elif 93 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_LINK_POSES_LANES (RRPGEN_W / 2)
 #define RRP_LINK_POSES_BUFFERS
-#elif defined(RRPGEN_THREAD_LOCAL) && 139 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#elif defined(RRPGEN_THREAD_LOCAL) && 93 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
 #define RRP_LINK_POSES_LANES RRPGEN_W
 #define RRP_LINK_POSES_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
@@ -1095,7 +1110,7 @@ void rrp_forward_kinematics_batch(size_t count, const double *q, double *T)
 static void rrp_link_poses_block(const double *q, double *T, int stream)
 {
     RRP_LINK_POSES_BUFFERS double soa_q[3][RRP_LINK_POSES_LANES] RRPGEN_ALIGNED;
-    RRP_LINK_POSES_BUFFERS double soa_T[64][RRP_LINK_POSES_LANES] RRPGEN_ALIGNED;
+    RRP_LINK_POSES_BUFFERS double soa_T[18][RRP_LINK_POSES_LANES] RRPGEN_ALIGNED;
     RRP_LINK_POSES_BUFFERS double check[RRP_LINK_POSES_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_LINK_POSES_LANES);
@@ -1115,53 +1130,34 @@ static void rrp_link_poses_block(const double *q, double *T, int stream)
         const double x11 = soa_q[2][l]*x8 + x9;
         const double x12 = soa_q[2][l]*x2 + 0.4;
         soa_T[0][l] = 1.0;
-        soa_T[5][l] = 1.0;
-        soa_T[10][l] = 1.0;
-        soa_T[15][l] = 1.0;
-        soa_T[16][l] = x0;
-        soa_T[17][l] = -x1;
-        soa_T[20][l] = x1;
-        soa_T[21][l] = x0;
-        soa_T[26][l] = 1.0;
-        soa_T[27][l] = 0.4;
-        soa_T[31][l] = 1.0;
-        soa_T[32][l] = x3;
-        soa_T[33][l] = x5;
-        soa_T[34][l] = x1;
-        soa_T[35][l] = x6;
-        soa_T[36][l] = x7;
-        soa_T[37][l] = x8;
-        soa_T[38][l] = -x0;
-        soa_T[39][l] = x9;
-        soa_T[40][l] = x4;
-        soa_T[41][l] = x2;
-        soa_T[43][l] = 0.4;
-        soa_T[47][l] = 1.0;
-        soa_T[48][l] = x3;
-        soa_T[49][l] = -x1;
-        soa_T[50][l] = x5;
-        soa_T[51][l] = x10;
-        soa_T[52][l] = x7;
-        soa_T[53][l] = x0;
-        soa_T[54][l] = x8;
-        soa_T[55][l] = x11;
-        soa_T[56][l] = x4;
-        soa_T[58][l] = x2;
-        soa_T[59][l] = x12;
-        soa_T[63][l] = 1.0;
+        soa_T[1][l] = x0;
+        soa_T[2][l] = -x1;
+        soa_T[3][l] = x1;
+        soa_T[4][l] = 0.4;
+        soa_T[5][l] = x3;
+        soa_T[6][l] = x5;
+        soa_T[7][l] = x6;
+        soa_T[8][l] = x7;
+        soa_T[9][l] = x8;
+        soa_T[10][l] = -x0;
+        soa_T[11][l] = x9;
+        soa_T[12][l] = x4;
+        soa_T[13][l] = x2;
+        soa_T[14][l] = x10;
+        soa_T[15][l] = x11;
+        soa_T[16][l] = x12;
         check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l]);
     }
+    memset(soa_T[17], 0, sizeof soa_T[0]);
     {
-        static const int zeros[10][2] = { /* first output index, length */
-            {1, 4}, {6, 4}, {11, 4}, {18, 2}, {22, 4}, {28, 3}, {42, 1}, {44, 3},
-            {57, 1}, {60, 3}
+        static const int source[64] = { /* the row of soa_T that holds each entry */
+            0, 17, 17, 17, 17, 0, 17, 17, 17, 17, 0, 17, 17, 17, 17, 0,
+            1, 2, 17, 17, 3, 1, 17, 17, 17, 17, 0, 4, 17, 17, 17, 0,
+            5, 6, 3, 7, 8, 9, 10, 11, 12, 13, 17, 4, 17, 17, 17, 0,
+            5, 2, 6, 14, 8, 1, 9, 15, 12, 17, 13, 16, 17, 17, 17, 0
         };
-        int i;
-        for (i = 0; i < 10; ++i) {
-            memset(soa_T[zeros[i][0]], 0, zeros[i][1] * sizeof soa_T[0]);
-        }
+        rrpgen_write_lanes(soa_T[0], RRP_LINK_POSES_LANES, 64, source, T, stream);
     }
-    rrpgen_write_lanes(soa_T[0], RRP_LINK_POSES_LANES, 64, T, stream);
     for (l = 0; l < RRP_LINK_POSES_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_link_poses(q + 3 * l, T + 64 * l);
@@ -1185,13 +1181,13 @@ void rrp_link_poses_batch(size_t count, const double *q, double *T)
     }
 }
 
-#if 93 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
+#if 87 * RRPGEN_W * 8 <= RRPGEN_SIMD_STACK
 #define RRP_JACOBIAN_LANES RRPGEN_W
 #define RRP_JACOBIAN_BUFFERS
-#elif 93 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
+#elif 87 * RRPGEN_W * 4 <= RRPGEN_SIMD_STACK && (!defined(RRPGEN_TILE) || RRPGEN_W % (2 * RRPGEN_TILE) == 0)
 #define RRP_JACOBIAN_LANES (RRPGEN_W / 2)
 #define RRP_JACOBIAN_BUFFERS
-#elif defined(RRPGEN_THREAD_LOCAL) && 93 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
+#elif defined(RRPGEN_THREAD_LOCAL) && 87 * RRPGEN_W * 8 <= RRPGEN_SIMD_THREAD
 #define RRP_JACOBIAN_LANES RRPGEN_W
 #define RRP_JACOBIAN_BUFFERS static RRPGEN_THREAD_LOCAL
 #endif
@@ -1201,7 +1197,7 @@ void rrp_link_poses_batch(size_t count, const double *q, double *T)
 static void rrp_jacobian_block(const double *q, double *J, int stream)
 {
     RRP_JACOBIAN_BUFFERS double soa_q[3][RRP_JACOBIAN_LANES] RRPGEN_ALIGNED;
-    RRP_JACOBIAN_BUFFERS double soa_J[18][RRP_JACOBIAN_LANES] RRPGEN_ALIGNED;
+    RRP_JACOBIAN_BUFFERS double soa_J[12][RRP_JACOBIAN_LANES] RRPGEN_ALIGNED;
     RRP_JACOBIAN_BUFFERS double check[RRP_JACOBIAN_LANES];
     int l;
     rrpgen_to_lanes(q, 3, 3, soa_q[0], RRP_JACOBIAN_LANES);
@@ -1229,21 +1225,21 @@ static void rrp_jacobian_block(const double *q, double *J, int stream)
         soa_J[3][l] = x11;
         soa_J[4][l] = x12;
         soa_J[5][l] = x4;
-        soa_J[6][l] = 0.0;
-        soa_J[7][l] = x15;
-        soa_J[8][l] = x6;
-        soa_J[9][l] = 0.0;
-        soa_J[10][l] = x2;
-        soa_J[11][l] = 0.0;
-        soa_J[12][l] = 0.0;
-        soa_J[13][l] = -x0;
-        soa_J[14][l] = 0.0;
-        soa_J[15][l] = 1.0;
-        soa_J[16][l] = 0.0;
-        soa_J[17][l] = 0.0;
+        soa_J[6][l] = x15;
+        soa_J[7][l] = x6;
+        soa_J[8][l] = x2;
+        soa_J[9][l] = -x0;
+        soa_J[10][l] = 1.0;
         check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l]);
     }
-    rrpgen_write_lanes(soa_J[0], RRP_JACOBIAN_LANES, 18, J, stream);
+    memset(soa_J[11], 0, sizeof soa_J[0]);
+    {
+        static const int source[18] = { /* the row of soa_J that holds each entry */
+            0, 1, 2, 3, 4, 5, 11, 6, 7, 11, 8, 11, 11, 9, 11, 10,
+            11, 11
+        };
+        rrpgen_write_lanes(soa_J[0], RRP_JACOBIAN_LANES, 18, source, J, stream);
+    }
     for (l = 0; l < RRP_JACOBIAN_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_jacobian(q + 3 * l, J + 18 * l);
@@ -1326,10 +1322,10 @@ static void rrp_jacobian_dot_qd_block(const double *q, const double *qd, double 
         soa_a[2][l] = x27;
         soa_a[3][l] = x28;
         soa_a[4][l] = x29;
-        soa_a[5][l] = 0.0;
         check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l]);
     }
-    rrpgen_write_lanes(soa_a[0], RRP_JACOBIAN_DOT_QD_LANES, 6, a, stream);
+    memset(soa_a[5], 0, sizeof soa_a[0]);
+    rrpgen_write_lanes(soa_a[0], RRP_JACOBIAN_DOT_QD_LANES, 6, NULL, a, stream);
     for (l = 0; l < RRP_JACOBIAN_DOT_QD_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_jacobian_dot_qd(q + 3 * l, qd + 3 * l, a + 6 * l);

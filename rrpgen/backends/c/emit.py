@@ -74,7 +74,7 @@ class Section:
     simd_parameters: str
     simd_arguments: str
     simd_temps: tuple[tuple[str, str, str], ...]
-    simd_results: tuple[tuple[int, str], ...]  # (output index, expression), but the block's zeros (simd_zeros)
+    simd_results: tuple[tuple[int, str], ...]  # (row of the block's output buffer, expression): see Function.simd_rows
     simd_check: str  # the last section's: the block's check of each lane (see Function.simd_check)
 
 
@@ -97,8 +97,10 @@ class Function:
     runtime: bool  # takes the runtime parameters in ``params``
     simd_inputs: tuple[str, ...]  # the arrays the SIMD block transposes (used inputs, then "params" if used)
     simd_temps: tuple[tuple[str, str], ...]  # the body again, on one lane of the structure-of-arrays buffers
-    simd_results: tuple[tuple[int, str], ...]  # (output index, expression), but those of simd_zeros
-    simd_zeros: tuple[tuple[int, int], ...]  # runs (first output index, length) of the results that are 0, if ZERO_RESULTS or more: set apart
+    simd_results: tuple[tuple[int, str], ...]  # (row of the output buffer, expression), one per distinct value but 0
+    simd_rows: int  # rows of the SIMD block's output buffer: one per distinct result that is not 0, then one of zeros if any
+    simd_zero_row: int  # that row of zeros, -1 if none
+    simd_source: tuple[int, ...]  # per output entry, the row that holds its value; () where that is the entry itself
     simd_check: str  # per lane: <= RRPGEN_TRIG_BOUND iff every input is finite and the trig arguments in range
     simd_doubles: int  # doubles per lane in the SIMD block's buffers (inputs, output, the store's stage)
     cost: float  # estimated ns per state in a SIMD batch (COST_MODEL), which sets the default threads
@@ -190,12 +192,6 @@ GROUP_CEILINGS = {"regressor": 1}
 no speed: the regressors' single calls and SIMD batches take the same time at -O1 as at -O2 (the
 Panda, the PUMA 560 and a 12-joint chain; their work is mostly writing Y), and their units compile in
 a quarter less time (docs/performance.md)."""
-
-ZERO_RESULTS = 8
-"""A SIMD block whose results include at least this many zeros clears their rows of its buffer with
-``memset``, over a table of their runs of consecutive indices, rather than storing each in the
-lanes' body, where each takes as long to compile as a store of a computed value: the unit of the Panda's regressor (235 of
-its 490 entries are 0) compiles in a sixth less time (docs/performance.md), the batches as fast."""
 
 STAGE = 72
 """Doubles per lane of the stage through which a SIMD block streams its results (``RRPGEN_LINE +
@@ -312,10 +308,10 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
 
     results = expressions[len(kernel.temps):]
     lane = LanePrinter(kernels.input_names, arrays)
-    zeros = tuple(index for index, result in enumerate(results) if result.is_Number and result.is_zero)
-    zeros = zeros if len(zeros) >= ZERO_RESULTS else ()
-    apart = set(zeros)
-    sections, work = _sections(kernels, kernel, symbol, frees, table, arrays, angles, check, apart)
+    source, stored = _rows(results)
+    rows = max(source, default=-1) + 1
+    zero_row = rows - 1 if any(result.is_Number and result.is_zero for result in results) else -1
+    sections, work = _sections(kernels, kernel, symbol, frees, table, arrays, angles, check, stored)
     printer = KernelPrinter(kernels.input_names, table)
     whole = not sections
     return Function(
@@ -334,10 +330,12 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
         runtime=bool(kernels.runtime_names),
         simd_inputs=arrays,
         simd_temps=tuple((s.name, lane.doprint(e)) for s, e in kernel.temps) if whole else (),
-        simd_results=tuple((index, lane.doprint(e)) for index, e in enumerate(results) if index not in apart) if whole else (),
-        simd_zeros=_runs(zeros),
+        simd_results=tuple((stored[index], lane.doprint(e)) for index, e in enumerate(results) if index in stored) if whole else (),
+        simd_rows=rows,
+        simd_zero_row=zero_row,
+        simd_source=source if source != tuple(range(len(results))) else (),
         simd_check=check(lane) if whole else "",
-        simd_doubles=(len(kernel.results) + STAGE + work + 2 * len(table) * bool(sections)
+        simd_doubles=(rows + STAGE + work + 2 * len(table) * bool(sections)
                       + sum(kernels.size(name) for name in arrays)),
         cost=round(sum(c * x for c, x in zip(COST_MODEL, (kernel.ops, len(angles), len(kernel.results)))), 1),
         angles=tuple(plain.doprint(angle) for angle in table),
@@ -348,27 +346,29 @@ def _function(kernels: Kernels, kernel: Kernel) -> Function:
     )
 
 
-def _runs(indices: tuple[int, ...]) -> tuple[tuple[int, int], ...]:
-    """The increasing ``indices`` as runs of consecutive ones: (first, length) each."""
-    runs: list[list[int]] = []
-    for index in indices:
-        if runs and runs[-1][0] + runs[-1][1] == index:
-            runs[-1][1] += 1
-        else:
-            runs.append([index, 1])
-    return tuple((first, length) for first, length in runs)
+def _rows(results: list[sympy.Expr]) -> tuple[tuple[int, ...], dict[int, int]]:
+    """Where a SIMD block keeps ``results``: per result, the row of its output buffer that holds its
+    value (one row per distinct value that is not 0, in the order of first appearance, then one row
+    of zeros if any result is 0: M's lower triangle reads the upper one's rows); and the rows the
+    block's body writes, by the index of each value's first result."""
+    first: dict[sympy.Expr, int] = {}
+    stored: dict[int, int] = {}
+    for index, result in enumerate(results):
+        if not (result.is_Number and result.is_zero) and result not in first:
+            first[result] = stored[index] = len(first)
+    return tuple(len(first) if result.is_Number and result.is_zero else first[result] for result in results), stored
 
 
 def _sections(kernels: Kernels, kernel: Kernel, symbol: str, frees: list[set], table: tuple[sympy.Expr, ...],
               arrays: tuple[str, ...], angles: list[sympy.Expr],
-              check: Callable[[LanePrinter], str], apart: set[int]) -> tuple[tuple[Section, ...], int]:
+              check: Callable[[LanePrinter], str], stored: dict[int, int]) -> tuple[tuple[Section, ...], int]:
     """The sections of ``kernel``'s body (``SECTION_SIZE`` statements at most, consecutive, of about
     equal length; each result written by the section of its last temp, the SIMD block's ``check`` by
     the last section) and the slots of their work array; ``()`` and 0 for a kernel of at most
     ``SECTION_TEMPS`` statements.  ``frees`` holds the free symbols of each statement, then of each
     result; ``table`` the angles of the scalar kernel's sine and cosine table; ``arrays`` the inputs
-    the SIMD block transposes; ``angles`` every sin/cos argument; ``apart`` the results the SIMD
-    block writes outside its sections (``Function.simd_zeros``)."""
+    the SIMD block transposes; ``angles`` every sin/cos argument; ``stored`` the rows of the SIMD
+    block's output buffer its body writes, by result (``_rows``)."""
     if len(kernel.temps) <= SECTION_TEMPS:
         return (), 0
     count = math.ceil(len(kernel.temps) / min(SECTION_SIZE, SECTION_TEMPS))
@@ -410,13 +410,13 @@ def _sections(kernels: Kernels, kernel: Kernel, symbol: str, frees: list[set], t
         simd_temps = tuple((t.name, lane.doprint(e), f"soa_w[{slots[t]}][l]" if t in slots else "")
                            for t, e in statements[section])
         results = tuple((index, printer.doprint(e)) for index, e in written[section])
-        simd_results = tuple((index, lane.doprint(e)) for index, e in written[section] if index not in apart)
+        simd_results = tuple((stored[index], lane.doprint(e)) for index, e in written[section] if index in stored)
         simd_check = check(lane) if section == count - 1 else ""  # printed before the parameters are listed
         saves = any(save for _, _, save in temps)
         scalar = [name for name in (*inputs, "sine", "cosine") if name in printer.printed]
         scalar += ["w"] * (saves or "w" in printer.printed) + [kernel.output] * bool(results)
         vector = [f"soa_{name}" for name in (*arrays, "sine", "cosine") if f"soa_{name}" in lane.printed]
-        vector += ["soa_w"] * (saves or "soa_w" in lane.printed) + [f"soa_{kernel.output}"] * bool(results)
+        vector += ["soa_w"] * (saves or "soa_w" in lane.printed) + [f"soa_{kernel.output}"] * bool(simd_results)
         vector += ["check"] * (section == count - 1)
         sections.append(Section(
             symbol=f"{symbol}_section{section}",
