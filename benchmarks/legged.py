@@ -5,9 +5,9 @@ Pinocchio's own parser on a ``JointModelFreeFlyer``.
 For M, g, inverse dynamics (ID) and forward dynamics (FD) it times, from Python:
 
 - **rrpgen single**: one call on arrays of shape (nq,) / (nv,), median of timeit loops;
-- **rrpgen batch**: one call on (N, ...) arrays with ``threads=1``, per state; and the same call
-  writing into a preallocated ``out=`` (a new result of Talos's M is 115 MB, whose first writes
-  fault its pages in; Pinocchio's calls write into their ``data``);
+- **rrpgen batch**: one call on (N, ...) arrays with ``threads=1``, per state (its new result is
+  the array of the call before, which the loop let go of: docs/functions.md); and the same call
+  writing into a preallocated ``out=`` (Pinocchio's calls write into their ``data``);
 - **Pinocchio**: ``crba``, ``computeGeneralizedGravity``, ``rnea`` and ``aba`` on its own model of
   the file, one call (a batch would be a Python loop of these).
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import os as _os
 import sys as _sys
+from weakref import getweakrefcount as _weakrefs
 from types import ModuleType as _ModuleType
 
 import numpy as _np
@@ -68,6 +69,13 @@ _doubles = _ffi.typeof("double[]")
 _MIN_PER_THREAD = 2048
 _MIN_NS_PER_THREAD = 2.5e6  # by default, a thread more only for this much more estimated work
 _ALIGN = 64  # a multiple of the SIMD batch's block of states
+_SPARE: dict = {}
+"""Per batch function, the last new result it returned, which its next batch of the same shape takes
+again once nothing refers to it any more (no name, view, buffer or weak reference): a batch in a
+loop writes pages already mapped, as one into out= does.  Not above _SPARE_BYTES, nor with the GIL
+disabled (where reference counts do not say so)."""
+_SPARE_BYTES = 1 << 28
+_POOLED = getattr(_sys, "_is_gil_enabled", lambda: True)()
 _CORES = len(_os.sched_getaffinity(0)) if hasattr(_os, "sched_getaffinity") else (_os.cpu_count() or 1)
 
 
@@ -87,9 +95,19 @@ def _states(label: str, value) -> _np.ndarray:
     return value
 
 
-def _result(out, shape: tuple) -> _np.ndarray:
+def _result(out, shape: tuple, batch=None) -> _np.ndarray:
+    """``out`` checked, or a new result: for ``batch``, its _SPARE one where nothing else refers to it."""
     if out is None:
-        return _empty(shape)
+        if batch is None or not _POOLED:
+            return _empty(shape)
+        spare = _SPARE.get(batch)  # referred to by _SPARE, by spare and by getrefcount's argument
+        if (spare is not None and _sys.getrefcount(spare) == 3 and not _weakrefs(spare) and spare.shape == shape
+                and spare.dtype == _float64 and spare.flags.writeable and spare.flags.c_contiguous):
+            return spare
+        result = _empty(shape)
+        if result.nbytes <= _SPARE_BYTES:
+            _SPARE[batch] = result
+        return result
     if type(out) is not _ndarray or out.dtype != _float64 or not out.flags.c_contiguous or not out.flags.writeable:
         raise TypeError("out must be a writeable, C-contiguous float64 numpy array")
     if out.shape != shape:
@@ -130,7 +148,7 @@ def _call(single, batch, shape: tuple, cost: float, labels: tuple, values: tuple
         single(*[_from_buffer(_doubles, a) for a in arrays], _from_buffer(_doubles, result))
         return result if shape else float(result)
     count = first.shape[0]
-    result = _result(out, (count, *shape))
+    result = _result(out, (count, *shape), batch)
     threads = _thread_count(threads, count, cost)
     if threads == 1:
         batch(count, *[_from_buffer(_doubles, a) for a in arrays], _from_buffer(_doubles, result))

@@ -428,6 +428,42 @@ def test_results_are_never_shared_with_what_a_caller_holds(rrp):
         np.testing.assert_array_equal(again, held[3])
 
 
+def test_a_batch_takes_again_the_result_its_caller_let_go_of(rrp):
+    """A batch's new result is the array the function's last batch of that shape returned, once
+    nothing refers to it (no name, view, buffer or weak reference), with its shape, dtype and
+    flags as made; never one a caller holds, nor one of another shape."""
+    import weakref
+
+    rng = np.random.default_rng(13)
+    states, others = rng.uniform(-1, 1, (2, 100, 3))
+    first = rrp.M(states)
+    made = id(first)
+    del first
+    again = rrp.M(others)
+    assert id(again) == made
+    np.testing.assert_array_equal(again, rrp.M(others).copy())
+    kept = [rrp.M(states[k:]) for k in (0, 1)]  # held: each a new array
+    assert len({id(a) for a in (again, *kept)}) == 3
+    np.testing.assert_array_equal(kept[1], kept[0][1:])
+    for keep in (lambda a: a[3], memoryview, weakref.ref):
+        result = rrp.M(states)
+        before, holder = result.copy(), keep(result)
+        del result
+        rrp.M(others)
+        seen = holder() if isinstance(holder, weakref.ref) else holder
+        if seen is not None:  # a weakly referred result may be gone
+            np.testing.assert_array_equal(np.asarray(seen), before[3] if isinstance(holder, np.ndarray) else before)
+        del holder, seen
+    for change in (lambda a: a.setflags(write=False), lambda a: setattr(a, "shape", (300, 3)),
+                   lambda a: setattr(a, "dtype", np.int64)):
+        result = rrp.M(states)
+        change(result)
+        del result
+        again = rrp.M(states)
+        assert again.shape == (100, 3, 3) and again.dtype == np.float64 and again.flags.writeable
+        np.testing.assert_array_equal(again, rrp.M(states).copy())
+
+
 def _on_a_terminal(command: list[str], env: dict) -> tuple[int, str, str]:
     """Run ``command`` with its stderr on a pseudo-terminal: (exit status, stdout, what the terminal got)."""
     import pty
