@@ -17,8 +17,8 @@ from __future__ import annotations
 
 import os as _os
 import sys as _sys
-from weakref import getweakrefcount as _weakrefs
 from types import ModuleType as _ModuleType
+from weakref import getweakrefcount as _weakrefs
 
 import numpy as _np
 
