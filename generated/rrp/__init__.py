@@ -72,8 +72,8 @@ _ALIGN = 64  # a multiple of the SIMD batch's block of states
 _SPARE: dict = {}
 """Per batch function, the last new result it returned, which its next batch of the same shape takes
 again once nothing refers to it any more (no name, view, buffer or weak reference): a batch in a
-loop writes pages already mapped, as one into out= does.  Not above _SPARE_BYTES, nor with the GIL
-disabled (where reference counts do not say so)."""
+loop writes pages already mapped, as one into out= does.  At most _SPARE_BYTES in all (the oldest
+let go first), and none with the GIL disabled (where reference counts do not say so)."""
 _SPARE_BYTES = 1 << 28
 _POOLED = getattr(_sys, "_is_gil_enabled", lambda: True)()
 _CORES = len(_os.sched_getaffinity(0)) if hasattr(_os, "sched_getaffinity") else (_os.cpu_count() or 1)
@@ -105,8 +105,11 @@ def _result(out, shape: tuple, batch=None) -> _np.ndarray:
                 and spare.dtype == _float64 and spare.flags.writeable and spare.flags.c_contiguous):
             return spare
         result = _empty(shape)
+        _SPARE.pop(batch, None)
         if result.nbytes <= _SPARE_BYTES:
             _SPARE[batch] = result
+            while sum(kept.nbytes for kept in _SPARE.values()) > _SPARE_BYTES:  # the oldest go first
+                del _SPARE[next(iter(_SPARE))]
         return result
     if type(out) is not _ndarray or out.dtype != _float64 or not out.flags.c_contiguous or not out.flags.writeable:
         raise TypeError("out must be a writeable, C-contiguous float64 numpy array")

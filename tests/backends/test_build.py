@@ -431,7 +431,8 @@ def test_results_are_never_shared_with_what_a_caller_holds(rrp):
 def test_a_batch_takes_again_the_result_its_caller_let_go_of(rrp):
     """A batch's new result is the array the function's last batch of that shape returned, once
     nothing refers to it (no name, view, buffer or weak reference), with its shape, dtype and
-    flags as made; never one a caller holds, nor one of another shape."""
+    flags as made; never one a caller holds, nor one of another shape; the module keeps at most
+    _SPARE_BYTES of them, dropping the oldest first."""
     import weakref
 
     rng = np.random.default_rng(13)
@@ -462,6 +463,18 @@ def test_a_batch_takes_again_the_result_its_caller_let_go_of(rrp):
         again = rrp.M(states)
         assert again.shape == (100, 3, 3) and again.dtype == np.float64 and again.flags.writeable
         np.testing.assert_array_equal(again, rrp.M(states).copy())
+    del again
+    kept = rrp.M(states)
+    weak = weakref.ref(kept)
+    del kept
+    assert weak() is not None  # kept for the next batch
+    limit = rrp._SPARE_BYTES
+    try:
+        rrp._SPARE_BYTES = weak().nbytes + 100 * 3 * 8 - 1  # M's result and g's do not fit together
+        rrp.g(states)
+        assert weak() is None  # the oldest dropped
+    finally:
+        rrp._SPARE_BYTES = limit
 
 
 def _on_a_terminal(command: list[str], env: dict) -> tuple[int, str, str]:
