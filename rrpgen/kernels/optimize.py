@@ -10,11 +10,11 @@ and operation counts before and after sharing.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from collections import Counter
 from collections.abc import Callable
-import dataclasses
 from dataclasses import dataclass
 
 import sympy

@@ -259,7 +259,7 @@ def test_a_batch_written_past_the_caches_is_the_cached_batch_bit_for_bit(modules
     """A batch whose output exceeds RRPGEN_STREAM_BYTES leaves its blocks by non-temporal stores
     through a stage of 64 entries a state: into a new array and into out= at each of the eight
     8-byte offsets from a cache line, it equals the same states in batches of 64, whose output
-    stays in the caches, bit for bit (kernels of 7 to 490 entries a state: part lines at both ends
+    stays in the caches, bit for bit (kernels of 1 to 128 entries a state: part lines at both ends
     of a state's results and lines split between two chunks of the stage)."""
     module = modules[arm]
     for name, inputs in kernels(module).items():
