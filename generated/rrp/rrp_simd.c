@@ -78,6 +78,11 @@ typedef __mmask8 rrpgen_mask;
 #define RRPGEN_LOAD(p, mask) _mm512_maskz_loadu_pd(mask, p)
 #define RRPGEN_STORE(p, mask, v) _mm512_mask_storeu_pd(p, mask, v)
 #define RRPGEN_STORE_FULL(p, v) _mm512_storeu_pd(p, v)
+#define RRPGEN_ZERO() _mm512_setzero_pd()
+#define RRPGEN_STREAM_QUARTERS(p, v, width) do { /* width 4 or 8, p 32-byte aligned */ \
+        _mm256_stream_pd(p, _mm512_castpd512_pd256(v)); \
+        if ((width) > 4) { _mm256_stream_pd((p) + 4, _mm512_extractf64x4_pd(v, 1)); } \
+    } while (0)
 #define RRPGEN_LOAD_LANES(p) _mm512_load_pd(p)
 #define RRPGEN_STREAM(p, q) _mm512_stream_pd(p, _mm512_loadu_pd(q))
 #define RRPGEN_STORE_LANES(p, v) _mm512_store_pd(p, v)
@@ -107,6 +112,8 @@ typedef __m256i rrpgen_mask;
 #define RRPGEN_LOAD(p, mask) _mm256_maskload_pd(p, mask)
 #define RRPGEN_STORE(p, mask, v) _mm256_maskstore_pd(p, mask, v)
 #define RRPGEN_STORE_FULL(p, v) _mm256_storeu_pd(p, v)
+#define RRPGEN_ZERO() _mm256_setzero_pd()
+#define RRPGEN_STREAM_QUARTERS(p, v, width) _mm256_stream_pd(p, v) /* width 4, p 32-byte aligned */
 #define RRPGEN_LOAD_LANES(p) _mm256_load_pd(p)
 #define RRPGEN_STREAM(p, q) _mm256_stream_pd(p, _mm256_loadu_pd(q))
 #define RRPGEN_STORE_LANES(p, v) _mm256_store_pd(p, v)
@@ -202,20 +209,65 @@ static inline void rrpgen_stream(double *out, const double *from, int count)
         out[i] = from[i];
     }
 }
+
+/* rrpgen_from_lanes by non-temporal stores of 32 bytes, for rows whose entries first, first + 4, ...
+ * are all on 32-byte boundaries and a count that is a multiple of 4; a tile whose entries all come
+ * from soa's row zero (a row of zeros, -1 if none: M's structural zeros) is written without loading. */
+static inline void rrpgen_stream_lanes(const double *soa, int lanes, const int *source, int zero, int first, int count,
+                                       double *rows, size_t step)
+{
+    int i, l, k;
+#define RRPGEN_ROW(e) (source != NULL ? source[first + (e)] : first + (e))
+    for (i = 0; i < count; i += RRPGEN_TILE) {
+        const int width = count - i < RRPGEN_TILE ? count - i : RRPGEN_TILE;
+        int zeros = zero >= 0 && source != NULL;
+        for (k = 0; k < width && zeros; ++k) {
+            zeros = source[first + i + k] == zero;
+        }
+        if (zeros) {
+            const rrpgen_vector nothing = RRPGEN_ZERO();
+            for (l = 0; l < lanes; ++l) {
+                RRPGEN_STREAM_QUARTERS(rows + step * (size_t)l + i, nothing, width);
+            }
+            continue;
+        }
+        for (l = 0; l < lanes; l += RRPGEN_TILE) {
+#define RRPGEN_LOAD_ROW(k) rrpgen_vector r##k = RRPGEN_LOAD_LANES(soa + lanes * RRPGEN_ROW(i + (k < width ? k : 0)) + l);
+            RRPGEN_TILE_ROWS(RRPGEN_LOAD_ROW)
+#undef RRPGEN_LOAD_ROW
+            RRPGEN_TRANSPOSE(r);
+#define RRPGEN_STORE_ROW(k) RRPGEN_STREAM_QUARTERS(rows + step * (size_t)(l + k) + i, r##k, width);
+            RRPGEN_TILE_ROWS(RRPGEN_STORE_ROW)
+#undef RRPGEN_STORE_ROW
+        }
+    }
+#undef RRPGEN_ROW
+}
 #endif
 
 /* The block's results, entry i of lane l from soa's row source[i] (i if source is NULL) for
  * i < count, to out[count * l + i] (rrpgen_from_lanes straight into out).  With stream set (and
- * AVX-512 or AVX) they pass instead through a stage small enough for the first-level cache and
- * leave it by rrpgen_stream: the block's results at once if a state has at most RRPGEN_CHUNK,
+ * AVX-512 or AVX) they are written by non-temporal stores (the caller then ends with rrpgen_fence):
+ * where count is a multiple of 4, so that every state's entries are aligned alike, straight from
+ * the transposed tiles, 32 bytes at a time from each state's first 32-byte boundary on (the few
+ * entries before and after by ordinary stores); otherwise through a stage small enough for the
+ * first-level cache, left by rrpgen_stream: the block's results at once if a state has at most RRPGEN_CHUNK,
  * else RRPGEN_CHUNK entries of each state at a time, a state's entries in lines that end in the
  * next chunk waiting in the stage for it, and the part lines at either end of a state's results
- * written by ordinary stores (the caller then ends with rrpgen_fence). */
+ * written by ordinary stores. */
 #define RRPGEN_CHUNK 64
-static inline void rrpgen_write_lanes(const double *soa, int lanes, int count, const int *source, double *out,
-                                      int stream)
+static inline void rrpgen_write_lanes(const double *soa, int lanes, int count, const int *source, int zero,
+                                      double *out, int stream)
 {
 #if defined(RRPGEN_TILE)
+    if (stream && count % 4 == 0 && (uintptr_t)out % sizeof(double) == 0) {
+        /* every state's entry head on a 32-byte boundary: the entries from there streamed by quarter lines */
+        const int head = (int)((4 - (uintptr_t)out / sizeof(double) % 4) % 4), body = (count - head) / 4 * 4;
+        rrpgen_from_lanes(soa, lanes, source, 0, head, out, (size_t)count);
+        rrpgen_stream_lanes(soa, lanes, source, zero, head, body, out + head, (size_t)count);
+        rrpgen_from_lanes(soa, lanes, source, head + body, count - head - body, out + head + body, (size_t)count);
+        return;
+    }
     if (stream && (uintptr_t)out % sizeof(double) == 0) {
         double stage[RRPGEN_W][RRPGEN_LINE + RRPGEN_CHUNK] RRPGEN_ALIGNED;
         int next[RRPGEN_W]; /* per state: its first entry not yet written */
@@ -247,6 +299,7 @@ static inline void rrpgen_write_lanes(const double *soa, int lanes, int count, c
         return;
     }
 #else
+    (void)zero;
     (void)stream;
 #endif
     rrpgen_from_lanes(soa, lanes, source, 0, count, out, (size_t)count);
@@ -366,7 +419,7 @@ static void rrp_M_block(const double *q, double *M, int stream)
         static const int source[9] = { /* the row of soa_M that holds each entry */
             0, 1, 2, 1, 3, 5, 2, 5, 4
         };
-        rrpgen_write_lanes(soa_M[0], RRP_M_LANES, 9, source, M, stream);
+        rrpgen_write_lanes(soa_M[0], RRP_M_LANES, 9, source, 5, M, stream);
     }
     for (l = 0; l < RRP_M_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
@@ -527,7 +580,7 @@ static void rrp_C_block(const double *q, const double *qd, double *C, int stream
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l]);
     }
     memset(soa_C[8], 0, sizeof soa_C[0]);
-    rrpgen_write_lanes(soa_C[0], RRP_C_LANES, 9, NULL, C, stream);
+    rrpgen_write_lanes(soa_C[0], RRP_C_LANES, 9, NULL, -1, C, stream);
     for (l = 0; l < RRP_C_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_C(q + 3 * l, qd + 3 * l, C + 9 * l);
@@ -588,7 +641,7 @@ static void rrp_g_block(const double *q, double *g, int stream)
         static const int source[3] = { /* the row of soa_g that holds each entry */
             2, 0, 1
         };
-        rrpgen_write_lanes(soa_g[0], RRP_G_LANES, 3, source, g, stream);
+        rrpgen_write_lanes(soa_g[0], RRP_G_LANES, 3, source, 2, g, stream);
     }
     for (l = 0; l < RRP_G_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
@@ -717,7 +770,7 @@ static void rrp_inverse_dynamics_block(const double *q, const double *qd, const 
         soa_tau[2][l] = x59;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l] + soa_qdd[0][l] + soa_qdd[1][l] + soa_qdd[2][l]);
     }
-    rrpgen_write_lanes(soa_tau[0], RRP_INVERSE_DYNAMICS_LANES, 3, NULL, tau, stream);
+    rrpgen_write_lanes(soa_tau[0], RRP_INVERSE_DYNAMICS_LANES, 3, NULL, -1, tau, stream);
     for (l = 0; l < RRP_INVERSE_DYNAMICS_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_inverse_dynamics(q + 3 * l, qd + 3 * l, qdd + 3 * l, tau + 3 * l);
@@ -860,7 +913,7 @@ static void rrp_forward_dynamics_block(const double *q, const double *qd, const 
         soa_qdd[2][l] = x85;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l] + soa_tau[0][l] + soa_tau[1][l] + soa_tau[2][l]);
     }
-    rrpgen_write_lanes(soa_qdd[0], RRP_FORWARD_DYNAMICS_LANES, 3, NULL, qdd, stream);
+    rrpgen_write_lanes(soa_qdd[0], RRP_FORWARD_DYNAMICS_LANES, 3, NULL, -1, qdd, stream);
     for (l = 0; l < RRP_FORWARD_DYNAMICS_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_forward_dynamics(q + 3 * l, qd + 3 * l, tau + 3 * l, qdd + 3 * l);
@@ -940,7 +993,7 @@ static void rrp_kinetic_energy_block(const double *q, const double *qd, double *
         soa_T[0][l] = x28;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l]);
     }
-    rrpgen_write_lanes(soa_T[0], RRP_KINETIC_ENERGY_LANES, 1, NULL, T, stream);
+    rrpgen_write_lanes(soa_T[0], RRP_KINETIC_ENERGY_LANES, 1, NULL, -1, T, stream);
     for (l = 0; l < RRP_KINETIC_ENERGY_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_kinetic_energy(q + 3 * l, qd + 3 * l, T + 1 * l);
@@ -991,7 +1044,7 @@ static void rrp_potential_energy_block(const double *q, double *P, int stream)
         soa_P[0][l] = x1;
         check[l] = fabs(soa_q[1][l]) + 0.0*(soa_q[0][l] + soa_q[2][l]);
     }
-    rrpgen_write_lanes(soa_P[0], RRP_POTENTIAL_ENERGY_LANES, 1, NULL, P, stream);
+    rrpgen_write_lanes(soa_P[0], RRP_POTENTIAL_ENERGY_LANES, 1, NULL, -1, P, stream);
     for (l = 0; l < RRP_POTENTIAL_ENERGY_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_potential_energy(q + 3 * l, P + 1 * l);
@@ -1069,7 +1122,7 @@ static void rrp_forward_kinematics_block(const double *q, double *T, int stream)
         static const int source[16] = { /* the row of soa_T that holds each entry */
             0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 9, 10, 12, 12, 12, 11
         };
-        rrpgen_write_lanes(soa_T[0], RRP_FORWARD_KINEMATICS_LANES, 16, source, T, stream);
+        rrpgen_write_lanes(soa_T[0], RRP_FORWARD_KINEMATICS_LANES, 16, source, 12, T, stream);
     }
     for (l = 0; l < RRP_FORWARD_KINEMATICS_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
@@ -1156,7 +1209,7 @@ static void rrp_link_poses_block(const double *q, double *T, int stream)
             5, 6, 3, 7, 8, 9, 10, 11, 12, 13, 17, 4, 17, 17, 17, 0,
             5, 2, 6, 14, 8, 1, 9, 15, 12, 17, 13, 16, 17, 17, 17, 0
         };
-        rrpgen_write_lanes(soa_T[0], RRP_LINK_POSES_LANES, 64, source, T, stream);
+        rrpgen_write_lanes(soa_T[0], RRP_LINK_POSES_LANES, 64, source, 17, T, stream);
     }
     for (l = 0; l < RRP_LINK_POSES_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
@@ -1238,7 +1291,7 @@ static void rrp_jacobian_block(const double *q, double *J, int stream)
             0, 1, 2, 3, 4, 5, 11, 6, 7, 11, 8, 11, 11, 9, 11, 10,
             11, 11
         };
-        rrpgen_write_lanes(soa_J[0], RRP_JACOBIAN_LANES, 18, source, J, stream);
+        rrpgen_write_lanes(soa_J[0], RRP_JACOBIAN_LANES, 18, source, 11, J, stream);
     }
     for (l = 0; l < RRP_JACOBIAN_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
@@ -1325,7 +1378,7 @@ static void rrp_jacobian_dot_qd_block(const double *q, const double *qd, double 
         check[l] = fabs(soa_q[0][l]) + fabs(soa_q[1][l]) + 0.0*(soa_q[2][l] + soa_qd[0][l] + soa_qd[1][l] + soa_qd[2][l]);
     }
     memset(soa_a[5], 0, sizeof soa_a[0]);
-    rrpgen_write_lanes(soa_a[0], RRP_JACOBIAN_DOT_QD_LANES, 6, NULL, a, stream);
+    rrpgen_write_lanes(soa_a[0], RRP_JACOBIAN_DOT_QD_LANES, 6, NULL, -1, a, stream);
     for (l = 0; l < RRP_JACOBIAN_DOT_QD_LANES; ++l) {
         if (!(check[l] <= RRPGEN_TRIG_BOUND)) {
             rrp_jacobian_dot_qd(q + 3 * l, qd + 3 * l, a + 6 * l);

@@ -33,6 +33,7 @@ class Coupling:
             self.G = (*(tuple(one if i == k else zero for k in range(6 + width)) for i in range(6)),
                       *((zero,) * 6 + row for row in self.G))
         self.values = chain.mimic_values()
+        self.armatures = [joint.armature for joint in chain.joints]
 
     def substitute(self, exprs: Sequence[sympy.Expr]) -> list[sympy.Expr]:
         """``exprs`` with every mimic joint's variables written as its leader's."""
@@ -57,6 +58,13 @@ class Coupling:
         """A G for a matrix A with a column per joint (a Jacobian)."""
         return tuple(tuple(self._sum(row[i] * self.G[i][k] for i in range(len(self.G))) for k in range(len(self.G[0])))
                      for row in matrix)
+
+    def armature(self) -> list[sympy.Expr]:
+        """The coordinates' rotor inertias (a floating base's first, none): the diagonal of
+        Gᵀ diag(Ia) G, which has no other entries (each joint moves with one coordinate)."""
+        G, offset = self.G, len(self.G) - len(self.armatures)
+        return [sympy.Add(*(G[offset + i][k] ** 2 * a for i, a in enumerate(self.armatures) if a != 0))
+                for k in range(offset, len(G[0]))]
 
     def both(self, matrix: Rows, symmetric: bool = False) -> Rows:
         """Gᵀ A G for a joint-space matrix A (C; M ``symmetric``: each entry above the diagonal is

@@ -19,6 +19,8 @@ height in the world and the kinematics are reported in the world frame (``Chain.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import sympy
 
 from ..errors import SpecError
@@ -36,7 +38,7 @@ from .coupling import Coupling
 from .frames import bodies, floating_base, frames
 from .linalg import reversed_pays, solve_sparse, solve_spd
 from .tape import Tape
-from .types import Dynamics
+from .types import Dynamics, Rows
 
 METHODS = ("newton_euler", "lagrange")
 DERIVATIVE_ALGORITHMS = ("forward", "analytic")
@@ -60,8 +62,7 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     derived = derivations[method](chain, tape)
     joints, qd, qdd = chain.joints, chain.qd, chain.qdd
     offset = 6 if chain.floating else 0  # the floating base's entries come first; armature and friction are the joints'
-    M = tuple(tuple(tape.let(entry + joints[i - offset].armature) if i == j and i >= offset else entry
-                    for j, entry in enumerate(row)) for i, row in enumerate(derived.M))
+    M = with_armature(tape, derived.M, [joint.armature for joint in joints], offset)
     friction = tuple(tape.let(joint.friction(rate)) for joint, rate in zip(joints, qd))
     tau = (*derived.tau[:offset], *(tape.let(t + joint.armature * a + f)
                                     for t, joint, a, f in zip(derived.tau[offset:], joints, qdd, friction)))
@@ -75,7 +76,9 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     C, g = derived.C, derived.g
     coupling = Coupling(chain, tape) if chain.coupled else None
     if coupling:
-        M, C = (coupling.both(coupling.substitute_rows(A), symmetric) for A, symmetric in ((M, True), (C, False)))
+        C = coupling.both(coupling.substitute_rows(C))
+        M = coupling.both(coupling.substitute_rows(M), True) if derived.coupled_M is None else \
+            coupling.substitute_rows(with_armature(tape, derived.coupled_M, coupling.armature(), offset))
         g, friction, tau, bias = (coupling.forces(coupling.substitute(v)) for v in (g, friction, tau, bias))
         kinetic, potential = coupling.substitute([kinetic, potential])
     coordinates = chain.coordinates
@@ -118,3 +121,9 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     return Dynamics(chain, coordinates, method, tape, tau_in, M, C, g, friction, tau, bias, tuple(solution),
                     kinetic, potential, Y, base, sets[0], names, values, tool_pose,
                     link_poses, J, jacobian_dot_qd, sets[1])
+
+
+def with_armature(tape: Tape, M: Rows, armature: Sequence[sympy.Expr], offset: int) -> Rows:
+    """``M`` with ``armature[i]`` added to its diagonal entry ``offset + i`` (after a floating base's six)."""
+    return tuple(tuple(tape.let(entry + armature[i - offset]) if i == j and i >= offset else entry
+                       for j, entry in enumerate(row)) for i, row in enumerate(M))

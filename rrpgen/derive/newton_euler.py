@@ -7,7 +7,8 @@ tip to base; every intermediate vector is recorded on the tape, never expanded.
 - τ(q, q̇, q̈) and the bias b = τ(q, q̇, 0): Newton-Euler with the base accelerating at -gravity
   (gravity in the base frame, ``Chain.base_gravity``, as every quantity here).
 - g(q): composite first moments, g_i = z·(h^C_i × a_i) (revolute) or z·(m^C_i a_i) (prismatic).
-- M(q): composite-rigid-body recursion, the wrench of composite body i under q̈_i = 1 carried down.
+- M(q): composite-rigid-body recursion, the wrench of composite body i under q̈_i = 1 carried down;
+  with mimic joints, the wrenches of a coordinate's joints carried down together (Gᵀ M G directly).
 - C(q, q̇): the velocity product terms h(q̇) = τ(q, q̇, 0)|_{gravity = 0} are a quadratic form
   Γ(q̇, q̇) of a symmetric bilinear Γ, and the Christoffel matrix is C e_j = Γ(q̇, e_j).  Each column
   is a Newton-Euler pass with the two velocities q̇ and e_j (``coriolis_matrix``).
@@ -54,6 +55,7 @@ def derive(chain: Chain, tape: Tape) -> Derived:
         bias=tuple(bias),
         kinetic=kinetic_energy(chain, tape, kin, full, base),
         potential=potential_energy(chain, tape, kin, full, base),
+        coupled_M=coupled_mass_matrix(chain, tape, kin, masses, moments, inertias, base) if chain.coupled else None,
     )
 
 
@@ -306,11 +308,7 @@ def mass_matrix(chain: Chain, tape: Tape, kin: Frames, masses, moments, inertias
     offset = 0 if base is None else 6
     M = [[sympy.S.Zero] * (n + offset) for _ in range(n + offset)]
     for i, joint in enumerate(chain.joints):
-        z = joint.axis
-        if joint.revolute:
-            f, m = column(tape, z.cross(moments[i])), column(tape, inertias[i] * z)
-        else:
-            f, m = z * masses[i], column(tape, moments[i].cross(z))
+        f, m = unit_wrench(tape, joint, masses[i], moments[i], inertias[i])
         M[i + offset][i + offset] = along(tape, joint, f, m)
         for below, k in zip(chain.ancestors(i), chain.ancestors(i)[1:]):
             f, m = transmit(tape, kin, below, f, m)
@@ -320,14 +318,66 @@ def mass_matrix(chain: Chain, tape: Tape, kin: Frames, masses, moments, inertias
             for r, entry in enumerate([*f, *m]):
                 M[r][i + offset] = M[i + offset][r] = entry
     if base is not None:
-        mass, moment, inertia = masses[-1], moments[-1], inertias[-1]
-        for k in range(3):
-            unit = Matrix.eye(3)[:, k]
-            linear = [*(mass * unit), *column(tape, moment.cross(unit))]  # the wrench of a unit linear, then angular, acceleration
-            angular = [*column(tape, unit.cross(moment)), *(inertia[min(r, k), max(r, k)] for r in range(3))]  # symmetric
-            for r in range(6):
-                M[r][k], M[r][k + 3] = linear[r], angular[r]
+        base_block(tape, M, masses[-1], moments[-1], inertias[-1])
     return tuple(tuple(row) for row in M)
+
+
+def coupled_mass_matrix(chain: Chain, tape: Tape, kin: Frames, masses, moments, inertias, base: Base | None = None):
+    """Gᵀ M G for a chain with mimic joints (G = ``Chain.coupling``), in joint variables, without
+    forming M: the wrenches of a coordinate's joints under its unit acceleration, each times its
+    multiplier, are added where their paths to the base meet and carried on as one (M's entries
+    from one joint to an ancestor k sum to the sum carried to k).  An entry of a coordinate with
+    itself takes each joint's own wrench once and what is carried up to it from below twice."""
+    G, n = chain.coupling, chain.n
+    width, offset = len(G[0]), 0 if base is None else 6
+    coordinate = [next((k for k, share in enumerate(row) if share != 0), None) for row in G]
+    own = [unit_wrench(tape, joint, masses[i], moments[i], inertias[i]) if coordinate[i] is not None else None
+           for i, joint in enumerate(chain.joints)]
+    terms: dict[tuple[int, int], list[sympy.Expr]] = {}
+    M = [[sympy.S.Zero] * (width + offset) for _ in range(width + offset)]
+    for c in range(width):
+        carried: dict[int, tuple[Matrix, Matrix]] = {}
+        for j in reversed(range(n)):
+            below = gathered(tape, kin, chain.children[j], carried)
+            share = G[j][c]
+            if share == 0 and not any(child in carried for child in chain.children[j]):
+                continue
+            f, m = below if share == 0 else (column(tape, share * own[j][0] + below[0]), column(tape, share * own[j][1] + below[1]))
+            carried[j] = (f, m)
+            d = coordinate[j]
+            if d == c:
+                f, m = column(tape, f + below[0]), column(tape, m + below[1])
+            if d is not None:
+                terms.setdefault((min(c, d), max(c, d)), []).append(G[j][d] * along(tape, chain.joints[j], f, m))
+        if base is not None:
+            f, m = gathered(tape, kin, chain.roots, carried)
+            for r, entry in enumerate([*f, *m]):
+                M[r][c + offset] = M[c + offset][r] = entry
+    for (c, d), parts in terms.items():
+        M[c + offset][d + offset] = M[d + offset][c + offset] = tape.let(sympy.Add(*parts))
+    if base is not None:
+        base_block(tape, M, masses[-1], moments[-1], inertias[-1])
+    return tuple(tuple(row) for row in M)
+
+
+def unit_wrench(tape: Tape, joint, mass, moment: Matrix, inertia: Matrix) -> tuple[Matrix, Matrix]:
+    """The wrench (force, moment at the origin, in the joint's frame) of a composite body of ``mass``,
+    first ``moment`` and origin ``inertia`` under a unit acceleration of ``joint``."""
+    z = joint.axis
+    if joint.revolute:
+        return column(tape, z.cross(moment)), column(tape, inertia * z)
+    return z * mass, column(tape, moment.cross(z))
+
+
+def base_block(tape: Tape, M: list[list[sympy.Expr]], mass, moment: Matrix, inertia: Matrix) -> None:
+    """Fill M's first six rows and columns with a floating base's: the whole robot's spatial inertia
+    at the base's origin (``mass``, first ``moment``, origin ``inertia``, in the base frame)."""
+    for k in range(3):
+        unit = Matrix.eye(3)[:, k]
+        linear = [*(mass * unit), *column(tape, moment.cross(unit))]  # the wrench of a unit linear, then angular, acceleration
+        angular = [*column(tape, unit.cross(moment)), *(inertia[min(r, k), max(r, k)] for r in range(3))]  # symmetric
+        for r in range(6):
+            M[r][k], M[r][k + 3] = linear[r], angular[r]
 
 
 def gravity_vector(chain: Chain, tape: Tape, kin: Frames, masses, moments, base: Base | None = None):

@@ -61,7 +61,10 @@ class Dynamics:
 
 @dataclass(frozen=True)
 class Derived:
-    """What a derivation method produces before ``finish``."""
+    """What a derivation method produces, before ``dynamics.derive`` adds armature and friction and
+    carries mimic joints into the coordinates: all in joint space (every joint its own variable),
+    but ``coupled_M``, Gᵀ M G without armature where the method forms it directly for a chain with
+    mimic joints (None: ``dynamics.derive`` forms it from M)."""
 
     M: Rows
     C: Rows
@@ -70,3 +73,4 @@ class Derived:
     bias: Vector
     kinetic: Expr
     potential: Expr
+    coupled_M: Rows | None = None

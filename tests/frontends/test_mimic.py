@@ -6,6 +6,7 @@ structural properties (Ṁ − 2C skew, g = ∂P/∂q) on the coupled dynamics."
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import sys
 from xml.etree import ElementTree
@@ -13,10 +14,14 @@ from xml.etree import ElementTree
 import numpy as np
 import pinocchio as pin
 import pytest
+import sympy
 from support import ROOT, assert_close, frames_agree
 
 import rrpgen
 from rrpgen.compiler import build_casadi
+from rrpgen.derive import newton_euler
+from rrpgen.derive.dynamics import derive
+from rrpgen.derive.tape import Tape
 from rrpgen.errors import SpecError
 from rrpgen.frontends.robot import load_robot
 from rrpgen.frontends.urdf import parse_urdf
@@ -134,6 +139,37 @@ def test_its_properties_hold(tree):
     findings = check(robot, states=20)
     assert all(finding.ok for finding in findings), [f for f in findings if not f.ok]
     assert any("skew" in finding.name for finding in findings)
+
+
+@pytest.mark.parametrize("seed, floating", [(21, False), (22, True)])
+def test_the_coupled_mass_matrix_is_the_coupling_of_the_joints(seed, floating):
+    """Newton-Euler forms M in the coordinates directly (a coordinate's wrenches summed where its
+    joints' paths meet): equal to Gᵀ M G of the joint-space M at any joint values, and with the
+    joints' armature to the same plus Gᵀ diag(Ia) G (multipliers other than ±1 among them)."""
+    chain = parse_urdf(random_tree_urdf(seed, 6, mimic=3), "tree.urdf", floating_base=floating).chain.numeric()
+    assert chain.coupled
+    tape = Tape()
+    derived = newton_euler.derive(chain, tape)
+    offset = 6 if floating else 0
+    G = np.zeros((offset + chain.n, offset + chain.coordinates.n - offset))
+    G[:offset, :offset] = np.eye(offset)
+    G[offset:, offset:] = np.array(chain.coupling, float)
+    assert len({abs(share) for share in G[G != 0]}) > 1
+    rng = np.random.default_rng(seed)
+    symbols = (*chain.base_symbols[0], *chain.q)
+    values = dict(zip(symbols, rng.uniform(-1.5, 1.5, len(symbols))))
+    joint_M, coupled_M = (np.array(tape.evaluate([e for row in A for e in row], values), float).reshape(len(A), -1)
+                          for A in (derived.M, derived.coupled_M))
+    assert_close(coupled_M, G.T @ joint_M @ G, 1e-13)
+
+    armature = rng.uniform(0.01, 0.5, chain.n)
+    rotors = dataclasses.replace(chain, joints=tuple(dataclasses.replace(j, armature=sympy.Float(a))
+                                                     for j, a in zip(chain.joints, armature)))
+    q = rng.uniform(-1.5, 1.5, chain.coordinates.nq)
+    without, with_rotors = (np.array(dynamics.tape.evaluate([e for row in dynamics.M for e in row],
+                                                            dict(zip(chain.coordinates.q, q))), float).reshape(len(G[0]), -1)
+                            for dynamics in (derive(chain), derive(rotors)))
+    assert_close(with_rotors - without, G.T @ np.diag(np.r_[np.zeros(offset), armature]) @ G, 1e-13)
 
 
 def _chain(mimic: str) -> str:
