@@ -247,13 +247,14 @@ static inline void rrpgen_stream_lanes(const double *soa, int lanes, const int *
 
 /* The block's results, entry i of lane l from soa's row source[i] (i if source is NULL) for
  * i < count, to out[count * l + i] (rrpgen_from_lanes straight into out).  With stream set (and
- * AVX-512 or AVX) they are written by non-temporal stores (the caller then ends with rrpgen_fence):
- * where count is a multiple of 4, so that every state's entries are aligned alike, straight from
- * the transposed tiles, 32 bytes at a time from each state's first 32-byte boundary on (the few
- * entries before and after by ordinary stores); otherwise through a stage small enough for the
- * first-level cache, left by rrpgen_stream: the block's results at once if a state has at most RRPGEN_CHUNK,
- * else RRPGEN_CHUNK entries of each state at a time, a state's entries in lines that end in the
- * next chunk waiting in the stage for it, and the part lines at either end of a state's results
+ * AVX-512 or AVX) they are written by non-temporal stores (the caller then ends with rrpgen_fence).
+ * Where count is a multiple of 4, so that every state's entries are aligned alike, they leave the
+ * transposed tiles straight for out, 32 bytes at a time from each state's first line (count a
+ * multiple of 8) or 32-byte boundary on, the few entries before and after by ordinary stores.
+ * Otherwise they pass through a stage small enough for the first-level cache, left by
+ * rrpgen_stream: the block's results at once if a state has at most RRPGEN_CHUNK, else
+ * RRPGEN_CHUNK entries of each state at a time, a state's entries in lines that end in the next
+ * chunk waiting in the stage for it, and the part lines at either end of a state's results
  * written by ordinary stores. */
 #define RRPGEN_CHUNK 64
 static inline void rrpgen_write_lanes(const double *soa, int lanes, int count, const int *source, int zero,
@@ -261,8 +262,11 @@ static inline void rrpgen_write_lanes(const double *soa, int lanes, int count, c
 {
 #if defined(RRPGEN_TILE)
     if (stream && count % 4 == 0 && (uintptr_t)out % sizeof(double) == 0) {
-        /* every state's entry head on a 32-byte boundary: the entries from there streamed by quarter lines */
-        const int head = (int)((4 - (uintptr_t)out / sizeof(double) % 4) % 4), body = (count - head) / 4 * 4;
+        /* every state's entry head on a line (count a multiple of 8) or a 32-byte boundary: the entries
+         * from there streamed by quarter lines (states of one block that all left a part line open
+         * would leave more lines half written than the core can combine: a third of the bandwidth) */
+        const int align = count % 8 == 0 ? 8 : 4;
+        const int head = (int)((align - (uintptr_t)out / sizeof(double) % align) % align), body = (count - head) / 4 * 4;
         rrpgen_from_lanes(soa, lanes, source, 0, head, out, (size_t)count);
         rrpgen_stream_lanes(soa, lanes, source, zero, head, body, out + head, (size_t)count);
         rrpgen_from_lanes(soa, lanes, source, head + body, count - head - body, out + head + body, (size_t)count);

@@ -98,7 +98,7 @@ ARMS = ["rrp", "panda", "random6", "angles", "derivatives"]
 def modules(tmp_path_factory) -> dict:
     """The builds under test, by id, at -O2 (an -O0 build has no SIMD batch): example arms, a random
     standard-DH arm with prismatic joints, runtime parameters inside sin/cos arguments, the
-    derivative kernels and terms, and a random tree of 12 joints."""
+    derivative kernels and terms, and a random tree of 14 joints."""
     random6 = write(tmp_path_factory, "arm61", random_arm(61, 6, "standard", "RPRRPR"))
     angles = write(tmp_path_factory, "simd_angles", ANGLES)
     return {
@@ -108,7 +108,7 @@ def modules(tmp_path_factory) -> dict:
         "angles": rrpgen.build(angles, runtime=["tilt", "offset", "m2"], optimize=2),
         "derivatives": rrpgen.build(write(tmp_path_factory, "arm62", random_arm(62, 3, "modified", "RPR")),
                                     derivatives=True, terms=True, optimize=2),
-        "tree": rrpgen.build(write(tmp_path_factory, "tree12", random_tree_urdf(1, 12), ".urdf"), optimize=2),
+        "tree": rrpgen.build(write(tmp_path_factory, "tree14", random_tree_urdf(1, 14), ".urdf"), optimize=2),
     }
 
 
@@ -259,16 +259,18 @@ STREAM_BYTES = 1 << 20  # RRPGEN_STREAM_BYTES
 @pytest.mark.parametrize("arm", ["panda", "derivatives", "tree"])
 def test_a_batch_written_past_the_caches_is_the_cached_batch_bit_for_bit(modules, arm):
     """A batch whose output exceeds RRPGEN_STREAM_BYTES leaves its blocks by non-temporal stores,
-    straight from the transposed tiles where a state has a multiple of 4 entries, else through a
-    stage of 64 entries a state: into a new array and into out= at each of the eight 8-byte offsets
-    from a cache line, it equals the same states in batches of 64, whose output stays in the
-    caches, bit for bit (kernels of 1 to 144 entries a state: part lines at both ends of a state's
-    results, lines split between two chunks of the stage, and the tree's M, whose runs of
-    structural zeros fill whole tiles)."""
+    straight from the transposed tiles where a state has a multiple of 4 entries (aligned to lines
+    for a multiple of 8: forward kinematics, link poses), else through a stage of 64 entries a
+    state: into a new array and into out= at each of the eight 8-byte offsets from a cache line, it
+    equals the same states in batches of 64, whose output stays in the caches, bit for bit
+    (kernels of 1 to 196 entries a state: part lines at both ends of a state's results, lines split
+    between two chunks of the stage, and the tree's M of 196 entries, whose runs of structural
+    zeros fill whole tiles)."""
     module = modules[arm]
     if arm == "tree":
         M = module.M(states(module, 1, seed=13)["q"][0]).ravel()
-        assert M.size % 4 == 0 and max(len(run) for run in "".join("0" if x == 0 else "1" for x in M).split("1")) >= 11
+        zeros = max(len(run) for run in "".join("0" if x == 0 else "1" for x in M).split("1"))
+        assert M.size % 8 == 4 and zeros >= 11  # a whole tile of zeros wherever a state's 32-byte boundary falls
     for name, inputs in kernels(module).items():
         size = flat(call(module, name, inputs, states(module, 1, seed=13)), 1).shape[1]
         count = (STREAM_BYTES // (8 * size) // 64 + 2) * 64
