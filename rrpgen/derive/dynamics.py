@@ -76,7 +76,8 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     C, g = derived.C, derived.g
     coupling = Coupling(chain, tape) if chain.coupled else None
     if coupling:
-        C = coupling.both(coupling.substitute_rows(C))
+        C = coupling.substitute_rows(C)
+        C = coupling.rows(C) if derived.coordinate_columns else coupling.both(C)
         M = coupling.both(coupling.substitute_rows(M), True) if derived.coupled_M is None else \
             coupling.substitute_rows(with_armature(tape, derived.coupled_M, coupling.armature(), offset))
         g, friction, tau, bias = (coupling.forces(coupling.substitute(v)) for v in (g, friction, tau, bias))

@@ -11,7 +11,8 @@ tip to base; every intermediate vector is recorded on the tape, never expanded.
   with mimic joints, the wrenches of a coordinate's joints carried down together (Gᵀ M G directly).
 - C(q, q̇): the velocity product terms h(q̇) = τ(q, q̇, 0)|_{gravity = 0} are a quadratic form
   Γ(q̇, q̇) of a symmetric bilinear Γ, and the Christoffel matrix is C e_j = Γ(q̇, e_j).  Each column
-  is a Newton-Euler pass with the two velocities q̇ and e_j (``coriolis_matrix``).
+  is a Newton-Euler pass with the two velocities q̇ and e_j (``coriolis_matrix``; with mimic
+  joints, one pass per coordinate, its joints at their shares of its unit rate: C G).
 
 A floating base (``frames.Base``) is body -1 with six coordinates, velocity v_b = (v, ω) and
 acceleration v̇_b in its own frame: its generalized force is the whole wrench (force, then moment)
@@ -56,6 +57,7 @@ def derive(chain: Chain, tape: Tape) -> Derived:
         kinetic=kinetic_energy(chain, tape, kin, full, base),
         potential=potential_energy(chain, tape, kin, full, base),
         coupled_M=coupled_mass_matrix(chain, tape, kin, masses, moments, inertias, base) if chain.coupled else None,
+        coordinate_columns=chain.coupled,
     )
 
 
@@ -143,7 +145,9 @@ def spin(tape: Tape, w: Matrix, wd: Matrix) -> Matrix:
 def coriolis_matrix(chain: Chain, tape: Tape, kin: Frames, half: list[Body], base: Base | None = None) -> tuple:
     """C(q, q̇) column by column, C e_j = Γ(q̇, e_j) for the symmetric bilinear form Γ of the velocity
     product terms (Γ(q̇, q̇) = C q̇): Newton-Euler with one velocity q̇ and one unit joint rate (or,
-    for a floating ``base``, one unit base velocity; its rows and columns come first).
+    for a floating ``base``, one unit base velocity; its rows and columns come first).  With mimic
+    joints a column is a coordinate's unit rate, each of its joints moving at its share: the rows
+    are the joints', the columns the coordinates' (C G).
 
     Every product of the two velocities is written out in both orders (twice Γ), and the inertial
     data are halved, so no ½ costs an operation.  The maps that carry a unit rate into a link's
@@ -169,26 +173,30 @@ def coriolis_matrix(chain: Chain, tape: Tape, kin: Frames, half: list[Body], bas
         for child in chain.children[i]:
             carries[child] = _transfer(tape, w, kin.origins[child])
     offset = 0 if base is None else 6
-    C = [[sympy.S.Zero] * (n + offset) for _ in range(n + offset)]
-    for j in range(n):
+    columns = _unit_rates(chain)
+    C = [[sympy.S.Zero] * (len(columns) + offset) for _ in range(n + offset)]
+    for c, shares in enumerate(columns):
         states = {}
         wrenches = {}
-        for i in chain.subtree(j):
+        for i in sorted({i for j in shares for i in chain.subtree(j)}):
             joint = chain.joints[i]
             z = joint.axis
-            if i > j:
+            if chain.parent[i] in states:
                 rate_in, angular, linear = _carried(tape, kin, i, states[chain.parent[i]], carries[i])
             else:
                 rate_in, angular, linear = ZERO3, ZERO3, ZERO3
-            source = cross(tape, w_in[i], z) if i == j else ZERO3
-            states[i] = _joint_state(tape, joint, chain.qd[i], i == j, rate_in, angular, linear, source)
+            share = shares.get(i)
+            unit = z if share in (None, 1) else share * z
+            source = cross(tape, w_in[i], unit) if share is not None else ZERO3
+            states[i] = _joint_state(tape, joint, chain.qd[i], unit if share is not None else None,
+                                     rate_in, angular, linear, source)
             wrenches[i] = _wrench(tape, half[i], states[i], moments[i], spins[i])
-        above = set(chain.ancestors(j))
-        totals = _totals(chain, tape, kin, wrenches, above, C, j + offset, offset)
+        above = {k for j in shares for k in chain.ancestors(j)}
+        totals = _totals(chain, tape, kin, wrenches, above, C, c + offset, offset)
         if base is not None:
             f, m = gathered(tape, kin, chain.roots, totals)
             for r, entry in enumerate([*f, *m]):
-                C[r][j + offset] = tape.let(entry)
+                C[r][c + offset] = tape.let(entry)
     for d in range(offset):
         unit = Matrix.eye(3)[:, d % 3]
         rate = unit if d >= 3 else ZERO3
@@ -197,7 +205,7 @@ def coriolis_matrix(chain: Chain, tape: Tape, kin: Frames, half: list[Body], bas
         wrenches = {}
         for i, joint in enumerate(chain.joints):
             rate_in, angular, linear = _carried(tape, kin, i, states[chain.parent[i]], carries[i])
-            states[i] = _joint_state(tape, joint, chain.qd[i], False, rate_in, angular, linear, ZERO3)
+            states[i] = _joint_state(tape, joint, chain.qd[i], None, rate_in, angular, linear, ZERO3)
             wrenches[i] = _wrench(tape, half[i], states[i], moments[i], spins[i])
         totals = _totals(chain, tape, kin, wrenches, set(), C, d, offset)
         f, m = gathered(tape, kin, chain.roots, totals)
@@ -205,6 +213,15 @@ def coriolis_matrix(chain: Chain, tape: Tape, kin: Frames, half: list[Body], bas
         for r, entry in enumerate([*(own[0] + f), *(own[1] + m)]):
             C[r][d] = tape.let(entry)
     return tuple(tuple(row) for row in C)
+
+
+def _unit_rates(chain: Chain) -> list[dict[int, sympy.Expr]]:
+    """For each column of C (each joint, or with mimic joints each coordinate): the joints that move
+    at a unit rate of it, with their shares (G's column: the leader's 1, each mimic joint's multiplier)."""
+    if not chain.coupled:
+        return [{j: sympy.S.One} for j in range(chain.n)]
+    G = chain.coupling
+    return [{j: row[c] for j, row in enumerate(G) if row[c] != 0} for c in range(len(G[0]))]
 
 
 def _carried(tape: Tape, kin: Frames, i: int, state: tuple[Matrix, Matrix, Matrix], carry: Matrix):
@@ -215,12 +232,14 @@ def _carried(tape: Tape, kin: Frames, i: int, state: tuple[Matrix, Matrix, Matri
     return column(tape, R.T * rate), column(tape, R.T * angular), column(tape, R.T * at_origin)
 
 
-def _joint_state(tape: Tape, joint, qd, unit: bool, rate_in: Matrix, angular: Matrix, linear: Matrix, source: Matrix):
-    """Body i's (rate, angular, linear) after its joint, with ``unit`` the joint of the column."""
+def _joint_state(tape: Tape, joint, qd, unit: Matrix | None, rate_in: Matrix, angular: Matrix, linear: Matrix,
+                 source: Matrix):
+    """Body i's (rate, angular, linear) after its joint; ``unit``: the joint's own rate in the
+    column (its axis times its share), None if the column does not move it."""
     z = joint.axis
     source = column(tape, source + cross(tape, rate_in, z * qd))
     if joint.revolute:
-        return column(tape, rate_in + (z if unit else ZERO3)), column(tape, angular + source), linear
+        return column(tape, rate_in + (unit if unit is not None else ZERO3)), column(tape, angular + source), linear
     return rate_in, angular, column(tape, linear + 2 * source)
 
 

@@ -64,7 +64,8 @@ class Derived:
     """What a derivation method produces, before ``dynamics.derive`` adds armature and friction and
     carries mimic joints into the coordinates: all in joint space (every joint its own variable),
     but ``coupled_M``, Gᵀ M G without armature where the method forms it directly for a chain with
-    mimic joints (None: ``dynamics.derive`` forms it from M)."""
+    mimic joints (None: ``dynamics.derive`` forms it from M), and C's columns where
+    ``coordinate_columns``: already the coordinates' (C G, its rows the joints')."""
 
     M: Rows
     C: Rows
@@ -74,3 +75,4 @@ class Derived:
     kinetic: Expr
     potential: Expr
     coupled_M: Rows | None = None
+    coordinate_columns: bool = False
