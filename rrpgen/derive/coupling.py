@@ -60,7 +60,7 @@ class Coupling:
                      for row in matrix)
 
     def armature(self) -> list[sympy.Expr]:
-        """The coordinates' rotor inertias (a floating base's first, none): the diagonal of
+        """The joint coordinates' rotor inertias (a floating base's six have none): the diagonal of
         Gᵀ diag(Ia) G, which has no other entries (each joint moves with one coordinate)."""
         G, offset = self.G, len(self.G) - len(self.armatures)
         return [sympy.Add(*(G[offset + i][k] ** 2 * a for i, a in enumerate(self.armatures) if a != 0))

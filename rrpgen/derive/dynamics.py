@@ -78,8 +78,10 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     if coupling:
         C = coupling.substitute_rows(C)
         C = coupling.rows(C) if derived.coordinate_columns else coupling.both(C)
-        M = coupling.both(coupling.substitute_rows(M), True) if derived.coupled_M is None else \
-            coupling.substitute_rows(with_armature(tape, derived.coupled_M, coupling.armature(), offset))
+        if derived.coupled_M is None:
+            M = coupling.both(coupling.substitute_rows(M), True)
+        else:
+            M = coupling.substitute_rows(with_armature(tape, derived.coupled_M, coupling.armature(), offset))
         g, friction, tau, bias = (coupling.forces(coupling.substitute(v)) for v in (g, friction, tau, bias))
         kinetic, potential = coupling.substitute([kinetic, potential])
     coordinates = chain.coordinates

@@ -361,7 +361,10 @@ def coupled_mass_matrix(chain: Chain, tape: Tape, kin: Frames, masses, moments, 
             share = G[j][c]
             if share == 0 and not any(child in carried for child in chain.children[j]):
                 continue
-            f, m = below if share == 0 else (column(tape, share * own[j][0] + below[0]), column(tape, share * own[j][1] + below[1]))
+            if share != 0:
+                f, m = column(tape, share * own[j][0] + below[0]), column(tape, share * own[j][1] + below[1])
+            else:
+                f, m = below
             carried[j] = (f, m)
             d = coordinate[j]
             if d == c:
