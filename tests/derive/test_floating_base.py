@@ -21,7 +21,7 @@ from rrpgen.frontends.robot import load_robot
 from rrpgen.frontends.spec import load_spec
 from rrpgen.testing import random_tree_arm, random_tree_urdf
 from rrpgen.testing.pinocchio import PinocchioArm, PinocchioUrdf
-from rrpgen.tools.show import show
+from rrpgen.tools.show import render, show
 
 @pytest.fixture(scope="module", params=[0, pytest.param(1, marks=pytest.mark.slow)], ids=["floating0", "floating1"])
 def floating(request, tmp_path_factory):
@@ -292,8 +292,8 @@ def test_show_prints_the_floating_base_and_the_joints_by_name(tmp_path):
     assert "floating base 'base': mass 3.5" in text and "base frame in the world" not in text
     assert "joint variables q = (base(x), base(y), base(z), base(qx), base(qy), base(qz), base(qw), j1, j2, j3)" in text
     assert "\n  1  j1 " in text  # the DH table's rows are the joints, by their own variables
-    for format in ("latex", "markdown"):
-        rendered = show(load_robot(ROOT / "examples" / "biped.urdf", floating_base=True), format)[1]
+    biped, latex = show(load_robot(ROOT / "examples" / "biped.urdf", floating_base=True), "latex")
+    for rendered in (latex, render(biped, "markdown")):  # one model, both renderings
         assert "left_{hip}" in rendered and "base(x)$ & revolute" not in rendered
 
 
