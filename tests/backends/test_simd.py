@@ -98,7 +98,7 @@ ARMS = ["rrp", "panda", "random6", "angles", "derivatives"]
 def modules(tmp_path_factory) -> dict:
     """The builds under test, by id, at -O2 (an -O0 build has no SIMD batch): example arms, a random
     standard-DH arm with prismatic joints, runtime parameters inside sin/cos arguments, the
-    derivative kernels and terms, and a random tree of 14 joints."""
+    derivative kernels and terms, and a random tree of 14 joints (one frame: a shorter build)."""
     random6 = write(tmp_path_factory, "arm61", random_arm(61, 6, "standard", "RPRRPR"))
     angles = write(tmp_path_factory, "simd_angles", ANGLES)
     return {
@@ -108,7 +108,8 @@ def modules(tmp_path_factory) -> dict:
         "angles": rrpgen.build(angles, runtime=["tilt", "offset", "m2"], optimize=2),
         "derivatives": rrpgen.build(write(tmp_path_factory, "arm62", random_arm(62, 3, "modified", "RPR")),
                                     derivatives=True, terms=True, optimize=2),
-        "tree": rrpgen.build(write(tmp_path_factory, "tree14", random_tree_urdf(1, 14), ".urdf"), optimize=2),
+        "tree": rrpgen.build(write(tmp_path_factory, "tree14", random_tree_urdf(1, 14), ".urdf"), frames=["l10"],
+                             optimize=2),
     }
 
 
