@@ -157,19 +157,21 @@ def test_the_coupled_mass_matrix_is_the_coupling_of_the_joints(seed, floating):
     assert len({abs(share) for share in G[G != 0]}) > 1
     rng = np.random.default_rng(seed)
     symbols = (*chain.base_symbols[0], *chain.q)
-    values = dict(zip(symbols, rng.uniform(-1.5, 1.5, len(symbols))))
-    joint_M, coupled_M = (np.array(tape.evaluate([e for row in A for e in row], values), float).reshape(len(A), -1)
-                          for A in (derived.M, derived.coupled_M))
-    assert_close(coupled_M, G.T @ joint_M @ G, 1e-13)
+
+    def joint_space(A, values):
+        return np.array(tape.evaluate([e for row in A for e in row], values), float).reshape(len(A), -1)
+
+    values = dict(zip(symbols, rng.uniform(-1.5, 1.5, len(symbols))))  # any joint values
+    assert_close(joint_space(derived.coupled_M, values), G.T @ joint_space(derived.M, values) @ G, 1e-13)
 
     armature = rng.uniform(0.01, 0.5, chain.n)
-    rotors = dataclasses.replace(chain, joints=tuple(dataclasses.replace(j, armature=sympy.Float(a))
-                                                     for j, a in zip(chain.joints, armature)))
+    rotors = derive(dataclasses.replace(chain, joints=tuple(dataclasses.replace(j, armature=sympy.Float(a))
+                                                            for j, a in zip(chain.joints, armature))))
     q = rng.uniform(-1.5, 1.5, chain.coordinates.nq)
-    without, with_rotors = (np.array(dynamics.tape.evaluate([e for row in dynamics.M for e in row],
-                                                            dict(zip(chain.coordinates.q, q))), float).reshape(len(G[0]), -1)
-                            for dynamics in (derive(chain), derive(rotors)))
-    assert_close(with_rotors - without, G.T @ np.diag(np.r_[np.zeros(offset), armature]) @ G, 1e-13)
+    values = dict(zip(chain.coordinates.q, q))
+    values |= {s: float(v.xreplace(values)) for s, v in chain.mimic_values().items() if s in chain.q}
+    M = np.array(rotors.tape.evaluate([e for row in rotors.M for e in row], values), float).reshape(len(G[0]), -1)
+    assert_close(M, G.T @ (joint_space(derived.M, values) + np.diag(np.r_[np.zeros(offset), armature])) @ G, 1e-13)
 
 
 def _chain(mimic: str) -> str:
