@@ -49,13 +49,14 @@ random arms: the tape's count is 4-8 % above the optimized one and picked wrong 
 def likely_cheapest(tape: Tape, candidates: list[tuple[Rows, Rows]]) -> list[int]:
     """The indices of ``candidates`` (the same derivatives, as (∂τ/∂q, ∂τ/∂q̇)) that may take the
     fewest operations, the likeliest first: those whose tape count is within ``MARGIN`` of the least."""
-    def cost(candidate: tuple[Rows, Rows]) -> int:
-        entries = [entry for matrix in candidate for row in matrix for entry in row]
-        return sum(count_ops(tape.definitions[s]) for s in tape.dependencies(entries)) + sum(map(count_ops, entries))
-
-    costs = [cost(candidate) for candidate in candidates]
+    costs = [tape_cost(tape, [entry for matrix in candidate for row in matrix for entry in row]) for candidate in candidates]
     order = sorted(range(len(candidates)), key=costs.__getitem__)
     return [k for k in order if costs[k] <= (1 + MARGIN) * costs[order[0]]]
+
+
+def tape_cost(tape: Tape, entries: list[sympy.Expr]) -> int:
+    """The operations of ``entries`` and of the statements they need on the tape, each once."""
+    return sum(count_ops(tape.definitions[s]) for s in tape.dependencies(entries)) + sum(map(count_ops, entries))
 
 
 def mass_matrix_inverse(tape: Tape, M: Rows, parents: tuple[int, ...] = ()) -> Rows:

@@ -8,7 +8,9 @@ Two derivations give the same quantities on a shared ``Tape``:
 - ``lagrange``: the seed paper's Lagrange-Euler form, D = Σ Aᵢᵀ mᵢ Aᵢ + Bᵢᵀ Rᵢ Iᵢ Rᵢᵀ Bᵢ,
   g = ∂P/∂q and C from the Christoffel symbols of D (module ``lagrange``).
 
-``derive`` adds what both share: the joints' armature on M's diagonal, their friction
+On a fixed base ``derive`` takes Newton-Euler's C as half the rigid bodies' ∂τ/∂q̇ instead
+(``coriolis_by_rates``) where that costs fewer operations.  It adds what both derivations share:
+the joints' armature on M's diagonal, their friction
 (``Joint.friction``: Fv q̇ + Fc sign(q̇), + Fo sign(q̇)² where the Coulomb force is asymmetric) in τ
 and the bias, forward dynamics by an LDLᵀ solve of M q̈ = τ - b (from the leaves on a tree, and
 where mimic joints leave M sparse without a parents array, wherever that does less work), on the
@@ -35,7 +37,7 @@ from . import (
     rnea_derivatives,
 )
 from .coupling import Coupling
-from .frames import bodies, floating_base, frames
+from .frames import Frames, bodies, floating_base, frames
 from .linalg import reversed_pays, solve_sparse, solve_spd
 from .tape import Tape
 from .types import Dynamics, Rows
@@ -62,7 +64,7 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     derived = derivations[method](chain, tape)
     joints, qd, qdd = chain.joints, chain.qd, chain.qdd
     offset = 6 if chain.floating else 0  # the floating base's entries come first; armature and friction are the joints'
-    M = with_armature(tape, derived.M, [joint.armature for joint in joints], offset)
+    M = plus_diagonal(tape, derived.M, [joint.armature for joint in joints], offset)
     friction = tuple(tape.let(joint.friction(rate)) for joint, rate in zip(joints, qd))
     tau = (*derived.tau[:offset], *(tape.let(t + joint.armature * a + f)
                                     for t, joint, a, f in zip(derived.tau[offset:], joints, qdd, friction)))
@@ -81,7 +83,7 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
         if derived.coupled_M is None:
             M = coupling.both(coupling.substitute_rows(M), True)
         else:
-            M = coupling.substitute_rows(with_armature(tape, derived.coupled_M, coupling.armature(), offset))
+            M = coupling.substitute_rows(plus_diagonal(tape, derived.coupled_M, coupling.armature(), offset))
         g, friction, tau, bias = (coupling.forces(coupling.substitute(v)) for v in (g, friction, tau, bias))
         kinetic, potential = coupling.substitute([kinetic, potential])
     coordinates = chain.coordinates
@@ -112,9 +114,14 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
         tool_pose, link_poses = (tuple(coupling.substitute(v)) for v in (tool_pose, link_poses))
         J = coupling.columns(coupling.substitute_rows(J))
     jacobian_dot_qd = kinematics.jacobian_dot_qd(coordinates, tape, J, poses[-1])
+    if method == "newton_euler" and not chain.floating:  # recorded after the rest, which is on the tape as without it
+        rates = coriolis_by_rates(chain, tape, kin, coupling)
+        costs = [derivatives.tape_cost(tape, [entry for row in matrix for entry in row]) for matrix in (rates, C)]
+        C = rates if costs[0] < (1 - CORIOLIS_MARGIN) * costs[1] else C
     sets = [forward] if forward else []
-    if with_derivatives and "analytic" in derivative_algorithms:  # recorded last: the rest is on the tape as without it
+    if with_derivatives and "analytic" in derivative_algorithms:
         analytic = rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, bodies(chain, tape), floating)
+        analytic = (analytic[0], plus_diagonal(tape, analytic[1], [joint.viscous for joint in joints], offset))
         if coupling:  # in joint space: Gᵀ D G at q_joints = G q + offsets
             analytic = tuple(coupling.both(coupling.substitute_rows(D)) for D in analytic)
         kept = derivatives.likely_cheapest(tape, [s[:2] for s in sets] + [analytic])
@@ -126,7 +133,22 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
                     link_poses, J, jacobian_dot_qd, sets[1])
 
 
-def with_armature(tape: Tape, M: Rows, armature: Sequence[sympy.Expr], offset: int) -> Rows:
-    """``M`` with ``armature[i]`` added to its diagonal entry ``offset + i`` (after a floating base's six)."""
-    return tuple(tuple(tape.let(entry + armature[i - offset]) if i == j and i >= offset else entry
+def plus_diagonal(tape: Tape, M: Rows, values: Sequence[sympy.Expr], offset: int) -> Rows:
+    """``M`` with ``values[i]`` added to its diagonal entry ``offset + i`` (after a floating base's six)."""
+    return tuple(tuple(tape.let(entry + values[i - offset]) if i == j and i >= offset else entry
                        for j, entry in enumerate(row)) for i, row in enumerate(M))
+
+
+CORIOLIS_MARGIN = 0.05
+"""How much fewer operations the tape must count for C as half the rate derivatives than for
+Newton-Euler's Christoffel columns before a build takes it (on example and random arms the ratio
+of the two counts after optimization is within 0.04 of the tape's)."""
+
+
+def coriolis_by_rates(chain: Chain, tape: Tape, kin: Frames, coupling: Coupling | None) -> Rows:
+    """C(q, q̇) of a chain on a fixed base as half the derivative in q̇ of its rigid bodies' τ: τ's
+    rate terms C q̇ are quadratic in q̇, so that derivative is 2 C.  Carpentier and Mansard's
+    algorithm with the bodies' inertia halved, in the coordinates of ``coupling``."""
+    _, rates = rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, bodies(chain, tape, sympy.S.Half),
+                                                             positions=False)
+    return coupling.both(coupling.substitute_rows(rates)) if coupling else rates

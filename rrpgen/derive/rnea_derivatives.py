@@ -29,13 +29,14 @@ Spatial = tuple[Matrix, Matrix]  # (linear, angular), each 3 x 1
 
 
 def inverse_dynamics_derivatives(chain: Chain, tape: Tape, kin: Frames, body: list[Body],
-                                 base: Base | None = None) -> tuple[Rows, Rows]:
-    """(∂τ/∂q, ∂τ/∂q̇) of ``chain`` in joint space (every joint its own variable, mimic joints too),
-    nv x nv: the rigid-body terms of Carpentier and Mansard's algorithm, plus viscous friction on
-    ∂τ/∂q̇'s diagonal (Coulomb friction's sign(q̇) counts as constant; armature does not depend on
-    q or q̇).  A floating ``base`` is a joint of six columns, its unit twists in its own frame
-    (Pinocchio's free flyer), the world frame the base's world; its own block of columns is read
-    before the terms J ×* f that only its descendants' rows take (Pinocchio's order)."""
+                                 base: Base | None = None, positions: bool = True) -> tuple[Rows, Rows]:
+    """(∂τ/∂q, ∂τ/∂q̇) of the rigid bodies of ``chain`` in joint space (every joint its own
+    variable, mimic joints too), nv x nv, by Carpentier and Mansard's algorithm: without friction
+    (``dynamics`` adds the viscous term) or armature (constant in q and q̇).  A floating ``base`` is
+    a joint of six columns, its unit twists in its own frame (Pinocchio's free flyer), the world
+    frame the base's world; its own block of columns is read before the terms J ×* f that only its
+    descendants' rows take (Pinocchio's order).  ``positions=False`` leaves ∂τ/∂q zero and records
+    only what ∂τ/∂q̇ needs."""
     # units: the floating base (unit 0, six columns) and the joints (one column each), parents first
     shift, offset = (1, 6) if base else (0, 0)
     nv = chain.n + offset
@@ -68,52 +69,58 @@ def inverse_dynamics_derivatives(chain: Chain, tape: Tape, kin: Frames, body: li
             rotation, origin = poses[u]
             axis = column(tape, rotation * joint.axis)
             J.append([(cross(tape, origin, axis), axis) if joint.revolute else (axis, ZERO3)])
-        v_parent, a_parent = velocity[parent[u]], acceleration[parent[u]]
+        v_parent = velocity[parent[u]]
         v = add(tape, v_parent, *(scale(c, r) for c, r in zip(J[u], rates[u])))
         dv_dq.append([motion_cross(tape, v_parent, c) for c in J[u]])
         dJ.append([motion_cross(tape, v, c) for c in J[u]] if joint is None else dv_dq[u])  # v × J = v_λ × J: J × J = 0
         velocity[u] = v
-        acceleration[u] = add(tape, a_parent, *(scale(c, a) for c, a in zip(J[u], accelerations[u])),
-                              *(scale(c, r) for c, r in zip(dJ[u], rates[u]) if joint is not None))  # the base's: v × v = 0
-        da_dq.append([add(tape, motion_cross(tape, a_parent, c), motion_cross(tape, v_parent, d)) for c, d in zip(J[u], dv_dq[u])])
+        if positions:
+            a_parent = acceleration[parent[u]]
+            acceleration[u] = add(tape, a_parent, *(scale(c, a) for c, a in zip(J[u], accelerations[u])),
+                                  *(scale(c, r) for c, r in zip(dJ[u], rates[u]) if joint is not None))  # the base's: v × v = 0
+            da_dq.append([add(tape, motion_cross(tape, a_parent, c), motion_cross(tape, v_parent, d))
+                          for c, d in zip(J[u], dv_dq[u])])
         da_dqd.append([add(tape, c, d) for c, d in zip(dJ[u], dv_dq[u])])
         inertia.append(world_inertia(tape, inertial, rotation, origin))
         momentum.append(apply_inertia(tape, inertia[u], v))
-        force.append(add(tape, apply_inertia(tape, inertia[u], acceleration[u]), force_cross(tape, v, momentum[u])))
+        if positions:
+            force.append(add(tape, apply_inertia(tape, inertia[u], acceleration[u]), force_cross(tape, v, momentum[u])))
         spin.append(spin_matrix(tape, inertia[u], v))
     zeros = [[sympy.S.Zero] * nv for _ in range(nv)]
     dq, dqd = [row[:] for row in zeros], [row[:] for row in zeros]
     dF_da, dYt_J, dF_dq, dF_dqd = {}, {}, {}, {}
     below = {u: [w for w in range(u + 1, len(units)) if u in ancestors(parent, w)] for u in range(len(units))}
     for u in reversed(range(len(units))):
-        Y, (linear, angular), S, f = inertia[u], momentum[u], spin[u], force[u]
+        Y, (linear, angular), S = inertia[u], momentum[u], spin[u]
         B = (column(tape, -2 * linear), angular, S)
         own = range(first[u], first[u] + len(J[u]))
         for c, k in enumerate(own):
             dF_da[k] = apply_inertia(tape, Y, J[u][c])
             dYt_J[k] = transposed_spin(tape, B, J[u][c])
-            dF_dq[k] = add(tape, apply_spin(tape, B, dv_dq[u][c]), apply_inertia(tape, Y, da_dq[u][c]))
+            if positions:
+                dF_dq[k] = add(tape, apply_spin(tape, B, dv_dq[u][c]), apply_inertia(tape, Y, da_dq[u][c]))
             dF_dqd[k] = add(tape, apply_spin(tape, B, J[u][c]), apply_inertia(tape, Y, da_dqd[u][c]))
         lower = [k for w in below[u] for k in range(first[w], first[w] + len(J[w]))]
         for c, k in enumerate(own):
             for r in lower:
-                dq[r][k] = tape.let(pair(dF_da[r], da_dq[u][c]) + dot(dYt_J[r], dv_dq[u][c][1]))
+                if positions:
+                    dq[r][k] = tape.let(pair(dF_da[r], da_dq[u][c]) + dot(dYt_J[r], dv_dq[u][c][1]))
                 dqd[r][k] = tape.let(pair(dF_da[r], da_dqd[u][c]) + dot(dYt_J[r], J[u][c][1]))
             for r in (*own, *lower):
-                dq[k][r] = tape.let(pair(J[u][c], dF_dq[r]))
+                if positions:
+                    dq[k][r] = tape.let(pair(J[u][c], dF_dq[r]))
                 dqd[k][r] = tape.let(pair(J[u][c], dF_dqd[r]))
-        for c, k in enumerate(own):  # what only the rows of the joints it carries read
-            dF_dq[k] = add(tape, dF_dq[k], force_cross(tape, J[u][c], f))
-        if u >= shift:
-            k = first[u]
-            dqd[k][k] = tape.let(dqd[k][k] + chain.joints[u - shift].viscous)
+        if positions:
+            for c, k in enumerate(own):  # what only the rows of the joints it carries read
+                dF_dq[k] = add(tape, dF_dq[k], force_cross(tape, J[u][c], force[u]))
         if parent[u] >= 0:
             w = parent[u]
             inertia[w] = tuple(column(tape, a + b) if isinstance(a, Matrix) else tape.let(a + b)
                                for a, b in zip(inertia[w], Y))
             momentum[w] = add(tape, momentum[w], momentum[u])
             spin[w] = column(tape, spin[w] + S)
-            force[w] = add(tape, force[w], f)
+            if positions:
+                force[w] = add(tape, force[w], force[u])
     return tuple(map(tuple, dq)), tuple(map(tuple, dqd))
 
 

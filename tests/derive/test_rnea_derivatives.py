@@ -13,6 +13,7 @@ import pinocchio as pin
 import pytest
 from support import random_arm, relative_error, with_joint_terms
 
+from rrpgen.derive import dynamics as dynamics_module
 from rrpgen.derive import rnea_derivatives
 from rrpgen.derive.dynamics import derive
 from rrpgen.derive.frames import bodies, floating_base, frames
@@ -26,10 +27,17 @@ from rrpgen.testing.pinocchio import PinocchioArm, PinocchioUrdf
 
 
 def analytic(chain):
-    """The tape and (∂τ/∂q, ∂τ/∂q̇) of ``chain`` by the analytical algorithm alone."""
+    """The tape and (∂τ/∂q, ∂τ/∂q̇) of the rigid bodies of ``chain`` by the analytical algorithm alone."""
     tape = Tape()
     base = floating_base(chain, tape)
     return tape, rnea_derivatives.inverse_dynamics_derivatives(chain, tape, frames(chain, tape), bodies(chain, tape), base)
+
+
+def built(chain):
+    """The tape and (∂τ/∂q, ∂τ/∂q̇) of a build of ``chain`` that takes the analytical algorithm
+    alone (friction added)."""
+    dynamics = derive(chain, with_derivatives=True, derivative_algorithms=("analytic",))
+    return dynamics.tape, dynamics.derivatives[:2]
 
 
 def evaluate(chain, tape, matrices, q, qd, qdd):
@@ -41,7 +49,7 @@ def evaluate(chain, tape, matrices, q, qd, qdd):
 
 
 def agree(chain, oracle, seed: int, viscous=None, states: int = 3) -> None:
-    tape, matrices = analytic(chain)
+    tape, matrices = built(chain)
     rng = np.random.default_rng(seed)
     viscous = np.zeros(chain.n) if viscous is None else viscous
     for _ in range(states):
@@ -75,7 +83,7 @@ def test_random_trees_agree_with_pinocchio(seed, floating):
     text = random_tree_urdf(seed, 7, heavy_base=floating)
     oracle = PinocchioUrdf(text, floating_base=floating)
     chain = parse_urdf(text, "tree.urdf", floating_base=floating).chain.numeric()
-    tape, matrices = analytic(chain)
+    tape, matrices = built(chain)
     rng = np.random.default_rng(seed)
     nq, nv = chain.coordinates.nq, chain.coordinates.n
     for _ in range(3):
@@ -85,6 +93,22 @@ def test_random_trees_agree_with_pinocchio(seed, floating):
         damping = np.concatenate([np.zeros(nv - chain.n), oracle.model.damping[nv - chain.n:]])
         assert relative_error(tau_q, dq) < 1e-12
         assert relative_error(tau_qd, dv + np.diag(damping)) < 1e-12
+
+
+@pytest.mark.parametrize("text, name", [(with_joint_terms(random_arm(59, 6, "standard"), 59)[0], "arm.yaml"),
+                                        (random_tree_urdf(9, 6, mimic=2), "tree.urdf")], ids=["friction", "mimic"])
+def test_c_as_half_the_rate_derivatives_is_newton_eulers_christoffel_matrix(monkeypatch, text, name):
+    """A build's C by either derivation, Newton-Euler's Christoffel columns or half the rigid
+    bodies' ∂τ/∂q̇ (friction and armature left out), the same matrix: on an arm with friction and
+    armature and a tree with mimic joints (in the coordinates)."""
+    chain = parse_urdf(text, name).chain.numeric() if name.endswith(".urdf") else as_robot(parse_spec(text)).numeric(())
+    states = np.random.default_rng(59).uniform(-2.5, 2.5, (3, 3, chain.coordinates.n))
+    values = []
+    for margin in (1.0, -np.inf):  # never taken, always taken
+        monkeypatch.setattr(dynamics_module, "CORIOLIS_MARGIN", margin)
+        dynamics = derive(chain)
+        values.append([evaluate(chain, dynamics.tape, [dynamics.C], *state) for state in states])
+    assert relative_error(values[0], values[1]) < 1e-12 and np.abs(values[0]).max() > 0.1
 
 
 def test_a_base_joint_along_gravity_drops_its_coordinate():
