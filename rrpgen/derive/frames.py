@@ -103,6 +103,14 @@ def column(tape: Tape, matrix: Matrix) -> Matrix:
     return Matrix(matrix.rows, matrix.cols, [tape.let(e) for e in matrix])
 
 
+def product(a: Matrix, b: Matrix) -> Matrix:
+    """a b, entry by entry: sympy's matrix product without its conversion to a matrix domain."""
+    rows, inner, columns = a.rows, a.cols, b.cols
+    left, right = a.tolist(), b.tolist()
+    return Matrix(rows, columns, [sympy.Add(*[left[i][k] * right[k][j] for k in range(inner)])
+                                  for i in range(rows) for j in range(columns)])
+
+
 def cross(tape: Tape, u: Matrix, v: Matrix) -> Matrix:
     """u × v, each entry recorded on the tape (sympy's ``Matrix.cross`` entry for entry, without
     building the matrices in between)."""

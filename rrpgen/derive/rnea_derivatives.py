@@ -21,7 +21,7 @@ import sympy
 from sympy import ImmutableMatrix as Matrix
 
 from ..model import Chain
-from .frames import ZERO3, Base, Body, Frames, column, cross
+from .frames import ZERO3, Base, Body, Frames, column, cross, product
 from .tape import Tape
 from .types import Rows
 
@@ -65,9 +65,9 @@ def inverse_dynamics_derivatives(chain: Chain, tape: Tape, kin: Frames, body: li
         else:
             R, p = at_zero(chain, tape, i) if not base and invariant(chain, i) else (kin.rotations[i], kin.origins[i])
             Rp, pp = poses[parent[u]]
-            poses[u] = (R, p) if parent[u] < 0 else (column(tape, Rp * R), column(tape, pp + Rp * p))
+            poses[u] = (R, p) if parent[u] < 0 else (column(tape, product(Rp, R)), column(tape, pp + product(Rp, p)))
             rotation, origin = poses[u]
-            axis = column(tape, rotation * joint.axis)
+            axis = column(tape, product(rotation, joint.axis))
             J.append([(cross(tape, origin, axis), axis) if joint.revolute else (axis, ZERO3)])
         v_parent = velocity[parent[u]]
         v = add(tape, v_parent, *(scale(c, r) for c, r in zip(J[u], rates[u])))
@@ -152,10 +152,10 @@ def at_zero(chain: Chain, tape: Tape, i: int) -> tuple[Matrix, Matrix]:
 def world_inertia(tape: Tape, body: Body, rotation: Matrix, origin: Matrix) -> tuple:
     """(m, c, I) of ``body`` in the base frame: mass, first moment m x_com and inertia about the
     base origin, for a body frame at ``origin`` with ``rotation``."""
-    moment = column(tape, rotation * body.moment)
-    half = column(tape, rotation * body.inertia)
+    moment = column(tape, product(rotation, body.moment))
+    half = column(tape, product(rotation, body.inertia))
     m, p = body.mass, origin
-    shift = (p.T * p)[0] * m + 2 * (p.T * moment)[0]
+    shift = dot(p, p) * m + 2 * dot(p, moment)
     upper = {(r, k): tape.let(dot(half[r, :].T, rotation[k, :].T) + (shift if r == k else 0) - m * p[r] * p[k]
                               - p[r] * moment[k] - moment[r] * p[k]) for r in range(3) for k in range(r, 3)}
     inertia = Matrix(3, 3, [upper[min(r, k), max(r, k)] for r in range(3) for k in range(3)])
@@ -166,7 +166,7 @@ def apply_inertia(tape: Tape, inertia: tuple, motion: Spatial) -> Spatial:
     """Y m: the momentum (force) of a body of ``inertia`` (m, c, I) moving at ``motion``."""
     m, c, I = inertia
     u, w = motion
-    return column(tape, m * u - cross(tape, c, w)), column(tape, I * w + cross(tape, c, u))
+    return column(tape, m * u - cross(tape, c, w)), column(tape, product(I, w) + cross(tape, c, u))
 
 
 def spin_matrix(tape: Tape, inertia: tuple, motion: Spatial) -> Matrix:
@@ -175,7 +175,7 @@ def spin_matrix(tape: Tape, inertia: tuple, motion: Spatial) -> Matrix:
     v, w = motion
     K = Matrix(3, 3, [tape.let(w[(r + 1) % 3] * I[(r + 2) % 3, k] - w[(r + 2) % 3] * I[(r + 1) % 3, k])
                       for r in range(3) for k in range(3)])  # [ω]× I
-    vc = tape.let(2 * (v.T * c)[0])
+    vc = tape.let(2 * dot(v, c))
     return column(tape, K + K.T + vc * Matrix.eye(3) - c * v.T - v * c.T)
 
 
@@ -183,14 +183,14 @@ def apply_spin(tape: Tape, B: tuple, motion: Spatial) -> Spatial:
     """B m for B = (-2p, L, S) and m = (u, η): (-2p × η, S η + η × L)."""
     minus_2p, L, S = B
     _, w = motion
-    return cross(tape, minus_2p, w), column(tape, S * w + cross(tape, w, L))
+    return cross(tape, minus_2p, w), column(tape, product(S, w) + cross(tape, w, L))
 
 
 def transposed_spin(tape: Tape, B: tuple, motion: Spatial) -> Matrix:
     """The angular part of Bᵀ m (its linear part is 0): 2p × u + S η + L × η."""
     minus_2p, L, S = B
     u, w = motion
-    return column(tape, S * w + cross(tape, L, w) - cross(tape, minus_2p, u))
+    return column(tape, product(S, w) + cross(tape, L, w) - cross(tape, minus_2p, u))
 
 
 def motion_cross(tape: Tape, a: Spatial, b: Spatial) -> Spatial:

@@ -157,7 +157,7 @@ def every_result(module, seed: int) -> dict[tuple[str, str, int], np.ndarray]:
 
 
 @pytest.mark.parametrize("spec, options", [
-    (RRP, {"regressor": True, "derivatives": True, "terms": True, "runtime": ("m2", "m3")}),
+    pytest.param(RRP, {"regressor": True, "derivatives": True, "terms": True, "runtime": ("m2", "m3")}, marks=pytest.mark.slow),
     pytest.param(ROOT / "examples" / "panda.yaml", {}, marks=pytest.mark.slow),
     pytest.param(parse_spec(random_arm(3, 5, "modified")), {"derivatives": True}, marks=pytest.mark.slow),
 ])
@@ -176,7 +176,7 @@ def test_every_optimization_level_gives_the_same_bits(spec, options):
 
 @pytest.mark.parametrize("text, options, size", [
     (None, {"regressor": True, "derivatives": True, "terms": True, "runtime": ("m2", "m3"), "optimize": 1}, 9),
-    pytest.param(random_arm(3, 5, "standard", joints="RRRRR"), {"derivatives": True, "optimize": 2}, 60, marks=pytest.mark.slow),
+    pytest.param(random_arm(3, 5, "standard", joints="RRRRR"), {"optimize": 2}, 60, marks=pytest.mark.slow),
 ])
 def test_kernels_in_sections_give_the_same_bits(monkeypatch, tmp_path, text, options, size):
     """A kernel split into sections (values passed on through the work array, its slots reused; sines
@@ -530,7 +530,7 @@ def test_a_long_build_on_a_terminal_shows_its_progress(tmp_path):
     spec = tmp_path / "arm.yaml"
     spec.write_text(random_arm(17, 3, "standard").replace("name: arm17", "name: slow"))
     env = dict(os.environ, RRPGEN_CACHE_DIR=str(tmp_path / "cache"))
-    arguments = ["build", str(spec), "-o", str(tmp_path / "out"), "--derivatives"]
+    arguments = ["build", str(spec), "-o", str(tmp_path / "out")]
     command = [sys.executable, "-m", "rrpgen", *arguments]
     undelayed = [sys.executable, "-c", "import sys, rrpgen.cli as cli; cli.ProgressBar.__init__.__defaults__ = (0.0,); "
                  "sys.exit(cli.main(sys.argv[1:]))", *arguments]

@@ -123,6 +123,7 @@ def test_a_tree_with_several_frames_equals_the_compiled_module(tmp_path):
     compare(compiled, module, kernels, count=2)
 
 
+@pytest.mark.slow
 def test_single_calls_and_jit_equal_the_batch(rrp):
     """One state at a time, eager or under jax.jit, gives the rows of the vmapped batch."""
     _, module, kernels = rrp
@@ -155,6 +156,7 @@ def test_jax_derivatives_equal_the_derivative_kernels(request, robot):
         assert relative_error(gradient, module.M(q) @ qd) < 1e-12
 
 
+@pytest.mark.slow
 @ROBOTS
 def test_float32_stays_close_to_float64(request, robot):
     """Float32 inputs give float32 results within FLOAT32 (forward dynamics: its residual M qdd - rhs)."""

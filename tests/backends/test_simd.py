@@ -338,13 +338,14 @@ def panda_sources(tmp_path_factory) -> Path:
 @pytest.mark.parametrize("label, flags", instruction_sets())
 def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules, panda_sources, tmp_path):
     """Strict C99 without a warning, every lane loop vectorized (gcc's report), and the batch equal
-    to the module's single calls within 1e-13; with RRPGEN_W=16 and RRPGEN_SIMD_STACK=20000 the larger
-    kernels take half as many lanes (link_poses, 207 doubles a lane), the same again; with RRPGEN_STREAM_BYTES=0
-every batch streams its output past the caches, into out at each 8-byte offset from a cache line,
-the same bits as the default build's; with RRPGEN_SIMD_STACK=0
-    every block keeps its buffers in thread-local storage, the same again, on three threads at once as
-    on one; with RRPGEN_SIMD_THREAD=0 too every kernel keeps the scalar loop and a batch is the single
-    calls bit for bit."""
+    to the module's single calls within 1e-13; with RRPGEN_STREAM_BYTES=0 every batch streams its
+    output past the caches, into out at each 8-byte offset from a cache line, the same bits as the
+    default build's.  On the machine's own instruction set (on the others these macros pick the same
+    code) also: with RRPGEN_W=16 and RRPGEN_SIMD_STACK=20000 the larger kernels take half as many
+    lanes (link_poses, 207 doubles a lane), the same again; with RRPGEN_SIMD_STACK=0 every block keeps
+    its buffers in thread-local storage, the same again, on three threads at once as on one; with
+    RRPGEN_SIMD_THREAD=0 too every kernel keeps the scalar loop and a batch is the single calls bit
+    for bit."""
     if not compiler_takes(["-fopenmp-simd", *flags]):
         pytest.skip(f"gcc does not take {flags}")
     source, simd = panda_sources / "panda.c", panda_sources / "panda_simd.c"
@@ -369,8 +370,10 @@ the same bits as the default build's; with RRPGEN_SIMD_STACK=0
     assert len(pragmas) == len(kernels(modules["panda"])) and not missed, f"lane loops not vectorized at lines {missed}"
     halved, threaded, plain, streamed = (tmp_path / f"libpanda_{label}.so" for label in ("halved", "threaded", "scalar",
                                                                                         "streamed"))
-    for path, options in ((halved, ["-DRRPGEN_W=16", "-DRRPGEN_SIMD_STACK=20000"]), (threaded, ["-DRRPGEN_SIMD_STACK=0"]),
-                          (plain, ["-DRRPGEN_SIMD_STACK=0", "-DRRPGEN_SIMD_THREAD=0"]), (streamed, ["-DRRPGEN_STREAM_BYTES=0"])):
+    variants = ((halved, ["-DRRPGEN_W=16", "-DRRPGEN_SIMD_STACK=20000"]), (threaded, ["-DRRPGEN_SIMD_STACK=0"]),
+                (plain, ["-DRRPGEN_SIMD_STACK=0", "-DRRPGEN_SIMD_THREAD=0"]))
+    variants = variants if label == "native" else ()
+    for path, options in (*variants, (streamed, ["-DRRPGEN_STREAM_BYTES=0"])):
         built = with_batches(path, options)
         assert built.returncode == 0, built.stderr[-3000:]
     text = simd.read_text()
@@ -384,7 +387,7 @@ the same bits as the default build's; with RRPGEN_SIMD_STACK=0
     data["qd"][21, 1] = np.nan
     pointer = lambda a: a.ctypes.data_as(ctypes.c_void_p)  # noqa: E731
     batches = {}
-    for path, exact in ((library, False), (halved, False), (threaded, False), (plain, True)):
+    for path, exact in ((library, False), *((path, path == plain) for path, _ in variants)):
         lib = ctypes.CDLL(str(path))
         for name, inputs in kernels(module).items():
             single = singles(module, name, inputs, data)
@@ -422,15 +425,15 @@ the same bits as the default build's; with RRPGEN_SIMD_STACK=0
 
 @pytest.mark.skipif(GCC is None, reason="gcc is not installed")
 def test_the_build_vectorizes_lane_loops_of_more_than_a_thousand_references(tmp_path):
-    """A section of a long kernel's SIMD block (here a 12-joint arm's C, in sections) reads and
+    """A section of a long kernel's SIMD block (here a 14-joint arm's, in sections) reads and
     writes more slots than gcc's default bound on a loop it vectorizes (1,000 references); with the
     flags a build compiles with, every lane loop is vectorized all the same."""
     from rrpgen.backends.c.build import VECTORIZER_FLAGS, compile_flags
 
     if not compiler_takes(list(VECTORIZER_FLAGS)):
         pytest.skip(f"gcc does not take {VECTORIZER_FLAGS}")
-    path = tmp_path / "arm12.yaml"
-    path.write_text(random_arm(3, 12, "standard"))
+    path = tmp_path / "arm14.yaml"
+    path.write_text(random_arm(3, 14, "standard"))
     _, sources = generate(load_robot(path))
     for filename, text in sources.files.items():
         (tmp_path / filename).write_text(text)
