@@ -26,7 +26,7 @@ from .backends.casadi import emit as casadi_emit
 from .backends.jax import emit as jax_emit
 from .backends.torch import emit as torch_emit
 from .backends.common import template_root
-from .derive.dynamics import METHODS, derive
+from .derive.dynamics import CORIOLIS_FORMS, DERIVATIVE_ALGORITHMS, METHODS, derive
 from .errors import SpecError, UsageError
 from .frontends.robot import Robot, as_robot
 from .frontends.spec import RobotSpec
@@ -45,7 +45,8 @@ class Options:
     (``fast_math``: faster, no longer the portable C's results bit for bit) and the optimisation
     level (``optimize``, 0 to 3: ``-O0`` compiles about three times faster than the default ``-O2``
     and runs several times slower, with no SIMD batch and single calls the same bit for bit; ``None``:
-    ``$RRPGEN_OPTIMIZE``, else 2)."""
+    ``$RRPGEN_OPTIMIZE``, else 2); ``coriolis``, the form of C (``CORIOLIS_FORMS``: the JAX and
+    PyTorch back ends take ``"columns"``)."""
 
     method: str = "newton_euler"
     cse: bool = True
@@ -55,10 +56,13 @@ class Options:
     runtime: tuple[str, ...] = ()
     fast_math: bool = False
     optimize: int | None = None
+    coriolis: str = "fewest"
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
             raise UsageError(f"unknown method {self.method!r}; expected one of {', '.join(METHODS)}")
+        if self.coriolis not in CORIOLIS_FORMS:
+            raise UsageError(f"unknown form of C {self.coriolis!r}; expected one of {', '.join(CORIOLIS_FORMS)}")
         if self.optimize is not None:
             c_build.optimization_level(self.optimize, "optimize")
 
@@ -130,7 +134,8 @@ def _kernels(robot: Robot, runtime: tuple[str, ...], options: Options, progress:
     chain = _stage(progress, timings, "model", robot.numeric, runtime)
     if options.regressor:
         _check_regressor_inputs(chain)
-    dynamics = _stage(progress, timings, "dynamics", derive, chain, options.method, options.regressor, options.derivatives)
+    dynamics = _stage(progress, timings, "dynamics", derive, chain, options.method, options.regressor, options.derivatives,
+                      DERIVATIVE_ALGORITHMS, options.coriolis)
     tick = functools.partial(progress, "optimize") if progress else None
     kernels = _stage(progress, timings, "optimize", optimize, dynamics, options.cse, options.terms, tick)
     _derived[key] = kernels
@@ -241,6 +246,7 @@ def build_python(target: str, robot: Robot | RobotSpec | str | Path, out: Path, 
     back_end = PYTHON_BACK_ENDS[target]
     timings: list[tuple[str, float]] = []
     robot = _read(robot, choices, timings)
+    options = replace(options, coriolis=getattr(back_end, "CORIOLIS", options.coriolis))
     kernels = derive_kernels(robot, options, progress, timings)
     files = _stage(progress, timings, "emit", back_end.emit, kernels, robot.key)
     digest = hashlib.sha256()

@@ -19,6 +19,14 @@ from sympy.printing.pycode import PythonCodePrinter
 from ..kernels.optimize import Kernel, Kernels
 from .common import PythonPrinting, of_inputs, python_literal, trigonometric_arguments
 
+CORIOLIS = "columns"
+"""The form of C the array back ends take (``derive.dynamics.CORIOLIS_FORMS``): Newton-Euler's
+columns even where half the rate derivatives has fewer operations.  Compiled, the columns run
+faster (the Panda at 10⁴ states: ``jax.jit(jax.vmap(C))`` 3.5-4.5 against 6.7-9.9 ms, its jit 4.1-4.4
+against 6.8-8.1 s; ``torch.compile`` 12.5 against 21.7 ms), as they do on a 12-joint chain with a
+third fewer operations in the other form; XLA and Inductor keep the other form's world-frame
+temporaries, which every entry reads, live across all of C's loops."""
+
 CALLS = {"sin": "sin", "cos": "cos", "sign": "sign", "Abs": "abs", "tan": "tan", "exp": "exp", "log": "log"}
 """The array namespace's function for each sympy function a kernel may hold (sin, cos and sign occur today)."""
 

@@ -43,21 +43,29 @@ from .tape import Tape
 from .types import Dynamics, Rows
 
 METHODS = ("newton_euler", "lagrange")
+CORIOLIS_FORMS = ("fewest", "columns")
+"""How a build takes C: the form of the fewest operations (on a fixed base, half the rigid bodies'
+∂τ/∂q̇ where that is cheaper, ``coriolis_by_rates``), or the derivation's own columns always (what
+the compiled array back ends run faster: see ``backends.arrays.CORIOLIS``)."""
 DERIVATIVE_ALGORITHMS = ("forward", "analytic")
 """∂τ/∂q and ∂τ/∂q̇ by forward mode on the tape (``derivatives``) and by Carpentier and Mansard's
 analytical algorithm (``rnea_derivatives``)."""
 
 
 def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = False,
-           with_derivatives: bool = False, derivative_algorithms: tuple[str, ...] = DERIVATIVE_ALGORITHMS) -> Dynamics:
+           with_derivatives: bool = False, derivative_algorithms: tuple[str, ...] = DERIVATIVE_ALGORITHMS,
+           coriolis: str = "fewest") -> Dynamics:
     """Derive every dynamics quantity of ``chain`` with ``method`` (one of ``METHODS``); the
     regressor only ``with_regressor`` and the derivatives only ``with_derivatives`` (they cost
     build time that most users do not need), by those of ``derivative_algorithms`` that may take
-    the fewest operations (``derivatives.likely_cheapest``)."""
+    the fewest operations (``derivatives.likely_cheapest``); C in the form of ``coriolis`` (one
+    of ``CORIOLIS_FORMS``)."""
 
     derivations = {"newton_euler": newton_euler.derive, "lagrange": lagrange.derive}
     if method not in derivations:
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
+    if coriolis not in CORIOLIS_FORMS:
+        raise ValueError(f"unknown form of C {coriolis!r}; expected one of {', '.join(CORIOLIS_FORMS)}")
     if chain.floating and method == "lagrange":
         raise SpecError("a floating base does not support method lagrange yet; build it with newton_euler")
     tape = Tape()
@@ -114,7 +122,7 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
         tool_pose, link_poses = (tuple(coupling.substitute(v)) for v in (tool_pose, link_poses))
         J = coupling.columns(coupling.substitute_rows(J))
     jacobian_dot_qd = kinematics.jacobian_dot_qd(coordinates, tape, J, poses[-1])
-    if method == "newton_euler" and not chain.floating:  # recorded after the rest, which is on the tape as without it
+    if coriolis == "fewest" and method == "newton_euler" and not chain.floating:  # after the rest, as without it
         rates = coriolis_by_rates(chain, tape, kin, coupling)
         costs = [derivatives.tape_cost(tape, [entry for row in matrix for entry in row]) for matrix in (rates, C)]
         C = rates if costs[0] < (1 - CORIOLIS_MARGIN) * costs[1] else C

@@ -255,8 +255,9 @@ def test_cli_writes_a_package_that_needs_only_jax(tmp_path, capsys):
 def test_emit_is_deterministic_and_the_golden_file(request):
     """generated/rrp_jax/ is what the current code generates for examples/rrp.yaml, every time."""
     robot = load_robot(RRP)
-    files = emit_jax.emit(derive_kernels(robot), robot.key)
-    assert emit_jax.emit(derive_kernels(robot), robot.key) == files
+    options = Options(coriolis=emit_jax.CORIOLIS)  # what build_jax derives: C as Newton-Euler's columns
+    files = emit_jax.emit(derive_kernels(robot, options), robot.key)
+    assert emit_jax.emit(derive_kernels(robot, options), robot.key) == files
     golden = ROOT / "generated" / "rrp_jax"
     if request.config.getoption("--update-golden"):
         golden.mkdir(exist_ok=True)

@@ -11,14 +11,19 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from support import random_arm, relative_error, with_joint_terms
+from support import ROOT, random_arm, relative_error, with_joint_terms
 
+from rrpgen.backends.casadi import emit as casadi_emit
+from rrpgen.backends.jax import emit as jax_emit
+from rrpgen.backends.torch import emit as torch_emit
+from rrpgen.compiler import Options, derive_kernels
 from rrpgen.derive import dynamics as dynamics_module
 from rrpgen.derive import rnea_derivatives
-from rrpgen.derive.dynamics import derive
+from rrpgen.derive.dynamics import CORIOLIS_FORMS, derive
 from rrpgen.derive.frames import bodies, floating_base, frames
 from rrpgen.derive.tape import Tape
-from rrpgen.frontends.robot import as_robot
+from rrpgen.errors import UsageError
+from rrpgen.frontends.robot import as_robot, load_robot
 from rrpgen.frontends.spec import parse_spec
 from rrpgen.frontends.urdf import parse_urdf
 from rrpgen.kernels.optimize import optimize
@@ -109,6 +114,19 @@ def test_c_as_half_the_rate_derivatives_is_newton_eulers_christoffel_matrix(monk
         dynamics = derive(chain)
         values.append([evaluate(chain, dynamics.tape, [dynamics.C], *state) for state in states])
     assert relative_error(values[0], values[1]) < 1e-12 and np.abs(values[0]).max() > 0.1
+
+
+def test_the_c_module_takes_the_fewest_operations_and_the_array_back_ends_the_columns():
+    """rrp's C: 112 operations as half the rate derivatives in the C module, 148 as Newton-Euler's
+    columns in the JAX and PyTorch packages (which XLA and Inductor run faster); CasADi's is the C
+    module's; an unknown form is refused in one line."""
+    robot = load_robot(ROOT / "examples" / "rrp.yaml")
+    ops = {form: next(k.ops for k in derive_kernels(robot, Options(coriolis=form)).kernels if k.name == "C")
+           for form in CORIOLIS_FORMS}
+    assert ops == {"fewest": 112, "columns": 148}
+    assert jax_emit.CORIOLIS == torch_emit.CORIOLIS == "columns" and not hasattr(casadi_emit, "CORIOLIS")
+    with pytest.raises(UsageError, match="unknown form of C 'cheap'; expected one of fewest, columns"):
+        Options(coriolis="cheap")
 
 
 def test_a_base_joint_along_gravity_drops_its_coordinate():

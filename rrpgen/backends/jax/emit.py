@@ -24,6 +24,10 @@ TRIGONOMETRY = {"sin": "_sine", "cos": "_cosine"}
 polynomials that XLA vectorizes, where XLA's CPU back end calls libm for each lane."""
 
 
+CORIOLIS = arrays.CORIOLIS
+"""The form of C this back end takes (``compiler.build_python`` derives it so)."""
+
+
 def package_name(kernels: Kernels) -> str:
     """The name of the package folder and of its import: ``<name>_jax``."""
     return f"{kernels.name}_jax"

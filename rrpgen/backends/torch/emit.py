@@ -19,6 +19,10 @@ from .. import arrays, configuration
 from ..common import context, exported, templates
 
 
+CORIOLIS = arrays.CORIOLIS
+"""The form of C this back end takes (``compiler.build_python`` derives it so)."""
+
+
 def package_name(kernels: Kernels) -> str:
     """The name of the package folder and of its import: ``<name>_torch``."""
     return f"{kernels.name}_torch"
