@@ -8,8 +8,8 @@ Two derivations give the same quantities on a shared ``Tape``:
 - ``lagrange``: the seed paper's Lagrange-Euler form, D = Σ Aᵢᵀ mᵢ Aᵢ + Bᵢᵀ Rᵢ Iᵢ Rᵢᵀ Bᵢ,
   g = ∂P/∂q and C from the Christoffel symbols of D (module ``lagrange``).
 
-On a fixed base ``derive`` takes Newton-Euler's C as half the rigid bodies' ∂τ/∂q̇ instead
-(``coriolis_by_rates``) where that costs fewer operations.  It adds what both derivations share:
+On a chain of six joints or more on a fixed base ``derive`` takes Newton-Euler's C as half the
+rigid bodies' ∂τ/∂q̇ instead (``coriolis_by_rates``) where that costs fewer operations.  It adds what both derivations share:
 the joints' armature on M's diagonal, their friction
 (``Joint.friction``: Fv q̇ + Fc sign(q̇), + Fo sign(q̇)² where the Coulomb force is asymmetric) in τ
 and the bias, forward dynamics by an LDLᵀ solve of M q̈ = τ - b (from the leaves on a tree, and
@@ -122,7 +122,7 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
         tool_pose, link_poses = (tuple(coupling.substitute(v)) for v in (tool_pose, link_poses))
         J = coupling.columns(coupling.substitute_rows(J))
     jacobian_dot_qd = kinematics.jacobian_dot_qd(coordinates, tape, J, poses[-1])
-    if coriolis == "fewest" and method == "newton_euler" and not chain.floating:  # after the rest, as without it
+    if coriolis == "fewest" and method == "newton_euler" and rates_may_pay(chain):  # after the rest, as without it
         rates = coriolis_by_rates(chain, tape, kin, coupling)
         costs = [derivatives.tape_cost(tape, [entry for row in matrix for entry in row]) for matrix in (rates, C)]
         C = rates if costs[0] < (1 - CORIOLIS_MARGIN) * costs[1] else C
@@ -151,6 +151,20 @@ CORIOLIS_MARGIN = 0.05
 """How much fewer operations the tape must count for C as half the rate derivatives than for
 Newton-Euler's Christoffel columns before a build takes it (on example and random arms the ratio
 of the two counts after optimization is within 0.04 of the tape's)."""
+
+
+RATES_FROM = 6
+"""The fewest joints of a chain for which a build records C as half the rate derivatives to compare
+it with the columns: on shorter chains and on trees the columns took fewer operations on every
+arm measured but one (rrp: 112 against 148), and recording both costs a small arm's derivation
+about 40 % more time."""
+
+
+def rates_may_pay(chain: Chain) -> bool:
+    """Whether C as half the rate derivatives may take fewer operations than the columns: a chain
+    (no branches) of at least ``RATES_FROM`` joints on a fixed base."""
+    return not chain.floating and chain.n >= RATES_FROM and len(chain.roots) == 1 and all(
+        len(children) <= 1 for children in chain.children)
 
 
 def coriolis_by_rates(chain: Chain, tape: Tape, kin: Frames, coupling: Coupling | None) -> Rows:
