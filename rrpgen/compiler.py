@@ -26,7 +26,7 @@ from .backends.casadi import emit as casadi_emit
 from .backends.jax import emit as jax_emit
 from .backends.torch import emit as torch_emit
 from .backends.common import template_root
-from .derive.dynamics import CORIOLIS_FORMS, DERIVATIVE_ALGORITHMS, METHODS, derive
+from .derive.dynamics import CORIOLIS_FORMS, DERIVATIVE_ALGORITHMS, METHODS, derive, rates_may_pay
 from .errors import SpecError, UsageError
 from .frontends.robot import Robot, as_robot
 from .frontends.spec import RobotSpec
@@ -45,8 +45,8 @@ class Options:
     (``fast_math``: faster, no longer the portable C's results bit for bit) and the optimisation
     level (``optimize``, 0 to 3: ``-O0`` compiles about three times faster than the default ``-O2``
     and runs several times slower, with no SIMD batch and single calls the same bit for bit; ``None``:
-    ``$RRPGEN_OPTIMIZE``, else 2); ``coriolis``, the form of C (``CORIOLIS_FORMS``: the JAX and
-    PyTorch back ends take ``"columns"``)."""
+    ``$RRPGEN_OPTIMIZE``, else 2); ``coriolis``, the form of C (one of ``CORIOLIS_FORMS``; ``None``:
+    the back end's, ``"columns"`` for JAX and PyTorch, ``"fewest"`` for the others)."""
 
     method: str = "newton_euler"
     cse: bool = True
@@ -56,12 +56,12 @@ class Options:
     runtime: tuple[str, ...] = ()
     fast_math: bool = False
     optimize: int | None = None
-    coriolis: str = "fewest"
+    coriolis: str | None = None
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
             raise UsageError(f"unknown method {self.method!r}; expected one of {', '.join(METHODS)}")
-        if self.coriolis not in CORIOLIS_FORMS:
+        if self.coriolis is not None and self.coriolis not in CORIOLIS_FORMS:
             raise UsageError(f"unknown form of C {self.coriolis!r}; expected one of {', '.join(CORIOLIS_FORMS)}")
         if self.optimize is not None:
             c_build.optimization_level(self.optimize, "optimize")
@@ -125,7 +125,10 @@ def _kernels(robot: Robot, runtime: tuple[str, ...], options: Options, progress:
              timings: list[tuple[str, float]]) -> Kernels:
     """The kernels of ``robot`` with the ``runtime`` parameters (as ``Robot.runtime_parameters`` gave
     them); derived once per process for the same robot and options (the C module, then the CasADi,
-    JAX or PyTorch package of it, share one derivation), the last ``KEPT_KERNELS`` kept."""
+    JAX or PyTorch package of it, share one derivation, but for the form of C where a robot has two),
+    the last ``KEPT_KERNELS`` kept."""
+    has_two = rates_may_pay(robot.chain)  # else both forms are the columns: one derivation for every back end
+    options = replace(options, coriolis=options.coriolis if has_two and options.coriolis else "fewest")
     key = (robot.key, robot.name, runtime, replace(options, fast_math=False, optimize=None))  # not how C compiles
     if key in _derived:
         _derived.move_to_end(key)
@@ -246,7 +249,8 @@ def build_python(target: str, robot: Robot | RobotSpec | str | Path, out: Path, 
     back_end = PYTHON_BACK_ENDS[target]
     timings: list[tuple[str, float]] = []
     robot = _read(robot, choices, timings)
-    options = replace(options, coriolis=getattr(back_end, "CORIOLIS", options.coriolis))
+    if options.coriolis is None:
+        options = replace(options, coriolis=getattr(back_end, "CORIOLIS", None))
     kernels = derive_kernels(robot, options, progress, timings)
     files = _stage(progress, timings, "emit", back_end.emit, kernels, robot.key)
     digest = hashlib.sha256()
