@@ -9,8 +9,8 @@ Two derivations give the same quantities on a shared ``Tape``:
   g = ∂P/∂q and C from the Christoffel symbols of D (module ``lagrange``).
 
 On a chain of six joints or more on a fixed base ``derive`` takes Newton-Euler's C as half the
-rigid bodies' ∂τ/∂q̇ instead (``coriolis_by_rates``) where that costs fewer operations.  It adds what both derivations share:
-the joints' armature on M's diagonal, their friction
+rigid bodies' ∂τ/∂q̇ instead (``coriolis_by_rates``) where that costs fewer operations.  It adds
+what both derivations share: the joints' armature on M's diagonal, their friction
 (``Joint.friction``: Fv q̇ + Fc sign(q̇), + Fo sign(q̇)² where the Coulomb force is asymmetric) in τ
 and the bias, forward dynamics by an LDLᵀ solve of M q̈ = τ - b (from the leaves on a tree, and
 where mimic joints leave M sparse without a parents array, wherever that does less work), on the
@@ -44,9 +44,9 @@ from .types import Dynamics, Rows
 
 METHODS = ("newton_euler", "lagrange")
 CORIOLIS_FORMS = ("fewest", "columns")
-"""How a build takes C: the form of the fewest operations (on a fixed base, half the rigid bodies'
-∂τ/∂q̇ where that is cheaper, ``coriolis_by_rates``), or the derivation's own columns always (what
-the compiled array back ends run faster: see ``backends.arrays.CORIOLIS``)."""
+"""How a build takes C: the form of the fewest operations (half the rigid bodies' ∂τ/∂q̇ where
+``rates_may_pay`` and the tape counts fewer for it, ``coriolis_by_rates``), or the derivation's own
+C always (what the compiled array back ends run faster: see ``backends.arrays.CORIOLIS``)."""
 DERIVATIVE_ALGORITHMS = ("forward", "analytic")
 """∂τ/∂q and ∂τ/∂q̇ by forward mode on the tape (``derivatives``) and by Carpentier and Mansard's
 analytical algorithm (``rnea_derivatives``)."""
