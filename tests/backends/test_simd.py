@@ -425,16 +425,16 @@ def test_the_c_library_with_simd_for_each_instruction_set(label, flags, modules,
 
 @pytest.mark.skipif(GCC is None, reason="gcc is not installed")
 def test_the_build_vectorizes_lane_loops_of_more_than_a_thousand_references(tmp_path):
-    """A section of a long kernel's SIMD block (here a 14-joint arm's, in sections) reads and
-    writes more slots than gcc's default bound on a loop it vectorizes (1,000 references); with the
-    flags a build compiles with, every lane loop is vectorized all the same."""
+    """A section of a long kernel's SIMD block (here a 12-joint arm's C by Newton-Euler's columns, in
+    sections) reads and writes more slots than gcc's default bound on a loop it vectorizes (1,000
+    references); with the flags a build compiles with, every lane loop is vectorized all the same."""
     from rrpgen.backends.c.build import VECTORIZER_FLAGS, compile_flags
 
     if not compiler_takes(list(VECTORIZER_FLAGS)):
         pytest.skip(f"gcc does not take {VECTORIZER_FLAGS}")
-    path = tmp_path / "arm14.yaml"
-    path.write_text(random_arm(3, 14, "standard"))
-    _, sources = generate(load_robot(path))
+    path = tmp_path / "arm12.yaml"
+    path.write_text(random_arm(3, 12, "standard"))
+    _, sources = generate(load_robot(path), rrpgen.compiler.Options(coriolis="columns"))
     for filename, text in sources.files.items():
         (tmp_path / filename).write_text(text)
     simd = next(tmp_path / filename for filename in sources.files if filename.endswith("_simd.c"))
