@@ -31,7 +31,7 @@ import pytest
 from support import BATCH, ROOT, lanes, random_arm
 
 import rrpgen
-from rrpgen.compiler import generate
+from rrpgen.compiler import Options, generate
 from rrpgen.frontends.robot import load_robot
 from rrpgen.testing import random_tree_urdf
 
@@ -434,7 +434,7 @@ def test_the_build_vectorizes_lane_loops_of_more_than_a_thousand_references(tmp_
         pytest.skip(f"gcc does not take {VECTORIZER_FLAGS}")
     path = tmp_path / "arm12.yaml"
     path.write_text(random_arm(3, 12, "standard"))
-    _, sources = generate(load_robot(path), rrpgen.compiler.Options(coriolis="columns"))
+    _, sources = generate(load_robot(path), Options(coriolis="columns"))
     for filename, text in sources.files.items():
         (tmp_path / filename).write_text(text)
     simd = next(tmp_path / filename for filename in sources.files if filename.endswith("_simd.c"))
