@@ -122,13 +122,19 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
         tool_pose, link_poses = (tuple(coupling.substitute(v)) for v in (tool_pose, link_poses))
         J = coupling.columns(coupling.substitute_rows(J))
     jacobian_dot_qd = kinematics.jacobian_dot_qd(coordinates, tape, J, poses[-1])
-    if coriolis == "fewest" and method == "newton_euler" and rates_may_pay(chain):  # after the rest, as without it
-        rates = coriolis_by_rates(chain, tape, kin, coupling)
+    reference, rates = -1, None  # after the rest, as without it
+    analytic = with_derivatives and "analytic" in derivative_algorithms
+    by_rates = coriolis == "fewest" and method == "newton_euler" and rates_may_pay(chain)
+    if analytic and not chain.floating or by_rates:  # the derivatives' frame, where C's is cheapest
+        reference, rates = coriolis_by_rates(chain, tape, kin)
+    if by_rates:
+        rates = coupling.both(coupling.substitute_rows(rates)) if coupling else rates
         costs = [derivatives.tape_cost(tape, [entry for row in matrix for entry in row]) for matrix in (rates, C)]
         C = rates if costs[0] < (1 - CORIOLIS_MARGIN) * costs[1] else C
     sets = [forward] if forward else []
-    if with_derivatives and "analytic" in derivative_algorithms:
-        analytic = rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, bodies(chain, tape), floating)
+    if analytic:
+        analytic = rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, bodies(chain, tape), floating,
+                                                                 reference=reference)
         analytic = (analytic[0], plus_diagonal(tape, analytic[1], [joint.viscous for joint in joints], offset))
         if coupling:  # in joint space: Gᵀ D G at q_joints = G q + offsets
             analytic = tuple(coupling.both(coupling.substitute_rows(D)) for D in analytic)
@@ -167,10 +173,17 @@ def rates_may_pay(chain: Chain) -> bool:
         len(children) <= 1 for children in chain.children)
 
 
-def coriolis_by_rates(chain: Chain, tape: Tape, kin: Frames, coupling: Coupling | None) -> Rows:
-    """C(q, q̇) of a chain on a fixed base as half the derivative in q̇ of its rigid bodies' τ: τ's
-    rate terms C q̇ are quadratic in q̇, so that derivative is 2 C.  Carpentier and Mansard's
-    algorithm with the bodies' inertia halved, in the coordinates of ``coupling``."""
-    _, rates = rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, bodies(chain, tape, sympy.S.Half),
-                                                             positions=False)
-    return coupling.both(coupling.substitute_rows(rates)) if coupling else rates
+def coriolis_by_rates(chain: Chain, tape: Tape, kin: Frames) -> tuple[int, Rows]:
+    """C(q, q̇) of the joints of a tree on a fixed base as half the derivative in q̇ of its rigid
+    bodies' τ: τ's rate terms C q̇ are quadratic in q̇, so that derivative is 2 C.  Carpentier and
+    Mansard's algorithm with the bodies' inertia halved, in the frame of the
+    ``rnea_derivatives.reference_candidates`` where the tape counts the fewest operations:
+    (that frame, C)."""
+    half = bodies(chain, tape, sympy.S.Half)
+    found = []
+    for reference in rnea_derivatives.reference_candidates(chain):
+        _, rates = rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, half, positions=False,
+                                                                 reference=reference)
+        found.append((derivatives.tape_cost(tape, [entry for row in rates for entry in row]), reference, rates))
+    _, reference, rates = min(found, key=lambda candidate: candidate[:2])
+    return reference, rates

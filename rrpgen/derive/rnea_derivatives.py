@@ -2,8 +2,10 @@
 (RSS 2018; Pinocchio's ``computeRNEADerivatives``), on the tape, for a tree on a fixed or a floating
 base, in joint space (``dynamics`` carries mimic joints into the coordinates as it does C).
 
-Every spatial quantity is in the base frame at its origin (Pinocchio's world frame), rows linear
-then angular: a body's motion subspace J_i, velocity v_i, acceleration a_i (the base accelerating at
+Every spatial quantity is in one fixed frame, rows linear then angular: on a floating base the
+world (Pinocchio's), on a fixed base the base's or any body's frame where it is at this q (τ and
+its derivatives are the same in every fixed frame; the number of operations is not:
+``reference_candidates``).  In it: a body's motion subspace J_i, velocity v_i, acceleration a_i (the base accelerating at
 -gravity), inertia Y_i, momentum h_i = Y_i v_i and force f_i = Y_i a_i + v_i ×* h_i.  One pass base to
 tip gives each joint's columns ∂v/∂q_i = v_λ × J_i, ∂a/∂q_i = a_λ × J_i + v_λ × ∂v/∂q_i and
 ∂a/∂q̇_i = v_i × J_i + ∂v/∂q_i; one pass tip to base sums each subtree's inertia Y, its matrix
@@ -29,23 +31,27 @@ Spatial = tuple[Matrix, Matrix]  # (linear, angular), each 3 x 1
 
 
 def inverse_dynamics_derivatives(chain: Chain, tape: Tape, kin: Frames, body: list[Body],
-                                 base: Base | None = None, positions: bool = True) -> tuple[Rows, Rows]:
+                                 base: Base | None = None, positions: bool = True,
+                                 reference: int = -1) -> tuple[Rows, Rows]:
     """(∂τ/∂q, ∂τ/∂q̇) of the rigid bodies of ``chain`` in joint space (every joint its own
     variable, mimic joints too), nv x nv, by Carpentier and Mansard's algorithm: without friction
     (``dynamics`` adds the viscous term) or armature (constant in q and q̇).  A floating ``base`` is
     a joint of six columns, its unit twists in its own frame (Pinocchio's free flyer), the world
     frame the base's world; its own block of columns is read before the terms J ×* f that only its
     descendants' rows take (Pinocchio's order).  ``positions=False`` leaves ∂τ/∂q zero and records
-    only what ∂τ/∂q̇ needs."""
+    only what ∂τ/∂q̇ needs.  On a fixed base the algorithm works in the frame of body ``reference``
+    (-1: the base's)."""
     # units: the floating base (unit 0, six columns) and the joints (one column each), parents first
     shift, offset = (1, 6) if base else (0, 0)
     nv = chain.n + offset
     parent = [-1] * shift + [p + shift if p >= 0 else shift - 1 for p in chain.parent]
     first = [0] * shift + [offset + i for i in range(chain.n)]
     zero: Spatial = (ZERO3, ZERO3)
-    gravity = chain.gravity if base else chain.base_gravity
+    local = [at_zero(chain, tape, i) if not base and invariant(chain, i) else (kin.rotations[i], kin.origins[i])
+             for i in range(chain.n)]
+    poses = {-1: (base.rotation, base.position)} if base else reference_poses(chain, tape, local, reference)
+    gravity = chain.gravity if base else product(poses[-1][0], chain.base_gravity)
     velocity, acceleration = {-1: zero}, {-1: (column(tape, -gravity), ZERO3)}
-    poses: dict[int, tuple[Matrix, Matrix]] = {-1: (base.rotation, base.position) if base else (Matrix.eye(3), ZERO3)}
     J, dJ, dv_dq, da_dq, da_dqd = [], [], [], [], []  # per unit, a list of columns
     inertia, momentum, force, spin = [], [], [], []
     rates, accelerations = [], []
@@ -63,9 +69,10 @@ def inverse_dynamics_derivatives(chain: Chain, tape: Tape, kin: Frames, body: li
             J.append([(rotation[:, k], ZERO3) for k in range(3)] + [(cross(tape, origin, rotation[:, k]), rotation[:, k])
                                                                    for k in range(3)])
         else:
-            R, p = at_zero(chain, tape, i) if not base and invariant(chain, i) else (kin.rotations[i], kin.origins[i])
-            Rp, pp = poses[parent[u]]
-            poses[u] = (R, p) if parent[u] < 0 else (column(tape, product(Rp, R)), column(tape, pp + product(Rp, p)))
+            if u not in poses:
+                R, p = local[i]
+                Rp, pp = poses[parent[u]]
+                poses[u] = (column(tape, product(Rp, R)), column(tape, pp + product(Rp, p)))
             rotation, origin = poses[u]
             axis = column(tape, product(rotation, joint.axis))
             J.append([(cross(tape, origin, axis), axis) if joint.revolute else (axis, ZERO3)])
@@ -122,6 +129,70 @@ def inverse_dynamics_derivatives(chain: Chain, tape: Tape, kin: Frames, body: li
             if positions:
                 force[w] = add(tape, force[w], force[u])
     return tuple(map(tuple, dq)), tuple(map(tuple, dqd))
+
+
+def reference_poses(chain: Chain, tape: Tape, local: list[tuple[Matrix, Matrix]],
+                    reference: int) -> dict[int, tuple[Matrix, Matrix]]:
+    """The poses of the base (-1) and of body ``reference`` and its ancestors in the frame of body
+    ``reference`` (-1: the base's), from each body's ``local`` pose in its parent's frame."""
+    poses = {reference: (Matrix.eye(3), ZERO3)}
+    u = reference
+    while u >= 0:
+        R, p = local[u]
+        Ru, pu = poses[u]
+        Rp = column(tape, product(Ru, R.T))
+        poses[chain.parent[u]] = (Rp, column(tape, pu - product(Rp, p)))
+        u = chain.parent[u]
+    return poses
+
+
+def reference_candidates(chain: Chain, count: int = 2) -> list[int]:
+    """The frames worth trying as the algorithm's fixed frame on a fixed base: the base's (-1) and
+    the ``count`` bodies' in which the fewest entries of the bodies' poses and of gravity vary with
+    q (gravity's weighing three, as it enters every acceleration).  On example and random arms of 6
+    to 12 joints the cheapest of these three took within 3 % of the operations of the best frame on
+    average (at most 30 % more), and the best frame up to 4.5 times fewer than the base's."""
+    local = []
+    for i in range(chain.n):
+        rotation, origin = chain.motion(i)
+        if invariant(chain, i):
+            rotation, origin = (part.xreplace({chain.q[i]: 0}) for part in (rotation, origin))
+        local.append((pattern(rotation), pattern(origin)))
+    scores = {}
+    for reference in range(chain.n):
+        poses = {reference: ([[CONSTANT if r == c else ZERO for c in range(3)] for r in range(3)], [[ZERO]] * 3)}
+        u = reference
+        while u >= 0:  # down to the base, through the inverse poses (Rᵀ, -Rᵀ p)
+            transposed = [list(row) for row in zip(*local[u][0])]
+            poses[chain.parent[u]] = pattern_pose(poses[u], (transposed, pattern_product(transposed, local[u][1])))
+            u = chain.parent[u]
+        for u in range(chain.n):
+            if u not in poses:
+                poses[u] = pattern_pose(poses[chain.parent[u]], local[u])
+        gravity = pattern_product(poses[-1][0], pattern(chain.base_gravity))
+        scores[reference] = 3 * sum(row[0] == VARIES for row in gravity) + sum(
+            entry == VARIES for u in range(chain.n) for part in poses[u] for row in part for entry in row)
+    return [-1] + sorted(scores, key=lambda k: (scores[k], k))[:count]
+
+
+ZERO, CONSTANT, VARIES = 0, 1, 2
+
+
+def pattern(matrix: Matrix) -> list[list[int]]:
+    """Each entry of ``matrix`` as ZERO, CONSTANT or VARIES (with q)."""
+    return [[ZERO if entry == 0 else CONSTANT if entry.is_number else VARIES for entry in row] for row in matrix.tolist()]
+
+
+def pattern_pose(pose: tuple, local: tuple) -> tuple:
+    """The patterns of (R_a R_b, p_a + R_a p_b) from those of ``pose`` (R_a, p_a) and ``local`` (R_b, p_b)."""
+    (Ra, pa), (Rb, pb) = pose, local
+    return pattern_product(Ra, Rb), [[max(a[0], b[0])] for a, b in zip(pa, pattern_product(Ra, pb))]
+
+
+def pattern_product(a: list[list[int]], b: list[list[int]]) -> list[list[int]]:
+    """The pattern of a product of matrices of patterns ``a`` and ``b`` (constants assumed not to cancel)."""
+    return [[max((max(a[i][k], b[k][j]) for k in range(len(b)) if a[i][k] and b[k][j]), default=ZERO)
+             for j in range(len(b[0]))] for i in range(len(a))]
 
 
 def ancestors(parent: list[int], unit: int) -> set[int]:

@@ -73,6 +73,25 @@ def test_random_arms_agree_with_pinocchio(seed, convention, joints, tilt):
     agree(as_robot(parse_spec(text)).numeric(()), PinocchioArm(parse_spec(text)), seed)
 
 
+@pytest.mark.parametrize("text, name", [(random_arm(60, 4, "modified", "RPRR"), "arm.yaml"),
+                                        (random_tree_urdf(10, 5), "tree.urdf")], ids=["chain", "tree"])
+def test_every_bodys_frame_gives_pinocchios_derivatives(text, name):
+    """The algorithm in the frame of any body at this q (on a chain and a tree, a branch's body
+    too), where a build may run it (``reference_candidates``: the base's first), agrees with
+    Pinocchio: the inverse poses down to the base and gravity rotated into that frame."""
+    oracle = PinocchioUrdf(text) if name.endswith(".urdf") else PinocchioArm(parse_spec(text))
+    chain = parse_urdf(text, name).chain.numeric() if name.endswith(".urdf") else as_robot(parse_spec(text)).numeric(())
+    assert rnea_derivatives.reference_candidates(chain)[0] == -1
+    q, qd, qdd = np.random.default_rng(60).uniform(-2.5, 2.5, (3, chain.n))
+    dq, dv, _ = pin.computeRNEADerivatives(oracle.model, oracle.data, oracle.configuration(q), qd, qdd)
+    for reference in range(-1, chain.n):
+        tape = Tape()
+        matrices = rnea_derivatives.inverse_dynamics_derivatives(chain, tape, frames(chain, tape), bodies(chain, tape),
+                                                                 reference=reference)
+        tau_q, tau_qd = evaluate(chain, tape, matrices, q, qd, qdd)
+        assert relative_error(tau_q, dq) < 1e-12 and relative_error(tau_qd, dv) < 1e-12
+
+
 def test_viscous_friction_on_the_diagonal():
     text, viscous, _, armature = with_joint_terms(random_arm(56, 4, "standard"), 56)
     oracle = PinocchioArm(parse_spec(text))
@@ -118,14 +137,14 @@ def test_c_as_half_the_rate_derivatives_is_newton_eulers_christoffel_matrix(monk
 
 
 def test_the_c_module_takes_the_fewest_operations_and_the_array_back_ends_the_columns():
-    """The Panda's C: 2,518 operations as half the rate derivatives in the C module, 3,136 as
+    """The Panda's C: 2,236 operations as half the rate derivatives in the C module, 3,136 as
     Newton-Euler's columns in the JAX and PyTorch packages (which XLA and Inductor run faster);
     CasADi's is the C module's; rrp (3 joints) and trees are not compared; an unknown form is
     refused in one line."""
     def ops(path, form):
         return next(k.ops for k in derive_kernels(load_robot(path), Options(coriolis=form)).kernels if k.name == "C")
 
-    assert {form: ops(ROOT / "examples" / "panda.yaml", form) for form in CORIOLIS_FORMS} == {"fewest": 2518, "columns": 3136}
+    assert {form: ops(ROOT / "examples" / "panda.yaml", form) for form in CORIOLIS_FORMS} == {"fewest": 2236, "columns": 3136}
     tree = parse_urdf(random_tree_urdf(9, 6), "tree.urdf").chain
     assert not dynamics_module.rates_may_pay(load_robot(ROOT / "examples" / "rrp.yaml").chain)
     assert not dynamics_module.rates_may_pay(tree) and dynamics_module.rates_may_pay(load_robot(ROOT / "examples" / "panda.yaml").chain)
@@ -174,7 +193,7 @@ def test_mimic_joints_agree_with_pinocchio():
 @pytest.mark.parametrize("robot, fewer", [
     (parse_spec(random_arm(62, 7, "standard", "RRRRRRR", tilt=False)), (True, True)),  # the analytical algorithm wins
     (parse_spec(random_arm(67, 3, "standard")), (False, False)),  # forward mode wins
-    (parse_spec(random_arm(75, 5, "standard")), (True, False)),  # both kept: ∂τ analytical, ∂q̈ by forward mode
+    (parse_spec(random_arm(83, 4, "standard")), (True, False)),  # both kept: ∂τ analytical, ∂q̈ by forward mode
 ], ids=["seven", "three", "mixed"])
 def test_no_derivative_kernel_takes_more_than_forward_mode(robot, fewer):
     """A build records forward mode as it would alone and keeps the analytical algorithm, a kernel
