@@ -122,7 +122,7 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
         tool_pose, link_poses = (tuple(coupling.substitute(v)) for v in (tool_pose, link_poses))
         J = coupling.columns(coupling.substitute_rows(J))
     jacobian_dot_qd = kinematics.jacobian_dot_qd(coordinates, tape, J, poses[-1])
-    reference, rates = -1, None  # after the rest, as without it
+    reference, rates = (), None  # after the rest, as without it
     analytic = with_derivatives and "analytic" in derivative_algorithms
     by_rates = coriolis == "fewest" and method == "newton_euler" and rates_may_pay(chain)
     if analytic and not chain.floating or by_rates:  # the derivatives' frame, where C's is cheapest
@@ -173,17 +173,25 @@ def rates_may_pay(chain: Chain) -> bool:
         len(children) <= 1 for children in chain.children)
 
 
-def coriolis_by_rates(chain: Chain, tape: Tape, kin: Frames) -> tuple[int, Rows]:
+def coriolis_by_rates(chain: Chain, tape: Tape, kin: Frames) -> tuple[tuple[int, ...], Rows]:
     """C(q, q̇) of the joints of a tree on a fixed base as half the derivative in q̇ of its rigid
     bodies' τ: τ's rate terms C q̇ are quadratic in q̇, so that derivative is 2 C.  Carpentier and
-    Mansard's algorithm with the bodies' inertia halved, in the frame of the
-    ``rnea_derivatives.reference_candidates`` where the tape counts the fewest operations:
-    (that frame, C)."""
+    Mansard's algorithm with the bodies' inertia halved, each subtree of the base in the frame of
+    the ``rnea_derivatives.reference_candidates`` where the tape counts the fewest operations for
+    its block: (those frames, C)."""
     half = bodies(chain, tape, sympy.S.Half)
-    found = []
-    for reference in rnea_derivatives.reference_candidates(chain):
-        _, rates = rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, half, positions=False,
-                                                                 reference=reference)
-        found.append((derivatives.tape_cost(tape, [entry for row in rates for entry in row]), reference, rates))
-    _, reference, rates = min(found, key=lambda candidate: candidate[:2])
-    return reference, rates
+    runs = {reference: rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, half, positions=False,
+                                                                     reference=reference)[1]
+            for reference in rnea_derivatives.reference_candidates(chain)}
+    chosen = []
+    for k, root in enumerate(chain.roots):  # the subtrees do not share a joint: each takes its own frame
+        joints = chain.subtree(root)
+        costs: dict[int, int] = {}
+        for reference, rates in runs.items():
+            costs.setdefault(reference[k], derivatives.tape_cost(tape, [rates[i][j] for i in joints for j in joints]))
+        chosen.append(min(costs, key=costs.__getitem__))  # the base's frame where it ties
+    reference = tuple(chosen)
+    if reference not in runs:
+        runs[reference] = rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, half, positions=False,
+                                                                        reference=reference)[1]
+    return reference, runs[reference]

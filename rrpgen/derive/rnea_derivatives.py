@@ -32,26 +32,33 @@ Spatial = tuple[Matrix, Matrix]  # (linear, angular), each 3 x 1
 
 def inverse_dynamics_derivatives(chain: Chain, tape: Tape, kin: Frames, body: list[Body],
                                  base: Base | None = None, positions: bool = True,
-                                 reference: int = -1) -> tuple[Rows, Rows]:
+                                 reference: tuple[int, ...] = ()) -> tuple[Rows, Rows]:
     """(∂τ/∂q, ∂τ/∂q̇) of the rigid bodies of ``chain`` in joint space (every joint its own
     variable, mimic joints too), nv x nv, by Carpentier and Mansard's algorithm: without friction
     (``dynamics`` adds the viscous term) or armature (constant in q and q̇).  A floating ``base`` is
     a joint of six columns, its unit twists in its own frame (Pinocchio's free flyer), the world
     frame the base's world; its own block of columns is read before the terms J ×* f that only its
     descendants' rows take (Pinocchio's order).  ``positions=False`` leaves ∂τ/∂q zero and records
-    only what ∂τ/∂q̇ needs.  On a fixed base the algorithm works in the frame of body ``reference``
-    (-1: the base's)."""
+    only what ∂τ/∂q̇ needs.  On a fixed base each subtree of ``chain.roots`` is worked in the frame of
+    its body in ``reference`` (-1 or none given: the base's); a floating base's tree in the base's."""
     # units: the floating base (unit 0, six columns) and the joints (one column each), parents first
     shift, offset = (1, 6) if base else (0, 0)
     nv = chain.n + offset
-    parent = [-1] * shift + [p + shift if p >= 0 else shift - 1 for p in chain.parent]
+    roots = {root: -1 - k for k, root in enumerate(chain.roots)}  # on a fixed base, the base of each subtree
+    parent = [-1] * shift + [p + shift if p >= 0 else shift - 1 if base else roots[i] for i, p in enumerate(chain.parent)]
     first = [0] * shift + [offset + i for i in range(chain.n)]
     zero: Spatial = (ZERO3, ZERO3)
     local = [at_zero(chain, tape, i) if not base and invariant(chain, i) else (kin.rotations[i], kin.origins[i])
              for i in range(chain.n)]
-    poses = {-1: (base.rotation, base.position)} if base else reference_poses(chain, tape, local, reference)
-    gravity = chain.gravity if base else product(poses[-1][0], chain.base_gravity)
-    velocity, acceleration = {-1: zero}, {-1: (column(tape, -gravity), ZERO3)}
+    poses, gravity = {-1: (Matrix.eye(3), ZERO3)}, {-1: base.gravity if base else None}
+    if not base:
+        for root, frame in zip(chain.roots, reference or [-1] * len(roots)):
+            found = reference_poses(chain, tape, local, frame)
+            poses[roots[root]] = found.pop(-1)
+            gravity[roots[root]] = product(poses[roots[root]][0], chain.base_gravity)
+            poses.update(found)
+    velocity = {key: zero for key in gravity}
+    acceleration = {key: (column(tape, -vector), ZERO3) for key, vector in gravity.items()}
     J, dJ, dv_dq, da_dq, da_dqd = [], [], [], [], []  # per unit, a list of columns
     inertia, momentum, force, spin = [], [], [], []
     rates, accelerations = [], []
@@ -146,33 +153,39 @@ def reference_poses(chain: Chain, tape: Tape, local: list[tuple[Matrix, Matrix]]
     return poses
 
 
-def reference_candidates(chain: Chain, count: int = 2) -> list[int]:
-    """The frames worth trying as the algorithm's fixed frame on a fixed base: the base's (-1) and
-    the ``count`` bodies' in which the fewest entries of the bodies' poses and of gravity vary with
-    q (gravity's weighing three, as it enters every acceleration).  On example and random arms of 6
-    to 12 joints the cheapest of these three took within 3 % of the operations of the best frame on
-    average (at most 30 % more), and the best frame up to 4.5 times fewer than the base's."""
+def reference_candidates(chain: Chain, count: int = 2) -> list[tuple[int, ...]]:
+    """The frames worth trying as the algorithm's fixed frame on a fixed base, one body for each
+    subtree of ``chain.roots`` (-1: the base): the base's for all first, then for each subtree the
+    ``count`` bodies in whose frames the fewest entries of its bodies' poses and of gravity vary
+    with q (gravity's weighing three, as it enters every acceleration).  On example and random arms
+    of 6 to 12 joints the cheapest of these took within 3 % of the operations of the best frame on
+    average (at most 30 % more), the best frame up to 4.5 times fewer than the base's."""
     local = []
     for i in range(chain.n):
         rotation, origin = chain.motion(i)
         if invariant(chain, i):
             rotation, origin = (part.xreplace({chain.q[i]: 0}) for part in (rotation, origin))
         local.append((pattern(rotation), pattern(origin)))
-    scores = {}
-    for reference in range(chain.n):
-        poses = {reference: ([[CONSTANT if r == c else ZERO for c in range(3)] for r in range(3)], [[ZERO]] * 3)}
-        u = reference
-        while u >= 0:  # down to the base, through the inverse poses (Rᵀ, -Rᵀ p)
-            transposed = [list(row) for row in zip(*local[u][0])]
-            poses[chain.parent[u]] = pattern_pose(poses[u], (transposed, pattern_product(transposed, local[u][1])))
-            u = chain.parent[u]
-        for u in range(chain.n):
-            if u not in poses:
-                poses[u] = pattern_pose(poses[chain.parent[u]], local[u])
-        gravity = pattern_product(poses[-1][0], pattern(chain.base_gravity))
-        scores[reference] = 3 * sum(row[0] == VARIES for row in gravity) + sum(
-            entry == VARIES for u in range(chain.n) for part in poses[u] for row in part for entry in row)
-    return [-1] + sorted(scores, key=lambda k: (scores[k], k))[:count]
+    choices = []
+    for root in chain.roots:
+        subtree = chain.subtree(root)
+        scores = {}
+        for reference in subtree:
+            poses = {reference: ([[CONSTANT if r == c else ZERO for c in range(3)] for r in range(3)], [[ZERO]] * 3)}
+            u = reference
+            while u >= 0:  # down to the base, through the inverse poses (Rᵀ, -Rᵀ p)
+                transposed = [list(row) for row in zip(*local[u][0])]
+                poses[chain.parent[u]] = pattern_pose(poses[u], (transposed, pattern_product(transposed, local[u][1])))
+                u = chain.parent[u]
+            for u in subtree:
+                if u not in poses:
+                    poses[u] = pattern_pose(poses[chain.parent[u]], local[u])
+            gravity = pattern_product(poses[-1][0], pattern(chain.base_gravity))
+            scores[reference] = 3 * sum(row[0] == VARIES for row in gravity) + sum(
+                entry == VARIES for u in subtree for part in poses[u] for row in part for entry in row)
+        choices.append([-1] + sorted(scores, key=lambda k: (scores[k], k))[:count])
+    candidates = [tuple(frames[min(k, len(frames) - 1)] for frames in choices) for k in range(count + 1)]
+    return list(dict.fromkeys(candidates))
 
 
 ZERO, CONSTANT, VARIES = 0, 1, 2

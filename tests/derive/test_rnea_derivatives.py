@@ -76,16 +76,17 @@ def test_random_arms_agree_with_pinocchio(seed, convention, joints, tilt):
 @pytest.mark.parametrize("text, name", [(random_arm(60, 4, "modified", "RPRR"), "arm.yaml"),
                                         (random_tree_urdf(10, 5), "tree.urdf")], ids=["chain", "tree"])
 def test_every_bodys_frame_gives_pinocchios_derivatives(text, name):
-    """The algorithm in the frame of any body at this q (on a chain and a tree, a branch's body
-    too), where a build may run it (``reference_candidates``: the base's first), agrees with
-    Pinocchio: the inverse poses down to the base and gravity rotated into that frame."""
+    """The algorithm with each subtree of the base in the frame of any of its bodies at this q (a
+    branch's too), where a build may run it (``reference_candidates``: the base's first), agrees
+    with Pinocchio: the inverse poses down to the base and gravity rotated into that frame."""
     oracle = PinocchioUrdf(text) if name.endswith(".urdf") else PinocchioArm(parse_spec(text))
     chain = parse_urdf(text, name).chain.numeric() if name.endswith(".urdf") else as_robot(parse_spec(text)).numeric(())
-    assert rnea_derivatives.reference_candidates(chain)[0] == -1
+    assert rnea_derivatives.reference_candidates(chain)[0] == (-1,) * len(chain.roots)
     q, qd, qdd = np.random.default_rng(60).uniform(-2.5, 2.5, (3, chain.n))
     dq, dv, _ = pin.computeRNEADerivatives(oracle.model, oracle.data, oracle.configuration(q), qd, qdd)
-    for reference in range(-1, chain.n):
+    for body in range(-1, chain.n):
         tape = Tape()
+        reference = tuple(body if root in chain.ancestors(body) else -1 for root in chain.roots)
         matrices = rnea_derivatives.inverse_dynamics_derivatives(chain, tape, frames(chain, tape), bodies(chain, tape),
                                                                  reference=reference)
         tau_q, tau_qd = evaluate(chain, tape, matrices, q, qd, qdd)
