@@ -176,7 +176,7 @@ def M(q, *, out=None, threads: int | None = None):
 
 
 def C(q, qd, *, out=None, threads: int | None = None):
-    return _call(_lib.rrp_C, _lib.rrp_C_batch, (3, 3), 21.9, ('q', 'qd'), (q, qd,), out, threads)
+    return _call(_lib.rrp_C, _lib.rrp_C_batch, (3, 3), 19.5, ('q', 'qd'), (q, qd,), out, threads)
 
 
 def g(q, *, out=None, threads: int | None = None):

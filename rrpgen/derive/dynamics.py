@@ -159,18 +159,20 @@ Newton-Euler's Christoffel columns before a build takes it (on example and rando
 of the two counts after optimization is within 0.04 of the tape's)."""
 
 
-RATES_FROM = 6
-"""The fewest joints of a chain for which a build records C as half the rate derivatives to compare
-it with the columns: on shorter chains and on trees the columns took fewer operations on every
-arm measured but one (rrp: 112 against 148), and recording both costs a small arm's derivation
-about 40 % more time."""
+RATES_FROM = 3
+"""The fewest joints for which a build records C as half the rate derivatives to compare it with
+the columns (on one and two joints the columns are a handful of operations)."""
+
+EVERY_FRAME_UP_TO = 5
+"""Up to how many joints the build tries the algorithm in every body's frame, not only in the
+``rnea_derivatives.reference_candidates``: a few hundredths of a second each, and on short arms
+the score misses the best frame by up to 40 %."""
 
 
 def rates_may_pay(chain: Chain) -> bool:
-    """Whether C as half the rate derivatives may take fewer operations than the columns: a chain
-    (no branches) of at least ``RATES_FROM`` joints on a fixed base."""
-    return not chain.floating and chain.n >= RATES_FROM and len(chain.roots) == 1 and all(
-        len(children) <= 1 for children in chain.children)
+    """Whether C as half the rate derivatives may take fewer operations than the columns: a tree of
+    at least ``RATES_FROM`` joints on a fixed base."""
+    return not chain.floating and chain.n >= RATES_FROM
 
 
 def coriolis_by_rates(chain: Chain, tape: Tape, kin: Frames) -> tuple[tuple[int, ...], Rows]:
@@ -182,7 +184,7 @@ def coriolis_by_rates(chain: Chain, tape: Tape, kin: Frames) -> tuple[tuple[int,
     half = bodies(chain, tape, sympy.S.Half)
     runs = {reference: rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, half, positions=False,
                                                                      reference=reference)[1]
-            for reference in rnea_derivatives.reference_candidates(chain)}
+            for reference in rnea_derivatives.reference_candidates(chain, chain.n if chain.n <= EVERY_FRAME_UP_TO else 2)}
     chosen = []
     for k, root in enumerate(chain.roots):  # the subtrees do not share a joint: each takes its own frame
         joints = chain.subtree(root)

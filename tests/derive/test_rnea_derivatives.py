@@ -129,7 +129,6 @@ def test_c_as_half_the_rate_derivatives_is_newton_eulers_christoffel_matrix(monk
     chain = parse_urdf(text, name).chain.numeric() if name.endswith(".urdf") else as_robot(parse_spec(text)).numeric(())
     states = np.random.default_rng(59).uniform(-2.5, 2.5, (3, 3, chain.coordinates.n))
     values = []
-    monkeypatch.setattr(dynamics_module, "rates_may_pay", lambda chain: True)  # the tree too
     for margin in (1.0, -np.inf):  # never taken, always taken
         monkeypatch.setattr(dynamics_module, "CORIOLIS_MARGIN", margin)
         dynamics = derive(chain)
@@ -138,17 +137,19 @@ def test_c_as_half_the_rate_derivatives_is_newton_eulers_christoffel_matrix(monk
 
 
 def test_the_c_module_takes_the_fewest_operations_and_the_array_back_ends_the_columns():
-    """The Panda's C: 2,236 operations as half the rate derivatives in the C module, 3,136 as
-    Newton-Euler's columns in the JAX and PyTorch packages (which XLA and Inductor run faster);
-    CasADi's is the C module's; rrp (3 joints) and trees are not compared; an unknown form is
-    refused in one line."""
+    """C as half the rate derivatives in the C module where it takes fewer operations, Newton-Euler's
+    columns in the JAX and PyTorch packages (which XLA and Inductor run faster): the Panda's 2,236
+    against 3,136, rrp's 100 against 148; CasADi's is the C module's; a floating base and arms of
+    fewer than three joints are not compared; an unknown form is refused in one line."""
     def ops(path, form):
         return next(k.ops for k in derive_kernels(load_robot(path), Options(coriolis=form)).kernels if k.name == "C")
 
     assert {form: ops(ROOT / "examples" / "panda.yaml", form) for form in CORIOLIS_FORMS} == {"fewest": 2236, "columns": 3136}
-    tree = parse_urdf(random_tree_urdf(9, 6), "tree.urdf").chain
-    assert not dynamics_module.rates_may_pay(load_robot(ROOT / "examples" / "rrp.yaml").chain)
-    assert not dynamics_module.rates_may_pay(tree) and dynamics_module.rates_may_pay(load_robot(ROOT / "examples" / "panda.yaml").chain)
+    assert {form: ops(ROOT / "examples" / "rrp.yaml", form) for form in CORIOLIS_FORMS} == {"fewest": 100, "columns": 148}
+    tree = parse_urdf(random_tree_urdf(9, 6), "tree.urdf")
+    assert dynamics_module.rates_may_pay(tree.chain)
+    assert not dynamics_module.rates_may_pay(parse_urdf(random_tree_urdf(9, 6), "tree.urdf", floating_base=True).chain)
+    assert not dynamics_module.rates_may_pay(as_robot(parse_spec(random_arm(9, 2, "standard"))).chain)
     assert jax_emit.CORIOLIS == torch_emit.CORIOLIS == "columns" and not hasattr(casadi_emit, "CORIOLIS")
     with pytest.raises(UsageError, match="unknown form of C 'cheap'; expected one of fewest, columns"):
         Options(coriolis="cheap")
