@@ -2,12 +2,11 @@
 (RSS 2018; Pinocchio's ``computeRNEADerivatives``), on the tape, for a tree on a fixed or a floating
 base, in joint space (``dynamics`` carries mimic joints into the coordinates as it does C).
 
-Every spatial quantity is in one fixed frame, rows linear then angular: on a floating base the
-world (Pinocchio's), on a fixed base the base's or any body's frame where it is at this q (τ and
-its derivatives are the same in every fixed frame; the number of operations is not:
-``reference_candidates``).  In it: a body's motion subspace J_i, velocity v_i, acceleration a_i (the base accelerating at
--gravity), inertia Y_i, momentum h_i = Y_i v_i and force f_i = Y_i a_i + v_i ×* h_i.  One pass base to
-tip gives each joint's columns ∂v/∂q_i = v_λ × J_i, ∂a/∂q_i = a_λ × J_i + v_λ × ∂v/∂q_i and
+Every spatial quantity is in one fixed frame, rows linear then angular: the frame where a body is
+at this q, on a floating base the base's (τ and its derivatives are the same in every fixed frame;
+the number of operations is not: ``reference_candidates``).  In it: a body's motion subspace J_i,
+velocity v_i, acceleration a_i (the base accelerating at -gravity), inertia Y_i, momentum
+h_i = Y_i v_i and force f_i = Y_i a_i + v_i ×* h_i.  One pass base to tip gives each joint's columns ∂v/∂q_i = v_λ × J_i, ∂a/∂q_i = a_λ × J_i + v_λ × ∂v/∂q_i and
 ∂a/∂q̇_i = v_i × J_i + ∂v/∂q_i; one pass tip to base sums each subtree's inertia Y, its matrix
 B = (v ×*) Y - Y (v ×) + (· ×* h) (Pinocchio's ``doYcrb``) and its force, and fills column i below
 joint i and row i across its subtree with products of 6-vectors.  B has no linear columns:
@@ -36,23 +35,27 @@ def inverse_dynamics_derivatives(chain: Chain, tape: Tape, kin: Frames, body: li
     """(∂τ/∂q, ∂τ/∂q̇) of the rigid bodies of ``chain`` in joint space (every joint its own
     variable, mimic joints too), nv x nv, by Carpentier and Mansard's algorithm: without friction
     (``dynamics`` adds the viscous term) or armature (constant in q and q̇).  A floating ``base`` is
-    a joint of six columns, its unit twists in its own frame (Pinocchio's free flyer), the world
-    frame the base's world; its own block of columns is read before the terms J ×* f that only its
-    descendants' rows take (Pinocchio's order).  ``positions=False`` leaves ∂τ/∂q zero and records
-    only what ∂τ/∂q̇ needs.  On a fixed base each subtree of ``chain.roots`` is worked in the frame of
-    its body in ``reference`` (-1 or none given: the base's); a floating base's tree in the base's."""
+    a joint of six columns, its unit twists in its own frame (Pinocchio's free flyer), and the tree
+    is worked in the base's frame at this q (gravity rotated into it); its own block of columns is
+    read before the terms J ×* f that only its descendants' rows take (Pinocchio's order).  On a
+    fixed base each subtree of ``chain.roots`` is worked in the frame of its body in ``reference``
+    (-1, or none given: the base's).  ``positions=False`` leaves ∂τ/∂q zero and records only what
+    ∂τ/∂q̇ needs."""
     # units: the floating base (unit 0, six columns) and the joints (one column each), parents first
     shift, offset = (1, 6) if base else (0, 0)
     nv = chain.n + offset
     roots = {root: -1 - k for k, root in enumerate(chain.roots)}  # on a fixed base, the base of each subtree
-    parent = [-1] * shift + [p + shift if p >= 0 else shift - 1 if base else roots[i] for i, p in enumerate(chain.parent)]
+    parent = [-1] * shift + [p + shift if p >= 0 else shift - 1 if base else roots[i]
+                             for i, p in enumerate(chain.parent)]
     first = [0] * shift + [offset + i for i in range(chain.n)]
     zero: Spatial = (ZERO3, ZERO3)
     local = [at_zero(chain, tape, i) if not base and invariant(chain, i) else (kin.rotations[i], kin.origins[i])
              for i in range(chain.n)]
-    poses, gravity = {-1: (Matrix.eye(3), ZERO3)}, {-1: base.gravity if base else None}
-    if not base:
-        for root, frame in zip(chain.roots, reference or [-1] * len(roots)):
+    if base:
+        poses, gravity = {-1: (Matrix.eye(3), ZERO3)}, {-1: base.gravity}
+    else:
+        poses, gravity = {}, {}
+        for root, frame in zip(chain.roots, reference or (-1,) * len(roots)):
             found = reference_poses(chain, tape, local, frame)
             poses[roots[root]] = found.pop(-1)
             gravity[roots[root]] = product(poses[roots[root]][0], chain.base_gravity)
@@ -157,9 +160,10 @@ def reference_candidates(chain: Chain, count: int = 2) -> list[tuple[int, ...]]:
     """The frames worth trying as the algorithm's fixed frame on a fixed base, one body for each
     subtree of ``chain.roots`` (-1: the base): the base's for all first, then for each subtree the
     ``count`` bodies in whose frames the fewest entries of its bodies' poses and of gravity vary
-    with q (gravity's weighing three, as it enters every acceleration).  On example and random arms
-    of 6 to 12 joints the cheapest of these took within 3 % of the operations of the best frame on
-    average (at most 30 % more), the best frame up to 4.5 times fewer than the base's."""
+    with q (gravity's weighing three, as it enters every acceleration).  On 15 example and random
+    arms of 3 to 12 joints the cheapest of these took 3 % more operations for C than the best frame
+    on average (at most 30 %) with two bodies, 7 % (at most 34 %) with one; the best frame up to 4.5
+    times fewer than the base's."""
     local = []
     for i in range(chain.n):
         rotation, origin = chain.motion(i)
