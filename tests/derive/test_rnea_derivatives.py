@@ -193,10 +193,10 @@ def test_mimic_joints_agree_with_pinocchio():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("robot, fewer", [
-    (parse_spec(random_arm(62, 7, "standard", "RRRRRRR", tilt=False)), (True, True)),  # the analytical algorithm wins
+    (parse_spec(random_arm(75, 5, "standard")), (True, True)),  # the analytical algorithm wins
     (parse_spec(random_arm(67, 3, "standard")), (False, False)),  # forward mode wins
     (parse_spec(random_arm(83, 4, "standard")), (True, False)),  # both kept: ∂τ analytical, ∂q̈ by forward mode
-], ids=["seven", "three", "mixed"])
+], ids=["wins", "loses", "mixed"])
 def test_no_derivative_kernel_takes_more_than_forward_mode(robot, fewer):
     """A build records forward mode as it would alone and keeps the analytical algorithm, a kernel
     at a time, only where that takes fewer operations; the other kernels are as without it."""
