@@ -127,7 +127,7 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     analytic = with_derivatives and "analytic" in derivative_algorithms
     by_rates = coriolis == "fewest" and method == "newton_euler" and rates_may_pay(chain)
     if analytic and not chain.floating or by_rates:  # the derivatives' frame, where C's is cheapest
-        reference, rates = coriolis_by_rates(chain, tape, kin, 2 if analytic else 1)
+        reference, rates = coriolis_by_rates(chain, tape, kin, 2 if analytic else 0)
     if by_rates:
         rates = coupling.both(coupling.substitute_rows(rates)) if coupling else rates
         costs = [derivatives.tape_cost(tape, [entry for row in matrix for entry in row]) for matrix in (rates, C)]
@@ -165,11 +165,12 @@ RATES_FROM = 3
 the columns (on one and two joints the columns are a handful of operations)."""
 
 EVERY_FRAME_UP_TO = 5
-"""Up to how many joints the build tries the algorithm in every body's frame, not only in the
+"""Up to how many joints a build tries the algorithm in every body's frame, not only in the
 ``rnea_derivatives.reference_candidates``: a few hundredths of a second each, and on short arms
-the score misses the best frame by up to 40 %.  Beyond, a build tries the best-scored body's frame
-(the Panda's C: 2,396 operations, its dynamics stage about 0.13 s longer than in the base's frame
-alone), with the derivatives the two best (2,248; they take the frame too)."""
+the score misses the best frame by up to 40 %.  Beyond, a build tries the base's frame alone, with
+the derivatives also the two best-scored bodies' (they take the frame too; the Panda's C 2,518 →
+2,248 operations): each costs the Panda's dynamics stage about 0.15 s, which the cold build's
+1.5 s for its symbolic stages has no room for."""
 
 
 def rates_may_pay(chain: Chain) -> bool:

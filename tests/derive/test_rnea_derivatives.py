@@ -138,13 +138,13 @@ def test_c_as_half_the_rate_derivatives_is_newton_eulers_christoffel_matrix(monk
 
 def test_the_c_module_takes_the_fewest_operations_and_the_array_back_ends_the_columns():
     """C as half the rate derivatives in the C module where it takes fewer operations, Newton-Euler's
-    columns in the JAX and PyTorch packages (which XLA and Inductor run faster): the Panda's 2,396
+    columns in the JAX and PyTorch packages (which XLA and Inductor run faster): the Panda's 2,518
     against 3,136, rrp's 100 against 148; CasADi's is the C module's; a floating base and arms of
     fewer than three joints are not compared; an unknown form is refused in one line."""
     def ops(path, form):
         return next(k.ops for k in derive_kernels(load_robot(path), Options(coriolis=form)).kernels if k.name == "C")
 
-    assert {form: ops(ROOT / "examples" / "panda.yaml", form) for form in CORIOLIS_FORMS} == {"fewest": 2396, "columns": 3136}
+    assert {form: ops(ROOT / "examples" / "panda.yaml", form) for form in CORIOLIS_FORMS} == {"fewest": 2518, "columns": 3136}
     assert {form: ops(ROOT / "examples" / "rrp.yaml", form) for form in CORIOLIS_FORMS} == {"fewest": 100, "columns": 148}
     tree = parse_urdf(random_tree_urdf(9, 6), "tree.urdf")
     assert dynamics_module.rates_may_pay(tree.chain)
