@@ -127,7 +127,7 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
     analytic = with_derivatives and "analytic" in derivative_algorithms
     by_rates = coriolis == "fewest" and method == "newton_euler" and rates_may_pay(chain)
     if analytic and not chain.floating or by_rates:  # the derivatives' frame, where C's is cheapest
-        reference, rates = coriolis_by_rates(chain, tape, kin, 2 if analytic else 0)
+        reference, rates = coriolis_by_rates(chain, tape, kin, 2 if analytic or chain.n <= SHORT_CHAIN else 0)
     if by_rates:
         rates = coupling.both(coupling.substitute_rows(rates)) if coupling else rates
         costs = [derivatives.tape_cost(tape, [entry for row in matrix for entry in row]) for matrix in (rates, C)]
@@ -164,13 +164,12 @@ RATES_FROM = 3
 """The fewest joints for which a build records C as half the rate derivatives to compare it with
 the columns (on one and two joints the columns are a handful of operations)."""
 
-EVERY_FRAME_UP_TO = 5
-"""Up to how many joints a build tries the algorithm in every body's frame, not only in the
-``rnea_derivatives.reference_candidates``: a few hundredths of a second each, and on short arms
-the score misses the best frame by up to 40 %.  Beyond, a build tries the base's frame alone, with
-the derivatives also the two best-scored bodies' (they take the frame too; the Panda's C 2,518 →
-2,248 operations): each costs the Panda's dynamics stage about 0.15 s, which the cold build's
-1.5 s for its symbolic stages has no room for."""
+SHORT_CHAIN = 5
+"""Up to how many joints every build tries C in the two best-scored bodies' frames besides the
+base's (``rnea_derivatives.reference_candidates``; a few hundredths of a second each there).
+Beyond, only a build with the derivatives does (they take the frame too; the Panda's C 2,518 →
+2,248 operations): each frame costs the Panda's dynamics stage about 0.15 s, which the cold
+build's 1.5 s for its symbolic stages has no room for."""
 
 
 def rates_may_pay(chain: Chain) -> bool:
@@ -183,14 +182,12 @@ def coriolis_by_rates(chain: Chain, tape: Tape, kin: Frames, bodies_tried: int) 
     """C(q, q̇) of the joints of a tree on a fixed base as half the derivative in q̇ of its rigid
     bodies' τ: τ's rate terms C q̇ are quadratic in q̇, so that derivative is 2 C.  Carpentier and
     Mansard's algorithm with the bodies' inertia halved, each subtree of the base in the frame of
-    the ``rnea_derivatives.reference_candidates`` (the base's and ``bodies_tried`` bodies', every
-    body's up to ``EVERY_FRAME_UP_TO`` joints) where the tape counts the fewest operations for its
-    block: (those frames, C)."""
+    the ``rnea_derivatives.reference_candidates`` (the base's and ``bodies_tried`` bodies') where
+    the tape counts the fewest operations for its block: (those frames, C)."""
     half = bodies(chain, tape, sympy.S.Half)
     runs = {reference: rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, half, positions=False,
                                                                      reference=reference)[1]
-            for reference in rnea_derivatives.reference_candidates(
-                chain, chain.n if chain.n <= EVERY_FRAME_UP_TO else bodies_tried)}
+            for reference in rnea_derivatives.reference_candidates(chain, bodies_tried)}
     chosen = []
     for k, root in enumerate(chain.roots):  # the subtrees do not share a joint: each takes its own frame
         joints = chain.subtree(root)
