@@ -17,6 +17,7 @@ from .compiler import build_python
 from .derive.dynamics import METHODS
 from .errors import RrpgenError, UsageError
 from .frontends.checks import XACRO_ARGUMENT
+from .tools.equations import TIME_BUDGET
 from .packages import install_package, load_package
 
 DESCRIPTION = """\
@@ -126,6 +127,9 @@ def _parser() -> argparse.ArgumentParser:
     show.add_argument("--fragment", action="store_true", help="latex: the equations only, no document around them")
     show.add_argument("--numeric", action="store_true", help="substitute the parameters' values")
     show.add_argument("--tau", action="store_true", help="also print the inverse dynamics tau")
+    show.add_argument("--simplify", metavar="SECONDS", type=_seconds, default=TIME_BUDGET,
+                      help=f"time spent writing out and tidying M, C, g before the rest is given with numbered "
+                           f"common subexpressions (default {TIME_BUDGET:g}; 0: none tidied)")
     show.add_argument("--method", choices=METHODS, default="lagrange",
                       help="derivation: lagrange (default, the seed paper's) or newton_euler")
     show.add_argument("--base-parameters", action="store_true",
@@ -172,6 +176,17 @@ def _names(text: str) -> tuple[str, ...]:
     if not all(names):
         raise argparse.ArgumentTypeError(f"expected comma-separated names, got {text!r}")
     return names
+
+
+def _seconds(text: str) -> float:
+    """A time in seconds, zero or more (``--simplify``)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not value >= 0:  # negative, or NaN
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, 0 or more, got {text!r}")
+    return value
 
 
 def _frontend_options(parser: argparse.ArgumentParser) -> None:
@@ -341,7 +356,7 @@ def _show(args: argparse.Namespace) -> int:
         print(base_parameters(_load(args)), end="")
         return 0
     _, text = show(_load(args), args.format, numeric=args.numeric, tau=args.tau, fragment=args.fragment,
-                   method=args.method)
+                   method=args.method, simplify=args.simplify)
     print(text, end="")
     return 0
 

@@ -13,7 +13,7 @@ from sympy import ImmutableMatrix as Matrix
 from ..errors import UsageError
 from ..frontends.robot import Robot, load_robot
 from ..frontends.spec import INERTIA_KEYS
-from .equations import Model, Quantity, model
+from .equations import TIME_BUDGET, Model, Quantity, model
 
 Expr = sympy.Expr
 
@@ -43,12 +43,13 @@ _CONVENTIONS = {
 
 
 def show(robot: Robot | str | Path, format: str = "text", numeric: bool = False, tau: bool = False,
-         fragment: bool = False, method: str = "lagrange") -> tuple[Model, str]:
-    """Give the model of ``robot`` (or of the file at that path) and the model rendered in ``format``."""
+         fragment: bool = False, method: str = "lagrange", simplify: float = TIME_BUDGET) -> tuple[Model, str]:
+    """Give the model of ``robot`` (or of the file at that path) and the model rendered in ``format``;
+    ``simplify``: the seconds spent tidying M, C and g before the rest is written with temporaries."""
     if format not in FORMATS:
         raise UsageError(f"unknown format {format!r}; expected one of {', '.join(FORMATS)}")
     robot = robot if isinstance(robot, Robot) else load_robot(robot)
-    result = model(robot, tau=tau, method=method, numeric=numeric)
+    result = model(robot, tau=tau, method=method, numeric=numeric, time_budget=simplify)
     return result, render(result, format, fragment)
 
 
@@ -176,7 +177,7 @@ class _Writer:
         if quantity.symmetric:
             parts.append("symmetric: the upper triangle is shown")
         if not quantity.simplified:
-            parts.append("too large to write out: in terms of the common subexpressions")
+            parts.append("not written out (too large, or past the time to simplify): in terms of the common subexpressions")
         return "; ".join(parts)
 
     @staticmethod

@@ -326,11 +326,11 @@ def lane_loops(simd: Path, report: str) -> tuple[list[int], list[int]]:
 
 
 @pytest.fixture(scope="module")
-def panda_sources(tmp_path_factory) -> Path:
+def panda_sources(modules, tmp_path_factory) -> Path:
+    """The C of the Panda's module (its package keeps the sources it compiled), in a folder of its own."""
     folder = tmp_path_factory.mktemp("panda_c")
-    _, sources = generate(load_robot(ROOT / "examples" / "panda.yaml"))
     for filename in ("panda.h", "panda.c", "panda_simd.c"):
-        (folder / filename).write_text(sources.files[filename])
+        shutil.copy(Path(modules["panda"].__file__).parent / filename, folder / filename)
     return folder
 
 

@@ -288,11 +288,11 @@ def test_a_urdf_with_its_own_floating_joint(tmp_path, capsys):
 def test_show_prints_the_floating_base_and_the_joints_by_name(tmp_path):
     spec = tmp_path / "hopper.yaml"
     spec.write_text(random_tree_arm(3, 3, "modified") + FLOATING_BASE)
-    text = show(load_robot(spec))[1]
+    text = show(load_robot(spec), simplify=0)[1]  # names, not tidied equations: none tidied
     assert "floating base 'base': mass 3.5" in text and "base frame in the world" not in text
     assert "joint variables q = (base(x), base(y), base(z), base(qx), base(qy), base(qz), base(qw), j1, j2, j3)" in text
     assert "\n  1  j1 " in text  # the DH table's rows are the joints, by their own variables
-    biped, latex = show(load_robot(ROOT / "examples" / "biped.urdf", floating_base=True), "latex")
+    biped, latex = show(load_robot(ROOT / "examples" / "biped.urdf", floating_base=True), "latex", simplify=0)
     for rendered in (latex, render(biped, "markdown")):  # one model, both renderings
         assert "left_{hip}" in rendered and "base(x)$ & revolute" not in rendered
 

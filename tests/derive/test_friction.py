@@ -212,9 +212,9 @@ def test_check_and_show_report_asymmetric_friction(tmp_path, capsys):
     path.write_text(text)
     assert main(["check", str(path), "--states", "5"]) == 0
     assert "tau - (M qdd + C qd + g) = Ia qdd + Fv qd + Fc sign(qd) + Fco sign(qd)^2" in capsys.readouterr().out
-    assert main(["show", str(path)]) == 0
+    assert main(["show", str(path), "--simplify", "0"]) == 0
     out = capsys.readouterr().out
     assert "Fv qd + Fc+ if qd > 0, Fc- if qd < 0)" in out and "Coulomb [F_c+, F_c-]" in out
     assert "[0.4, -0.25]" in out and "[0.3, -0.3]" in out and "[0.15, -0.15]" in out
-    assert main(["show", str(path), "--format", "markdown"]) == 0
+    assert main(["show", str(path), "--format", "markdown", "--simplify", "0"]) == 0
     assert "$[F_c^+, F_c^-]$" in capsys.readouterr().out

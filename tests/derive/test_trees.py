@@ -198,4 +198,4 @@ def test_tips_keep_the_branches_that_lead_to_them(tmp_path):
     spec.write_text(f"urdf: tree.urdf\ntip: [{ends[0]}, {ends[1]}]\n")
     from rrpgen.frontends.robot import load_robot
     assert load_robot(spec).chain.joint_names == two.joint_names
-    assert main(["show", str(path), "--tips", f"{ends[0]},{ends[1]}"]) == 0
+    assert main(["show", str(path), "--tips", f"{ends[0]},{ends[1]}", "--simplify", "0"]) == 0

@@ -279,8 +279,9 @@ def test_show_and_check_work_on_a_urdf(capsys):
     assert main(["show", str(EXAMPLES / "rrp.urdf")]) == 0
     text = capsys.readouterr().out
     assert "Joint placements and axes" in text and "[0, -0.15, 0]" in text and "[[1, 0, 0], [0, 0, -1], [0, 1, 0]]" in text
-    assert main(["show", str(EXAMPLES / "panda.urdf"), "--tip", "panda_hand", "--format", "markdown"]) == 0
-    assert "locked" not in capsys.readouterr().err
+    assert main(["show", str(EXAMPLES / "panda.urdf"), "--tip", "panda_link3", "--format", "markdown"]) == 0
+    captured = capsys.readouterr()
+    assert "locked" not in captured.err and "panda: 3 joints" in captured.out  # the joints beyond the tip left out
     assert main(["check", str(EXAMPLES / "rrp.urdf"), "--states", "5"]) == 0
     assert "11 passed, 0 failed" in capsys.readouterr().out  # with the symbolic comparison
 

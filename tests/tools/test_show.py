@@ -113,7 +113,20 @@ def test_cli_prints_each_format(capsys):
     assert cli.main(["show", str(RRP), "--format", "markdown", "--numeric"]) == 0
     assert "$$" in capsys.readouterr().out
     assert cli.main(["show", str(RRP)]) == 0
-    assert "M11 = " in capsys.readouterr().out
+    assert "M11 = Izz1 + d2**2*m2/4" in capsys.readouterr().out  # tidied, the paper's Eq. 9
+
+
+def test_simplify_sets_the_time_spent_tidying(capsys):
+    """``--simplify 0`` tidies nothing: every quantity comes in terms of the common subexpressions;
+    a time that is not a number of seconds is refused naming the option."""
+    assert cli.main(["show", str(RRP), "--simplify", "0"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("past the time to simplify") == 3 and "Common subexpressions" in out
+    for bad in ("-1", "nan", "soon"):
+        with pytest.raises(SystemExit) as stop:
+            cli.main(["show", str(RRP), "--simplify", bad])
+        assert stop.value.code == 2
+        assert f"argument --simplify: expected a number of seconds, 0 or more, got {bad!r}" in capsys.readouterr().err
 
 
 def test_cli_bad_spec_is_one_line(tmp_path, capsys):
@@ -126,7 +139,7 @@ def test_cli_bad_spec_is_one_line(tmp_path, capsys):
 def test_a_tree_prints_its_parents_and_tree_placements(capsys):
     from rrpgen.cli import main
 
-    assert main(["show", str(ROOT / "examples" / "twin_rrp.yaml")]) == 0
+    assert main(["show", str(ROOT / "examples" / "twin_rrp.yaml"), "--simplify", "0"]) == 0
     text = capsys.readouterr().out
     assert "frame i from its parent frame: Rz(γ_i) Tz(b_i) Rx(α_{i-1}) Tx(a_{i-1}) Rz(θ_i) Tz(d_i)" in text
     assert re.search(r"right1 +revolute +torso +-pi/2 +0 +0 +w +h1 +right1", text), text
