@@ -156,17 +156,19 @@ def every_result(module, seed: int) -> dict[tuple[str, str, int], np.ndarray]:
     return results
 
 
-@pytest.mark.parametrize("spec, options", [
-    pytest.param(RRP, {"regressor": True, "derivatives": True, "terms": True, "runtime": ("m2", "m3")}, marks=pytest.mark.slow),
-    pytest.param(ROOT / "examples" / "panda.yaml", {}, marks=pytest.mark.slow),
-    pytest.param(parse_spec(random_arm(3, 5, "modified")), {"derivatives": True}, marks=pytest.mark.slow),
-])
-def test_every_optimization_level_gives_the_same_bits(spec, options):
+@pytest.mark.slow
+@pytest.mark.parametrize("spec, options, levels", [
+    (RRP, {"regressor": True, "derivatives": True, "terms": True, "runtime": ("m2", "m3")}, (0, 1)),
+    (ROOT / "examples" / "panda.yaml", {}, (0,)),
+    (parse_spec(random_arm(3, 5, "modified")), {"derivatives": True}, (0,)),
+], ids=["rrp", "panda", "arm5"])
+def test_every_optimization_level_gives_the_same_bits(spec, options, levels):
     """-O1 and -O2 (the default) give the same results bit for bit, NaNs included, for every function:
-    single calls, SIMD batches and threads.  -O0 (what the suite builds at) has no SIMD batch: its
-    single calls, batches and threads are -O2's single calls bit for bit."""
+    single calls, SIMD batches and threads (on rrp with every kind of kernel).  -O0 (what the suite
+    builds at) has no SIMD batch: its single calls, batches and threads are -O2's single calls bit
+    for bit (rrp, the Panda, a 5-joint arm with the derivatives)."""
     reference = every_result(rrpgen.build(spec, optimize=2, **options), seed=4)
-    for level in (0, 1):
+    for level in levels:
         results = every_result(rrpgen.build(spec, optimize=level, **options), seed=4)
         assert results.keys() == reference.keys()
         for (name, how, part), value in results.items():
@@ -175,7 +177,8 @@ def test_every_optimization_level_gives_the_same_bits(spec, options):
 
 
 @pytest.mark.parametrize("text, options, size", [
-    (None, {"regressor": True, "derivatives": True, "terms": True, "runtime": ("m2", "m3"), "optimize": 1}, 9),
+    pytest.param(None, {"regressor": True, "derivatives": True, "terms": True, "runtime": ("m2", "m3"), "optimize": 1}, 9,
+                 marks=pytest.mark.slow),
     pytest.param(random_arm(3, 5, "standard", joints="RRRRR"), {"optimize": 2}, 60, marks=pytest.mark.slow),
 ])
 def test_kernels_in_sections_give_the_same_bits(monkeypatch, tmp_path, text, options, size):

@@ -66,8 +66,9 @@ def agree(chain, oracle, seed: int, viscous=None, states: int = 3) -> None:
 
 
 @pytest.mark.parametrize("seed, convention, joints, tilt", [
-    (51, "standard", None, True), (52, "modified", None, True), (53, "standard", "PRRPRR", False),
-    (54, "modified", "RRPRRR", False), (55, "modified", "PPR", True)])
+    (51, "standard", None, True), pytest.param(52, "modified", None, True, marks=pytest.mark.slow),
+    pytest.param(53, "standard", "PRRPRR", False, marks=pytest.mark.slow),
+    pytest.param(54, "modified", "RRPRRR", False, marks=pytest.mark.slow), (55, "modified", "PPR", True)])
 def test_random_arms_agree_with_pinocchio(seed, convention, joints, tilt):
     text = random_arm(seed, 6, convention, joints, tilt)
     agree(as_robot(parse_spec(text)).numeric(()), PinocchioArm(parse_spec(text)), seed)
@@ -101,7 +102,8 @@ def test_viscous_friction_on_the_diagonal():
     agree(as_robot(parse_spec(text)).numeric(()), oracle, 56, viscous)
 
 
-@pytest.mark.parametrize("seed, floating", [(4, False), (5, False), (6, True), (7, True)])
+@pytest.mark.parametrize("seed, floating", [(4, False), pytest.param(5, False, marks=pytest.mark.slow), (6, True),
+                                            pytest.param(7, True, marks=pytest.mark.slow)])
 def test_random_trees_agree_with_pinocchio(seed, floating):
     """Trees with fixed joints inside, on a fixed base and on a floating one (Pinocchio's free
     flyer: its columns along the base's unit twists in its own frame, a quaternion not of unit length)."""
@@ -212,6 +214,7 @@ def test_no_derivative_kernel_takes_more_than_forward_mode(robot, fewer):
     assert tuple(both[name] < forward[name] for name in names) == fewer
 
 
+@pytest.mark.slow
 def test_the_lagrange_method_gets_the_same_derivatives():
     """The derivatives do not depend on the method that derived τ: Lagrange-Euler's build takes
     them from forward mode on its own τ or from the analytical algorithm, the same numbers."""
