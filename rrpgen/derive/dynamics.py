@@ -122,19 +122,17 @@ def derive(chain: Chain, method: str = "newton_euler", with_regressor: bool = Fa
         tool_pose, link_poses = (tuple(coupling.substitute(v)) for v in (tool_pose, link_poses))
         J = coupling.columns(coupling.substitute_rows(J))
     jacobian_dot_qd = kinematics.jacobian_dot_qd(coordinates, tape, J, poses[-1])
-    reference, rates = (), None  # after the rest, as without it
+    reference = ()  # C's frames, where it is half the rate derivatives (after the rest, as without it)
     analytic = with_derivatives and "analytic" in derivative_algorithms
     by_rates = coriolis == "fewest" and method == "newton_euler" and rates_may_pay(chain)
-    if analytic and not chain.floating or by_rates:  # the derivatives' frame, where C's is cheapest
-        reference, rates = coriolis_by_rates(chain, tape, kin, 2 if analytic or chain.n <= SHORT_CHAIN else 0)
     if by_rates:
+        reference, rates = coriolis_by_rates(chain, tape, kin, 2 if analytic or chain.n <= SHORT_CHAIN else 0)
         rates = coupling.both(coupling.substitute_rows(rates)) if coupling else rates
         costs = [derivatives.tape_cost(tape, [entry for row in matrix for entry in row]) for matrix in (rates, C)]
         C = rates if costs[0] < (1 - CORIOLIS_MARGIN) * costs[1] else C
     sets = [forward] if forward else []
     if analytic:
-        analytic = rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, bodies(chain, tape), floating,
-                                                                 reference=reference)
+        analytic = derivatives_by_frames(chain, tape, kin, floating, reference)
         analytic = (analytic[0], plus_diagonal(tape, analytic[1], [joint.viscous for joint in joints], offset))
         if coupling:  # in joint space: Gᵀ D G at q_joints = G q + offsets
             analytic = tuple(coupling.both(coupling.substitute_rows(D)) for D in analytic)
@@ -166,9 +164,9 @@ the columns (on one and two joints the columns are a handful of operations)."""
 SHORT_CHAIN = 5
 """Up to how many joints every build tries C in the two best-scored bodies' frames besides the
 base's (``rnea_derivatives.reference_candidates``; a few hundredths of a second each there).
-Beyond, only a build with the derivatives does (they take the frame too; the Panda's C 2,518 →
-2,248 operations): each frame costs the Panda's dynamics stage about 0.15 s, which the cold
-build's 1.5 s for its symbolic stages has no room for."""
+Beyond, only a build with the derivatives does (the Panda's C 2,518 → 2,248 operations): each
+frame costs the Panda's dynamics stage about 0.15 s, which the cold build's 1.5 s for its
+symbolic stages has no room for."""
 
 
 def rates_may_pay(chain: Chain) -> bool:
@@ -184,18 +182,49 @@ def coriolis_by_rates(chain: Chain, tape: Tape, kin: Frames, bodies_tried: int) 
     the ``rnea_derivatives.reference_candidates`` (the base's and ``bodies_tried`` bodies') where
     the tape counts the fewest operations for its block: (those frames, C)."""
     half = bodies(chain, tape, sympy.S.Half)
-    runs = {reference: rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, half, positions=False,
-                                                                     reference=reference)[1]
-            for reference in rnea_derivatives.reference_candidates(chain, bodies_tried)}
+
+    def rates(reference: tuple[int, ...]) -> tuple[Rows]:
+        return rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, half, positions=False,
+                                                             reference=reference)[1:]
+
+    reference, (C,) = cheapest_frames(chain, tape, rates, rnea_derivatives.reference_candidates(chain, bodies_tried))
+    return reference, C
+
+
+def derivatives_by_frames(chain: Chain, tape: Tape, kin: Frames, floating, reference: tuple[int, ...]) -> tuple[Rows, Rows]:
+    """The rigid bodies' ∂τ/∂q and ∂τ/∂q̇ by Carpentier and Mansard's algorithm: on a floating base
+    in the base's frame; on a fixed one each subtree of the base in C's frame (``reference``, its
+    own where C is half the rate derivatives, else the base's) or, where that is the base's, in its
+    best-scored body's (``rnea_derivatives.reference_candidates``) if the tape counts fewer
+    operations for its block of the two there: the UR5's ∂τ 3,044 → 2,779; the Panda's and the
+    Stanford arm's C, in a body's frame, leave nothing to gain."""
+    rigid = bodies(chain, tape)
+
+    def run(frames: tuple[int, ...]) -> tuple[Rows, Rows]:
+        return rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, rigid, floating, reference=frames)
+
+    if chain.floating:
+        return run(())
+    base, best = rnea_derivatives.reference_candidates(chain, 1)
+    reference = reference or base
+    alternative = tuple(body if frame < 0 else frame for frame, body in zip(reference, best))
+    return cheapest_frames(chain, tape, run, [reference, alternative])[1]
+
+
+def cheapest_frames(chain: Chain, tape: Tape, run, candidates: list[tuple[int, ...]]) -> tuple[tuple[int, ...], tuple]:
+    """``run(frames)`` (a tuple of matrices over the joints) for each of the ``candidates`` (frames,
+    one per subtree of the base); for each subtree the frame whose block of the matrices the tape
+    counts the fewest operations for (the earliest candidate's where it ties), and ``run`` there."""
+    runs = {frames: run(frames) for frames in dict.fromkeys(candidates)}
     chosen = []
     for k, root in enumerate(chain.roots):  # the subtrees do not share a joint: each takes its own frame
         joints = chain.subtree(root)
         costs: dict[int, int] = {}
-        for reference, rates in runs.items():
-            costs.setdefault(reference[k], derivatives.tape_cost(tape, [rates[i][j] for i in joints for j in joints]))
-        chosen.append(min(costs, key=costs.__getitem__))  # the base's frame where it ties
-    reference = tuple(chosen)
-    if reference not in runs:
-        runs[reference] = rnea_derivatives.inverse_dynamics_derivatives(chain, tape, kin, half, positions=False,
-                                                                        reference=reference)[1]
-    return reference, runs[reference]
+        for frames, matrices in runs.items():
+            costs.setdefault(frames[k], derivatives.tape_cost(tape, [m[i][j] for m in matrices for i in joints
+                                                                     for j in joints]))
+        chosen.append(min(costs, key=costs.__getitem__))
+    frames = tuple(chosen)
+    if frames not in runs:
+        runs[frames] = run(frames)
+    return frames, runs[frames]

@@ -130,3 +130,29 @@ def test_coulomb_friction_has_no_dirac_delta(tmp_path):
 def test_only_on_request():
     plain = rrpgen.build(EXAMPLES / "rrp.yaml")
     assert not any(hasattr(plain, name) for name in ("terms", "inverse_dynamics_derivatives", "mass_matrix_inverse"))
+
+
+@pytest.mark.slow
+def test_the_derivatives_take_a_bodys_frame_where_c_keeps_the_bases(monkeypatch):
+    """The UR5's C is cheapest in the base's frame, its derivatives in its second body's: 2,779
+    operations for ∂τ and 4,872 for ∂q̈ against 3,044 and 5,098 with both in the base's frame; the
+    module agrees with Pinocchio."""
+    from collections import OrderedDict
+
+    from rrpgen import compiler
+    from rrpgen.derive import rnea_derivatives
+    from rrpgen.frontends.robot import load_robot
+    from rrpgen.testing.pinocchio import PinocchioUrdf
+
+    path = EXAMPLES / "ur5.urdf"
+
+    def counts() -> dict[str, int]:
+        kernels = compiler.derive_kernels(load_robot(path), compiler.Options(derivatives=True)).kernels
+        return {k.name: k.ops for k in kernels if k.name.endswith("_derivatives")}
+
+    module = rrpgen.build(path, derivatives=True)
+    assert counts() == {"inverse_dynamics_derivatives": 2779, "forward_dynamics_derivatives": 4872}
+    check_against_pinocchio(module, PinocchioUrdf(path.read_text()), np.random.default_rng(46), states=2)
+    monkeypatch.setattr(compiler, "_derived", OrderedDict())  # derived again, every frame the base's
+    monkeypatch.setattr(rnea_derivatives, "reference_candidates", lambda chain, count=2: [(-1,) * len(chain.roots)] * 2)
+    assert counts() == {"inverse_dynamics_derivatives": 3044, "forward_dynamics_derivatives": 5098}
