@@ -17,8 +17,8 @@ from .compiler import build_python
 from .derive.dynamics import METHODS
 from .errors import RrpgenError, UsageError
 from .frontends.checks import XACRO_ARGUMENT
-from .tools.equations import TIME_BUDGET
 from .packages import install_package, load_package
+from .tools.equations import TIME_BUDGET
 
 DESCRIPTION = """\
 rrpgen compiles a robot description (a YAML file of Denavit-Hartenberg rows and inertial

@@ -21,7 +21,7 @@ height in the world and the kinematics are reported in the world frame (``Chain.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import sympy
 
@@ -37,7 +37,7 @@ from . import (
     rnea_derivatives,
 )
 from .coupling import Coupling
-from .frames import Frames, bodies, floating_base, frames
+from .frames import Base, Frames, bodies, floating_base, frames
 from .linalg import reversed_pays, solve_sparse, solve_spd
 from .tape import Tape
 from .types import Dynamics, Rows
@@ -191,7 +191,8 @@ def coriolis_by_rates(chain: Chain, tape: Tape, kin: Frames, bodies_tried: int) 
     return reference, C
 
 
-def derivatives_by_frames(chain: Chain, tape: Tape, kin: Frames, floating, reference: tuple[int, ...]) -> tuple[Rows, Rows]:
+def derivatives_by_frames(chain: Chain, tape: Tape, kin: Frames, floating: Base | None,
+                          reference: tuple[int, ...]) -> tuple[Rows, Rows]:
     """The rigid bodies' ∂τ/∂q and ∂τ/∂q̇ by Carpentier and Mansard's algorithm: on a floating base
     in the base's frame; on a fixed one each subtree of the base in C's frame (``reference``, its
     own where C is half the rate derivatives, else the base's) or, where that is the base's, in its
@@ -211,7 +212,8 @@ def derivatives_by_frames(chain: Chain, tape: Tape, kin: Frames, floating, refer
     return cheapest_frames(chain, tape, run, [reference, alternative])[1]
 
 
-def cheapest_frames(chain: Chain, tape: Tape, run, candidates: list[tuple[int, ...]]) -> tuple[tuple[int, ...], tuple]:
+def cheapest_frames(chain: Chain, tape: Tape, run: Callable[[tuple[int, ...]], tuple[Rows, ...]],
+                    candidates: list[tuple[int, ...]]) -> tuple[tuple[int, ...], tuple[Rows, ...]]:
     """``run(frames)`` (a tuple of matrices over the joints) for each of the ``candidates`` (frames,
     one per subtree of the base); for each subtree the frame whose block of the matrices the tape
     counts the fewest operations for (the earliest candidate's where it ties), and ``run`` there."""

@@ -48,6 +48,8 @@ def show(robot: Robot | str | Path, format: str = "text", numeric: bool = False,
     ``simplify``: the seconds spent tidying M, C and g before the rest is written with temporaries."""
     if format not in FORMATS:
         raise UsageError(f"unknown format {format!r}; expected one of {', '.join(FORMATS)}")
+    if isinstance(simplify, bool) or not (isinstance(simplify, (int, float)) and simplify >= 0):  # NaN too
+        raise UsageError(f"simplify is {simplify!r}; expected a number of seconds, 0 or more")
     robot = robot if isinstance(robot, Robot) else load_robot(robot)
     result = model(robot, tau=tau, method=method, numeric=numeric, time_budget=simplify)
     return result, render(result, format, fragment)
@@ -177,7 +179,8 @@ class _Writer:
         if quantity.symmetric:
             parts.append("symmetric: the upper triangle is shown")
         if not quantity.simplified:
-            parts.append("not written out (too large, or past the time to simplify): in terms of the common subexpressions")
+            parts.append("not written out (too large, or past the time to simplify): "
+                         "in terms of the common subexpressions")
         return "; ".join(parts)
 
     @staticmethod

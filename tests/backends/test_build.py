@@ -177,8 +177,8 @@ def test_every_optimization_level_gives_the_same_bits(spec, options, levels):
 
 
 @pytest.mark.parametrize("text, options, size", [
-    pytest.param(None, {"regressor": True, "derivatives": True, "terms": True, "runtime": ("m2", "m3"), "optimize": 1}, 9,
-                 marks=pytest.mark.slow),
+    pytest.param(None, {"regressor": True, "derivatives": True, "terms": True, "runtime": ("m2", "m3"),
+                        "optimize": 1}, 9, marks=pytest.mark.slow),
     pytest.param(random_arm(3, 5, "standard", joints="RRRRR"), {"optimize": 2}, 60, marks=pytest.mark.slow),
 ])
 def test_kernels_in_sections_give_the_same_bits(monkeypatch, tmp_path, text, options, size):

@@ -12,6 +12,7 @@ import sympy
 from support import ROOT
 
 from rrpgen import cli
+from rrpgen.errors import UsageError
 from rrpgen.frontends.spec import load_spec
 from rrpgen.tools.show import model, render, show
 
@@ -127,6 +128,9 @@ def test_simplify_sets_the_time_spent_tidying(capsys):
             cli.main(["show", str(RRP), "--simplify", bad])
         assert stop.value.code == 2
         assert f"argument --simplify: expected a number of seconds, 0 or more, got {bad!r}" in capsys.readouterr().err
+    for bad in (-1, float("nan"), True, "4"):
+        with pytest.raises(UsageError, match="simplify is .*; expected a number of seconds, 0 or more"):
+            show(RRP, simplify=bad)
 
 
 def test_cli_bad_spec_is_one_line(tmp_path, capsys):
