@@ -14,10 +14,11 @@ end.  Its gradient with respect to the 14 gains comes from forward-mode differen
 (``jax.jacfwd``, 14 tangents) through all the steps.
 
 Why not the package's forward_dynamics, or inverse_dynamics for the bias: XLA on a CPU compiles
-their derivatives slowly (40 s for one tangent of the Panda's forward dynamics, 150 s in reverse
-mode) and runs them slowly (about 20,000 states/s against 300,000 for C and 800,000 for M, with
-jax 0.10 on a 2-core AMD EPYC, 2026-12-17; see benchmarks/accelerators.py), while M, C and g,
-whose many outputs XLA fuses into many small loops, compile and run fast.
+forward dynamics slowly (40 s for one tangent of the Panda's, 150 s in reverse mode, jax 0.10 on
+a 2-core AMD EPYC, 2026-12-17; see benchmarks/accelerators.py), and the gradient through
+inverse_dynamics(q, qd, 0) as the bias, though it compiles in half the time (16 s against 36 s
+with the defaults below), runs 4.5 times slower (4.7 s against 1.1 s a call; 2026-12-25), while
+M, C and g, whose many outputs XLA fuses into many small loops, run fast.
 
     python examples/jax_batch_rollout.py                     # 256 rollouts of 0.2 s
     python examples/jax_batch_rollout.py --batch 4096 --steps 200
