@@ -127,7 +127,7 @@ def _parser() -> argparse.ArgumentParser:
     show.add_argument("--fragment", action="store_true", help="latex: the equations only, no document around them")
     show.add_argument("--numeric", action="store_true", help="substitute the parameters' values")
     show.add_argument("--tau", action="store_true", help="also print the inverse dynamics tau")
-    show.add_argument("--simplify", metavar="SECONDS", type=_seconds, default=TIME_BUDGET,
+    show.add_argument("--simplify", metavar="SECONDS", type=float, default=TIME_BUDGET,
                       help=f"time spent writing out and tidying M, C, g before the rest is given with numbered "
                            f"common subexpressions (default {TIME_BUDGET:g}; 0: none tidied)")
     show.add_argument("--method", choices=METHODS, default="lagrange",
@@ -176,17 +176,6 @@ def _names(text: str) -> tuple[str, ...]:
     if not all(names):
         raise argparse.ArgumentTypeError(f"expected comma-separated names, got {text!r}")
     return names
-
-
-def _seconds(text: str) -> float:
-    """A time in seconds, zero or more (``--simplify``)."""
-    try:
-        value = float(text)
-    except ValueError:
-        value = -1.0
-    if not value >= 0:  # negative, or NaN
-        raise argparse.ArgumentTypeError(f"expected a number of seconds, 0 or more, got {text!r}")
-    return value
 
 
 def _frontend_options(parser: argparse.ArgumentParser) -> None:

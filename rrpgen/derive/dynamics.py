@@ -10,11 +10,12 @@ Two derivations give the same quantities on a shared ``Tape``:
 
 On a fixed base of three joints or more ``derive`` takes Newton-Euler's C as half the rigid
 bodies' ∂τ/∂q̇ instead (``coriolis_by_rates``, in the frame where that is cheapest) where it costs
-fewer operations.  It adds what both derivations share: the joints' armature on M's diagonal, their
-friction (``Joint.friction``: Fv q̇ + Fc sign(q̇), + Fo sign(q̇)² where the Coulomb force is asymmetric) in τ
-and the bias, forward dynamics by an LDLᵀ solve of M q̈ = τ - b (from the leaves on a tree, and
-where mimic joints leave M sparse without a parents array, wherever that does less work), on the
-tape, and the kinematics.
+fewer operations.  It adds what both derivations share: the joints' armature on M's diagonal,
+their friction (``Joint.friction``: Fv q̇ + Fc sign(q̇), + Fo sign(q̇)² where the Coulomb force is
+asymmetric) in τ and the bias, forward dynamics by an LDLᵀ solve of M q̈ = τ - b (from the leaves
+on a tree, and where mimic joints leave M sparse without a parents array, wherever that does less
+work), on the tape, the kinematics, and the derivatives (forward mode on the tape, and Carpentier
+and Mansard's algorithm in a body's frame where that is cheaper: ``derivatives_by_frames``).
 Both derivations work in the base frame, with gravity in it; the potential energy gains the base's
 height in the world and the kinematics are reported in the world frame (``Chain.base``).
 """

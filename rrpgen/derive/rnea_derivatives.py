@@ -6,8 +6,9 @@ Every spatial quantity is in one fixed frame, rows linear then angular: the fram
 at this q, on a floating base the base's (τ and its derivatives are the same in every fixed frame;
 the number of operations is not: ``reference_candidates``).  In it: a body's motion subspace J_i,
 velocity v_i, acceleration a_i (the base accelerating at -gravity), inertia Y_i, momentum
-h_i = Y_i v_i and force f_i = Y_i a_i + v_i ×* h_i.  One pass base to tip gives each joint's columns ∂v/∂q_i = v_λ × J_i, ∂a/∂q_i = a_λ × J_i + v_λ × ∂v/∂q_i and
-∂a/∂q̇_i = v_i × J_i + ∂v/∂q_i; one pass tip to base sums each subtree's inertia Y, its matrix
+h_i = Y_i v_i and force f_i = Y_i a_i + v_i ×* h_i.  One pass base to tip gives each joint's
+columns ∂v/∂q_i = v_λ × J_i, ∂a/∂q_i = a_λ × J_i + v_λ × ∂v/∂q_i and ∂a/∂q̇_i = v_i × J_i + ∂v/∂q_i;
+one pass tip to base sums each subtree's inertia Y, its matrix
 B = (v ×*) Y - Y (v ×) + (· ×* h) (Pinocchio's ``doYcrb``) and its force, and fills column i below
 joint i and row i across its subtree with products of 6-vectors.  B has no linear columns:
 B = [[0, -2[p]×], [0, S - [L]×]] for the momentum h = (p, L) and the symmetric

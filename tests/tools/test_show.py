@@ -123,11 +123,14 @@ def test_simplify_sets_the_time_spent_tidying(capsys):
     assert cli.main(["show", str(RRP), "--simplify", "0"]) == 0
     out = capsys.readouterr().out
     assert out.count("past the time to simplify") == 3 and "Common subexpressions" in out
-    for bad in ("-1", "nan", "soon"):
-        with pytest.raises(SystemExit) as stop:
-            cli.main(["show", str(RRP), "--simplify", bad])
-        assert stop.value.code == 2
-        assert f"argument --simplify: expected a number of seconds, 0 or more, got {bad!r}" in capsys.readouterr().err
+    for bad in ("-1", "nan"):
+        assert cli.main(["show", str(RRP), "--simplify", bad]) == 1
+        err = capsys.readouterr().err
+        assert err.startswith("rrpgen: error: simplify is ") and "a number of seconds, 0 or more" in err
+        assert err.count("\n") == 1
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["show", str(RRP), "--simplify", "soon"])
+    assert stop.value.code == 2 and "argument --simplify: invalid float value: 'soon'" in capsys.readouterr().err
     for bad in (-1, float("nan"), True, "4"):
         with pytest.raises(UsageError, match="simplify is .*; expected a number of seconds, 0 or more"):
             show(RRP, simplify=bad)
