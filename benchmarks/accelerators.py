@@ -27,6 +27,13 @@ inverse dynamics).
     python benchmarks/accelerators.py --device cuda      # the GPU path
     python benchmarks/accelerators.py --quick            # a smoke test: 10^3 and 10^4, few calls
     python benchmarks/accelerators.py --xla-multi-output-fusion   # XLA's CPU multi-output fusion on
+    python benchmarks/accelerators.py --derivatives      # also dqdd/dq, dqdd/dqd, dqdd/dtau
+
+With ``--derivatives`` every package is built with its derivative kernels, and a third table times
+the derivatives of forward dynamics, (dqdd/dq, dqdd/dqd, M^-1) of each state: the C module's, the
+JAX and PyTorch packages' ``forward_dynamics_derivatives`` (the same kernel), and the frameworks'
+own differentiation of ``forward_dynamics``: ``jax.jacfwd`` (under jit and vmap) and
+``torch.func.jacrev`` (under ``torch.func.vmap``, eager).
 
 Prints one table per kernel: states per second of each variant and each as a ratio to the C SIMD
 batch (higher is faster), then the first-call times.  Timings are never asserted.
@@ -52,6 +59,7 @@ URDF = ROOT / "examples" / "panda.urdf"
 JOINTS = [f"panda_joint{k}" for k in range(1, 8)]
 LOCKED = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
 KERNELS = ("M", "inverse_dynamics")
+DERIVATIVES = "forward_dynamics_derivatives"
 MULTI_OUTPUT = "--xla_backend_extra_options=xla_cpu_use_multi_output_fusion"
 """XLA's CPU option that fuses the loops of several outputs that share their operands (off by
 default): a kernel's temporaries are then computed once for all its entries, not once an entry."""
@@ -83,6 +91,7 @@ class Variant:
     ``function(kernel)`` gives a callable on them that returns a synchronised result."""
 
     label = ""
+    kernels = (*KERNELS, DERIVATIVES)
 
     def prepare(self, arrays):
         return arrays
@@ -117,6 +126,16 @@ class JaxJit(Variant):
         return lambda *args: self.jax.block_until_ready(compiled(*args))
 
 
+class JaxJacobian(JaxJit):
+    label = "JAX jacfwd"
+    kernels = (DERIVATIVES,)
+
+    def function(self, kernel):
+        jax = self.jax
+        compiled = jax.jit(jax.vmap(jax.jacfwd(self.package.forward_dynamics, argnums=(0, 1, 2))))
+        return lambda *args: jax.block_until_ready(compiled(*args))
+
+
 class Torch(Variant):
     def __init__(self, package, device, compiled: bool):
         import torch
@@ -142,8 +161,30 @@ class Torch(Variant):
         return call
 
 
+class TorchJacobian(Torch):
+    label = "torch.func.jacrev"
+    kernels = (DERIVATIVES,)
+
+    def __init__(self, package, device):
+        super().__init__(package, device, compiled=False)
+        self.label = TorchJacobian.label
+
+    def function(self, kernel):
+        func = self.torch.func
+        jacobian = func.vmap(func.jacrev(self.package.forward_dynamics, argnums=(0, 1, 2)))
+
+        def call(*args):
+            result = jacobian(*args)
+            if self.device.startswith("cuda"):
+                self.torch.cuda.synchronize()
+            return result
+
+        return call
+
+
 class Adam(Variant):
     label = "adam (JAX)"
+    kernels = KERNELS
 
     def __init__(self, device, folder: Path):
         import jax
@@ -217,8 +258,9 @@ def pick_device(requested: str) -> tuple[str, list[str]]:
     return "cpu", []
 
 
-def variants(module, folder: Path, device: str, notes: list[str]) -> list[Variant]:
-    """Every variant that can run here; what cannot is said in ``notes``."""
+def variants(module, folder: Path, device: str, notes: list[str], derivatives: bool) -> list[Variant]:
+    """Every variant that can run here (with ``derivatives``, those of forward dynamics too); what
+    cannot is said in ``notes``."""
     import rrpgen
 
     found: list[Variant] = [CBatch(module)]
@@ -226,10 +268,10 @@ def variants(module, folder: Path, device: str, notes: list[str]) -> list[Varian
         import jax
 
         jax.config.update("jax_enable_x64", True)
-        package = rrpgen.build_jax(URDF, out=folder, lock=LOCKED)
+        package = rrpgen.build_jax(URDF, out=folder, lock=LOCKED, derivatives=derivatives)
         target = next((d for d in jax.devices() if d.platform == ("gpu" if device == "cuda" else "cpu")),
                       jax.devices()[0])
-        found.append(JaxJit(package, target))
+        found += [JaxJit(package, target), *[JaxJacobian(package, target)] * derivatives]
         try:
             found.append(Adam(target, folder))
         except ImportError:
@@ -243,20 +285,29 @@ def variants(module, folder: Path, device: str, notes: list[str]) -> list[Varian
     try:
         import torch  # noqa: F401
 
-        package = rrpgen.build_torch(URDF, out=folder, lock=LOCKED)
-        found += [Torch(package, device, compiled=False), Torch(package, device, compiled=True)]
+        package = rrpgen.build_torch(URDF, out=folder, lock=LOCKED, derivatives=derivatives)
+        found += [Torch(package, device, compiled=False), Torch(package, device, compiled=True),
+                  *[TorchJacobian(package, device)] * derivatives]
     except ImportError:
         notes.append("PyTorch: not installed (pip install '.[torch]'); skipped")
     return found
 
 
-def measure(found: list[Variant], sizes: list[int], repeat: int, eager_max: int) -> tuple[dict, dict, dict]:
+def flat(result) -> np.ndarray:
+    """A result (an array or tensor, or a tuple of them: the derivatives) as one (states, k) numpy array."""
+    parts = result if isinstance(result, tuple) else (result,)
+    arrays = [part.cpu().numpy() if hasattr(part, "cpu") else np.asarray(part) for part in parts]
+    return np.concatenate([array.reshape(len(array), -1) for array in arrays], axis=1)
+
+
+def measure(found: list[Variant], kernels: tuple[str, ...], sizes: list[int], repeat: int,
+            eager_max: int) -> tuple[dict, dict, dict]:
     """States per second {(kernel, label, size)}, first-call seconds {(kernel, label)} and the
     largest relative difference from the C module {(kernel, label)}."""
     rates, first, errors = {}, {}, {}
     reference = found[0]
-    for kernel in KERNELS:
-        for variant in found:
+    for kernel in kernels:
+        for variant in (variant for variant in found if kernel in variant.kernels):
             try:
                 function = variant.function(kernel)
             except Exception as error:  # a framework failing to trace or compile: reported, not fatal
@@ -267,7 +318,7 @@ def measure(found: list[Variant], sizes: list[int], repeat: int, eager_max: int)
                     continue
                 arrays = states(size)
                 inputs = arrays[:1] if kernel == "M" else arrays
-                expected = np.asarray(reference.function(kernel)(*inputs))
+                expected = flat(reference.function(kernel)(*inputs))
                 placed = variant.prepare(inputs)
                 start = time.perf_counter()
                 try:
@@ -277,17 +328,17 @@ def measure(found: list[Variant], sizes: list[int], repeat: int, eager_max: int)
                     break
                 if size == sizes[0]:
                     first[kernel, variant.label] = time.perf_counter() - start
-                values = result.cpu().numpy() if hasattr(result, "cpu") else np.asarray(result)
                 errors[kernel, variant.label] = max(errors.get((kernel, variant.label), 0.0),
-                                                    relative_error(values, expected))
+                                                    relative_error(flat(result), expected))
                 rates[kernel, variant.label, size] = size / median_time(lambda: function(*placed), repeat)
     return rates, first, errors
 
 
-def report(found: list[Variant], sizes: list[int], rates: dict, first: dict, errors: dict, device: str) -> str:
-    labels = [v.label for v in found]
+def report(found: list[Variant], kernels: tuple[str, ...], sizes: list[int], rates: dict, first: dict,
+           errors: dict, device: str) -> str:
     lines = []
-    for kernel in KERNELS:
+    for kernel in kernels:
+        labels = [v.label for v in found if kernel in v.kernels]
         lines.append(f"\n{kernel}: states per second (ratio to the C SIMD batch); frameworks on {device}")
         header = f"  {'states':>9}" + "".join(f"  {label:>24}" for label in labels)
         lines.append(header)
@@ -302,9 +353,9 @@ def report(found: list[Variant], sizes: list[int], rates: dict, first: dict, err
                      + ", ".join(f"{label} {errors[kernel, label]:.1e}" for label in labels[1:]
                                  if (kernel, label) in errors))
     lines.append(f"\nfirst call at {sizes[0]:,} states (trace and compile, then one run), seconds:")
-    for kernel in KERNELS:
+    for kernel in kernels:
         cells = []
-        for label in labels[1:]:
+        for label in [v.label for v in found[1:] if kernel in v.kernels]:
             value = first.get((kernel, label))
             cells.append(f"{label} {value:.2f}" if isinstance(value, float) else f"{label} {value or '-'}")
         lines.append(f"  {kernel}: " + ", ".join(cells))
@@ -322,6 +373,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--eager-max", type=int, default=10**5,
                         help="largest batch for PyTorch eager (default 10^5)")
     parser.add_argument("--quick", action="store_true", help="a smoke test: batches of 10^3 and 10^4, 2 calls")
+    parser.add_argument("--derivatives", action="store_true",
+                        help="also the derivatives of forward dynamics: the kernels and the frameworks' own")
     parser.add_argument("--xla-multi-output-fusion", action="store_true",
                         help=f"XLA on a CPU fuses a kernel's outputs into shared loops ({MULTI_OUTPUT} in XLA_FLAGS, "
                              "set before JAX starts)")
@@ -334,15 +387,16 @@ def main(argv: list[str] | None = None) -> int:
     import rrpgen
 
     device, notes = pick_device(args.device)
-    module = rrpgen.build(URDF, lock=LOCKED)
+    module = rrpgen.build(URDF, lock=LOCKED, derivatives=args.derivatives)
+    kernels = (*KERNELS, DERIVATIVES) if args.derivatives else KERNELS
     with tempfile.TemporaryDirectory(prefix="rrpgen-accelerators-") as folder:
-        found = variants(module, Path(folder), device, notes)
-        rates, first, errors = measure(found, sorted(args.sizes), args.repeat, args.eager_max)
+        found = variants(module, Path(folder), device, notes, args.derivatives)
+        rates, first, errors = measure(found, kernels, sorted(args.sizes), args.repeat, args.eager_max)
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     flags = f"; XLA_FLAGS={os.environ['XLA_FLAGS']}" if os.environ.get("XLA_FLAGS") else ""
     print(f"Panda (examples/panda.urdf, fingers locked), float64; {cores} CPU cores; "
           f"median of {args.repeat} calls per cell{flags}")
-    print(report(found, sorted(args.sizes), rates, first, errors, device))
+    print(report(found, kernels, sorted(args.sizes), rates, first, errors, device))
     for note in notes:
         print(f"note: {note}")
     return 0

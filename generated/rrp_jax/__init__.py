@@ -35,10 +35,12 @@ jacobian_dot_qd(q, qd) -> a (6,)
 
 from __future__ import annotations
 
+import functools
 import math
 
 import jax
 import jax.numpy as jnp
+from jax.custom_derivatives import SymbolicZero
 
 __all__ = ["M", "C", "g", "inverse_dynamics", "forward_dynamics", "kinetic_energy",
            "potential_energy", "forward_kinematics", "link_poses", "jacobian", "jacobian_dot_qd",
@@ -406,7 +408,7 @@ def inverse_dynamics(q, qd, qdd):
     ])
 
 
-def forward_dynamics(q, qd, tau):
+def _forward_dynamics(q, qd, tau):
     """Joint accelerations qdd solving M(q) qdd = tau - C(q, qd) qd - g(q) (LDL^T)."""
     dtype, (q, qd, tau) = _inputs(("q", "qd", "tau"), q, qd, tau)
     q_0, q_1, q_2 = q
@@ -504,6 +506,43 @@ def forward_dynamics(q, qd, tau):
     return _vector(dtype, (3,), [  # qdd
         x87, x86, x85,
     ])
+
+
+def forward_dynamics(q, qd, tau):
+    """Joint accelerations qdd solving M(q) qdd = tau - C(q, qd) qd - g(q) (LDL^T)."""
+    _, inputs = _inputs(("q", "qd", "tau"), q, qd, tau)
+    return _solved(*inputs)
+
+
+@jax.custom_jvp
+def _solved(*inputs):
+    """_forward_dynamics(*inputs), differentiated as the solution of inverse dynamics (below)."""
+    return _forward_dynamics(*inputs)
+
+
+@functools.partial(_solved.defjvp, symbolic_zeros=True)
+def _solved_jvp(primals, tangents):
+    """inverse_dynamics(q, qd, qdd, ...) = tau at qdd = forward_dynamics(q, qd, tau, ...), so that
+    M(q) dqdd = dtau - dID, dID the tangent of inverse dynamics along the tangents of q, qd (and
+    params) at qdd; dqdd is then the tangent of forward dynamics along tau alone (its solve with the
+    factors of M).  Inputs without a tangent (symbolic zeros) are left out of both.  XLA would
+    otherwise compute the tangent of every entry of qdd in a loop of its own, each with the
+    tangents of M and the bias that all share (the Panda: about 10^4 states/s on a CPU)."""
+    qdd = _forward_dynamics(*primals)
+    moving = [k for k, tangent in enumerate(tangents) if k != 2 and not isinstance(tangent, SymbolicZero)]
+
+    def inverse(*values):
+        inputs = [*primals[:2], qdd, *primals[3:]]
+        for k, value in zip(moving, values):
+            inputs[k] = value
+        return inverse_dynamics(*inputs)
+
+    change = tangents[2] if not isinstance(tangents[2], SymbolicZero) else jnp.zeros_like(qdd)
+    if moving:
+        change = change - jax.jvp(inverse, [primals[k] for k in moving], [tangents[k] for k in moving])[1]
+    q, qd, tau, *rest = primals
+    _, dqdd = jax.jvp(lambda tau: _forward_dynamics(q, qd, tau, *rest), (tau,), (change,))
+    return qdd, dqdd
 
 
 def kinetic_energy(q, qd):

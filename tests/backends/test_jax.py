@@ -28,6 +28,7 @@ from rrpgen.packages import import_package  # noqa: E402
 
 RRP = ROOT / "examples" / "rrp.yaml"
 TWIN = ROOT / "examples" / "twin_rrp.yaml"
+BIPED = ROOT / "examples" / "biped.urdf"
 EVERYTHING = {"derivatives": True, "terms": True, "regressor": True}
 FLOAT32 = 1e-4
 """How far float32 results (M, tau, kinematics; forward dynamics by its residual) may be from float64,
@@ -158,6 +159,47 @@ def test_jax_derivatives_equal_the_derivative_kernels(request, robot):
         assert relative_error(gradient, module.M(q) @ qd) < 1e-12
 
 
+def along(function, primals, tangents, moving):
+    """The tangent of ``function`` at ``primals`` along ``tangents`` of the inputs ``moving`` alone."""
+    def of(*values):
+        return function(*[values[moving.index(k)] if k in moving else x for k, x in enumerate(primals)])
+    return jax.jvp(of, [primals[k] for k in moving], [tangents[k] for k in moving])[1]
+
+
+def test_forward_dynamics_differentiates_as_the_solution_of_inverse_dynamics(rrp):
+    """The tangent of forward_dynamics (M dqdd = dtau - dID at qdd, a custom JVP) equals the tangent
+    of its own program (``_forward_dynamics``) along all its inputs and along any of them alone (the
+    others symbolic zeros), in reverse mode and to second order."""
+    module = rrp[1]
+    rng = np.random.default_rng(3)
+    primals, tangents = rng.uniform(-1.5, 1.5, (3, 3)), rng.normal(size=(3, 3))
+    for moving in ((0, 1, 2), (0,), (1,), (2,), (0, 2)):
+        value = along(module.forward_dynamics, primals, tangents, moving)
+        assert relative_error(value, along(module._forward_dynamics, primals, tangents, moving)) < 1e-12, moving
+    for derivative in (jax.jacrev, jax.hessian):
+        value = derivative(module.forward_dynamics, argnums=(0, 1, 2))(*primals)
+        reference = derivative(module._forward_dynamics, argnums=(0, 1, 2))(*primals)
+        for got, expected in zip(jax.tree.leaves(value), jax.tree.leaves(reference)):
+            assert relative_error(got, expected) < 1e-10, derivative.__name__
+
+
+@pytest.mark.slow
+def test_forward_dynamics_on_a_floating_base_differentiates_as_its_program(tmp_path):
+    """On a floating base (the biped) the custom JVP of forward_dynamics equals its program's along
+    any tangent of q's entries, and along the base's twist (through integrate) the derivative kernel."""
+    compiled = rrpgen.build(BIPED, floating_base=True, derivatives=True)
+    module = rrpgen.build_jax(BIPED, tmp_path, floating_base=True, derivatives=True)
+    rng = np.random.default_rng(4)
+    quaternion = rng.normal(size=4)
+    q = np.concatenate([rng.normal(size=3), quaternion / np.linalg.norm(quaternion), rng.uniform(-1, 1, module.n - 6)])
+    qd, tau, twist = rng.uniform(-1, 1, (3, module.n))
+    primals, tangents = (q, qd, tau), (rng.normal(size=q.size), qd, tau)
+    value = along(module.forward_dynamics, primals, tangents, (0, 1, 2))
+    assert relative_error(value, along(module._forward_dynamics, primals, tangents, (0, 1, 2))) < 1e-12
+    moved = jax.jvp(lambda e: module.forward_dynamics(module.integrate(q, e * twist), qd, tau), (0.0,), (1.0,))[1]
+    assert relative_error(moved, compiled.forward_dynamics_derivatives(q, qd, tau)[0] @ twist) < 1e-10
+
+
 @pytest.mark.slow
 @ROBOTS
 def test_float32_stays_close_to_float64(request, robot):
@@ -250,6 +292,10 @@ def test_runtime_parameters(tmp_path):
     assert relative_error(module.M(q), compiled.M(q)) < 1e-12  # params defaults to the spec's values
     dM = jax.jacfwd(module.M, argnums=1)(q, jnp.array([2.5]))  # M is affine in a mass
     assert relative_error(dM[..., 0], (compiled.M(q, params=[2.5]) - compiled.M(q)) / 1.0) < 1e-12
+    state = (q, np.array([0.4, -0.5, 0.6]), np.array([1.0, -2.0, 3.0]), np.array([2.5]))
+    for moving in ((3,), (0, 3)):
+        value = along(module.forward_dynamics, state, (*np.eye(3)[:3], np.ones(1)), moving)
+        assert relative_error(value, along(module._forward_dynamics, state, (*np.eye(3)[:3], np.ones(1)), moving)) < 1e-12
 
 
 def test_bad_shapes_are_refused(rrp):

@@ -54,11 +54,13 @@ def emit(kernels: Kernels, text_hash: str) -> dict[str, str]:
     """Render the files of the package ``<name>_jax/`` (file name → text)."""
     functions = [keeping(f, kernel) for f, kernel in
                  zip(arrays.functions(kernels, "jnp", TRIGONOMETRY, table=True), kernels.kernels)]
+    names = {f.name for f in functions}
     values = context(kernels, text_hash, arrays.literal) | {
         "package": package_name(kernels),
         "functions": functions,
         "exported": exported(kernels, [f.name for f in functions] + ["integrate", "difference"] * kernels.floating),
         "configuration": configuration.source("jax") if kernels.floating else "",
+        "implicit": "forward_dynamics" if {"forward_dynamics", "inverse_dynamics"} <= names else "",
     }
     environment = templates("jax")
     return {"__init__.py": environment.get_template("__init__.py.jinja").render(values)}
