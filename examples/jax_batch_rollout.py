@@ -13,12 +13,12 @@ semi-implicit Euler steps; the loss is the mean squared distance of the tool fro
 end.  Its gradient with respect to the 14 gains comes from forward-mode differentiation
 (``jax.jacfwd``, 14 tangents) through all the steps.
 
-Why not the package's forward_dynamics, or inverse_dynamics for the bias: XLA on a CPU compiles
-forward dynamics slowly (40 s for one tangent of the Panda's, 150 s in reverse mode, jax 0.10 on
-a 2-core AMD EPYC, 2026-12-17; see benchmarks/accelerators.py), and the gradient through
-inverse_dynamics(q, qd, 0) as the bias, though it compiles in half the time (16 s against 36 s
-with the defaults below), runs 4.5 times slower (4.7 s against 1.1 s a call; 2026-12-25), while
-M, C and g, whose many outputs XLA fuses into many small loops, run fast.
+Why M, C and g rather than the package's forward_dynamics: with the defaults below (2026-12-25
+13:27-13:30, 2-core AMD EPYC with AVX-512, jax 0.10.2, two runs of each in turn), the step through
+jax.vmap(panda.forward_dynamics) gives the same loss and gradient, its loss in 12-22 ms against
+44-50 ms and the gradient's first call (jit) in 19-23 s against 58-61 s, but each later gradient in
+1.35-1.59 s against 1.02-1.15 s; for many gradients of one jitted function the form below is the
+faster.
 
     python examples/jax_batch_rollout.py                     # 256 rollouts of 0.2 s
     python examples/jax_batch_rollout.py --batch 4096 --steps 200
