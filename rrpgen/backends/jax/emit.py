@@ -16,6 +16,7 @@ deterministic, with the preamble of the other back ends.
 from __future__ import annotations
 
 import dataclasses
+import heapq
 
 import sympy
 
@@ -30,15 +31,17 @@ TRIGONOMETRY = {"sin": "_sine", "cos": "_cosine"}
 polynomials that XLA vectorizes, where XLA's CPU back end calls libm for each lane."""
 
 
-KEPT_OPERATIONS, KEPT_MOST = 80, 24
+KEPT_OPERATIONS, KEPT_MOST, KEPT_MOST_DERIVATIVES = 80, 24, 100
 """A function of one vector (τ, q̈, g, J̇ q̇) keeps one temporary per ``KEPT_OPERATIONS`` of its
-operations, at most ``KEPT_MOST``: ``x12 = _keep(...)``.  XLA copies additions and products into
-every loop that reads them, and computes each entry of a result in a loop of its own, so each
-entry's loop would compute again what the entries share (the Panda's τ: about 3,800 operations in
-its 7 loops for its 779); a division it computes once and keeps.  Measured (docs/functions.md),
-``jax.jit(jax.vmap(f))`` at 10⁵ states of the Panda and a 10-joint arm: τ 1.4-2.3 and q̈ 1.8-2.1
-times as fast, the most kept best up to about one per 80 operations; M and C (matrices: many short
-loops) were as fast or slower with any kept, and keep none."""
+operations, at most ``KEPT_MOST``, a derivative kernel at most ``KEPT_MOST_DERIVATIVES``:
+``x12 = _keep(...)``.  XLA copies additions and products into every loop that reads them, and
+computes each entry of a result in a loop of its own, so each entry's loop would compute again
+what the entries share (the Panda's τ: about 3,800 operations in its 7 loops for its 779); a
+division it computes once and keeps.  Measured (docs/functions.md), ``jax.jit(jax.vmap(f))`` at
+10⁵ states of the Panda and a 10-joint arm: τ 1.4-2.3 and q̈ 1.8-2.1 times as fast, the most kept
+best up to about one per 80 operations; at 10⁴ states the Panda's ∂τ and ∂q̈ (whose entries all
+read the one recursion) 1.3-1.5 and 2.2-3.0 times, their jit 1.4-1.9 and 1.4-1.7 times as fast.
+M, C and terms (matrices of many short loops) were as fast or slower with any kept, and keep none."""
 
 
 CORIOLIS = arrays.CORIOLIS
@@ -68,9 +71,10 @@ def emit(kernels: Kernels, text_hash: str) -> dict[str, str]:
 
 def keeping(function: arrays.Function, kernel: Kernel) -> arrays.Function:
     """``function`` with the temporaries ``kept`` chooses passed through the package's ``_keep``,
-    where its one result is a vector."""
+    where its one result is a vector or it is a derivative kernel."""
     vector = len(function.outputs) == 1 and function.outputs[0].kind in ("vector", "twist")
-    chosen = kept(kernel, min(kernel.ops // KEPT_OPERATIONS, KEPT_MOST)) if vector else set()
+    most = KEPT_MOST if vector else KEPT_MOST_DERIVATIVES if function.name.endswith("_derivatives") else 0
+    chosen = kept(kernel, min(kernel.ops // KEPT_OPERATIONS, most)) if most else set()
     if not chosen:
         return function
     temps = tuple((name, f"_keep({text})" if name in chosen else text) for name, text in function.temps)
@@ -92,32 +96,61 @@ def kept(kernel: Kernel, count: int) -> set[str]:
         weights[ops] = weights.get(ops, 0) | 1 << k
     kept_by_xla = {k for k, (_, expr) in enumerate(kernel.temps) if expensive(expr)}
     chosen = set(kept_by_xla)
+    cones: list[int] = []  # per temporary, the bits of those it needs, itself included
+
+    def cone(k: int) -> int:
+        bits = 1 << k
+        for r in reads[k]:
+            if r not in chosen:
+                bits |= cones[r]
+        return bits
+
+    for k in range(len(reads)):
+        cones.append(cone(k))
+    candidates: list[tuple[int, int]] | None = None  # (-gain, k): a bound on each one's gain, which only falls
     for _ in range(count):
-        cones: list[int] = []  # per temporary, the bits of those it needs, itself included
-        for k, read in enumerate(reads):
-            bits = 1 << k
-            for r in read:
-                if r not in chosen:
-                    bits |= cones[r]
-            cones.append(bits)
         needs = [0] * len(entries)
         for e, read in enumerate(entries):
             for r in read:
                 needs[e] |= 0 if r in chosen else cones[r]
-        once = twice = 0
-        for bits in needs:
-            twice |= once & bits
-            once |= bits
-        best, gain = None, 0
-        for k in (k for k in range(len(reads)) if twice >> k & 1):
-            readers = sum(bits >> k & 1 for bits in needs)
+        digits = [f"{plane:b}"[::-1] for plane in readers(needs)]  # bit k of plane j: digits[j][k] (to its length)
+
+        def gain(k: int) -> int:
+            entries_of_k = sum(1 << j for j, plane in enumerate(digits) if k < len(plane) and plane[k] == "1")
             size = sum(ops * (cones[k] & bits).bit_count() for ops, bits in weights.items())
-            if (readers - 1) * size > gain:
-                best, gain = k, (readers - 1) * size
-        if best is None:
+            return (entries_of_k - 1) * size if entries_of_k > 1 else 0
+
+        if candidates is None:
+            candidates = [(-gain(k), k) for k in range(len(reads)) if k not in chosen]
+            heapq.heapify(candidates)
+        while candidates:  # the first of the largest gain, found lazily: a bound above it is tried first
+            _, k = heapq.heappop(candidates)
+            bound = gain(k)
+            if bound and (not candidates or (-bound, k) < candidates[0]):
+                chosen.add(k)
+                break
+            if bound:
+                heapq.heappush(candidates, (-bound, k))
+        else:
             break
-        chosen.add(best)
+        for later in range(k + 1, len(reads)):  # the cones that held it, in the order they read each other
+            if cones[later] >> k & 1:
+                cones[later] = cone(later)
     return {kernel.temps[k][0].name for k in chosen - kept_by_xla}
+
+
+def readers(needs: list[int]) -> list[int]:
+    """How many of ``needs`` (bit sets) hold each bit, as the bit planes of a binary counter: bit k
+    of plane j is bit j of the count of sets that hold bit k."""
+    planes: list[int] = []
+    for carry in needs:
+        for j, plane in enumerate(planes):
+            planes[j], carry = plane ^ carry, plane & carry
+            if not carry:
+                break
+        if carry:
+            planes.append(carry)
+    return planes
 
 
 def expensive(expr: sympy.Expr) -> bool:
