@@ -19,6 +19,7 @@ jax = pytest.importorskip("jax")
 jnp = pytest.importorskip("jax.numpy")
 
 import rrpgen  # noqa: E402
+from rrpgen.arithmetic import count_ops  # noqa: E402
 from rrpgen.backends.jax import emit as emit_jax  # noqa: E402
 from rrpgen.cli import main  # noqa: E402
 from rrpgen.compiler import Options, build_jax, derive_kernels  # noqa: E402
@@ -281,6 +282,55 @@ def test_a_vector_keeps_the_temporaries_its_entries_share():
     assert emit_jax.kept(quotient, 5) == set()
     divided = Kernel("f", ("q",), "y", "vector", "", ((x0, q0 * q1), (x1, (x0 + q1) / q0), (x2, x1 * q0)), (x1 + 1, x2 - 1), 6, 8)
     assert emit_jax.kept(divided, 5) == set()
+
+
+def test_vectors_and_derivative_kernels_keep_temporaries_and_matrices_do_not(rrp):
+    module = rrp[1]
+    for name in ("inverse_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives"):
+        assert "_keep(" in inspect.getsource(getattr(module, name)), name
+    for name in ("M", "C", "terms", "regressor", "mass_matrix_inverse"):
+        assert "_keep(" not in inspect.getsource(getattr(module, name)), name
+
+
+def greedy(kernel: Kernel, count: int) -> set[str]:
+    """``kept`` by its definition, with sets: at each step the first temporary of the largest (its
+    entries less one) x (the operations of its cone, back to the inputs or a chosen one)."""
+    names = [symbol for symbol, _ in kernel.temps]
+    reads = [[names.index(s) for s in expr.free_symbols if s in names] for _, expr in kernel.temps]
+    chosen = {k for k, (_, expr) in enumerate(kernel.temps) if emit_jax.expensive(expr)}
+    xla = set(chosen)
+    for _ in range(count):
+        cones: list[set[int]] = []
+        for k, read in enumerate(reads):
+            cones.append({k}.union(*(cones[r] for r in read if r not in chosen)))
+        needs = [set().union(*(cones[r] for r in (names.index(s) for s in expr.free_symbols if s in names)
+                               if r not in chosen)) for expr in set(kernel.results)]
+        gains = [(sum(k in need for need in needs) - 1) * sum(count_ops(kernel.temps[j][1]) for j in cones[k])
+                 for k in range(len(names))]
+        best = max(range(len(names)), key=lambda k: (gains[k], -k))
+        if gains[best] <= 0:
+            break
+        chosen.add(best)
+    return {names[k].name for k in chosen - xla}
+
+
+def test_kept_is_its_greedy_definition_on_random_programs():
+    """``kept`` (bit sets, a binary counter of readers, gains bounded lazily) chooses what the
+    greedy definition chooses, on random programs of sums, products and quotients."""
+    rng = np.random.default_rng(7)
+    for case in range(40):
+        inputs = list(sympy.symbols("q0:3"))
+        symbols, temps = list(inputs), []
+        for k in range(int(rng.integers(5, 40))):
+            a, b = (symbols[int(i)] for i in rng.integers(0, len(symbols), 2))
+            expr = (a + b, a * b, a - 2 * b, a / (b + 3))[int(rng.integers(0, 4 if case % 2 else 3))]
+            temps.append((sympy.Symbol(f"x{k}"), expr))
+            symbols.append(temps[-1][0])
+        results = tuple(sum(symbols[int(i)] for i in rng.integers(len(inputs), len(symbols), 3)) for _ in range(6))
+        kernel = Kernel("f", ("q",), "y", "vector", "", tuple(temps), results, 0, 0)
+        for count in (1, 3, 10):
+            assert emit_jax.kept(kernel, count) == greedy(kernel, count), (case, count)
+    assert emit_jax.readers([0b101, 0b110, 0b100]) == [0b111, 0b100]  # counts 1, 1, 3
 
 
 @pytest.mark.slow
