@@ -40,7 +40,7 @@ what the entries share (the Panda's τ: about 3,800 operations in its 7 loops fo
 division it computes once and keeps.  Measured (docs/functions.md), ``jax.jit(jax.vmap(f))`` at
 10⁵ states of the Panda and a 10-joint arm: τ 1.4-2.3 and q̈ 1.8-2.1 times as fast, the most kept
 best up to about one per 80 operations; at 10⁴ states the Panda's ∂τ and ∂q̈ (whose entries all
-read the one recursion) 1.3-1.5 and 2.2-3.0 times, their jit 1.4-1.9 and 1.4-1.7 times as fast.
+read the one recursion) 1.33 and 3.0 times, their jit 1.4 times as fast.
 M, C and terms (matrices of many short loops) were as fast or slower with any kept, and keep none."""
 
 
