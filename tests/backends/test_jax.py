@@ -1,6 +1,7 @@
 """The JAX back end: its functions equal the compiled module's kernels (a DH arm with every option,
 random arms of both conventions, a tree), under jax.vmap and jax.jit; jax's derivatives equal the
-derivative kernels; float32 stays close; runtime parameters; the CLI target and the golden file.
+derivative kernels, and forward dynamics' custom derivative its program's; what keeps temporaries;
+float32 stays close; runtime parameters; the CLI target and the golden file.
 The device is jax's default (``JAX_PLATFORMS`` chooses)."""
 
 from __future__ import annotations
@@ -170,18 +171,26 @@ def along(function, primals, tangents, moving):
 def test_forward_dynamics_differentiates_as_the_solution_of_inverse_dynamics(rrp):
     """The tangent of forward_dynamics (M dqdd = dtau - dID at qdd, a custom JVP) equals the tangent
     of its own program (``_forward_dynamics``) along all its inputs and along any of them alone (the
-    others symbolic zeros), in reverse mode and to second order."""
+    others symbolic zeros), and in reverse mode."""
     module = rrp[1]
     rng = np.random.default_rng(3)
     primals, tangents = rng.uniform(-1.5, 1.5, (3, 3)), rng.normal(size=(3, 3))
     for moving in ((0, 1, 2), (0,), (1,), (2,), (0, 2)):
         value = along(module.forward_dynamics, primals, tangents, moving)
         assert relative_error(value, along(module._forward_dynamics, primals, tangents, moving)) < 1e-12, moving
-    for derivative in (jax.jacrev, jax.hessian):
-        value = derivative(module.forward_dynamics, argnums=(0, 1, 2))(*primals)
-        reference = derivative(module._forward_dynamics, argnums=(0, 1, 2))(*primals)
-        for got, expected in zip(jax.tree.leaves(value), jax.tree.leaves(reference)):
-            assert relative_error(got, expected) < 1e-10, derivative.__name__
+    value = jax.jacrev(module.forward_dynamics, argnums=(0, 1, 2))(*primals)
+    for got, expected in zip(value, jax.jacrev(module._forward_dynamics, argnums=(0, 1, 2))(*primals)):
+        assert relative_error(got, expected) < 1e-10
+
+
+@pytest.mark.slow
+def test_forward_dynamics_differentiates_as_its_program_to_second_order(rrp):
+    module = rrp[1]
+    primals = np.random.default_rng(3).uniform(-1.5, 1.5, (3, 3))
+    value = jax.hessian(module.forward_dynamics, argnums=(0, 1, 2))(*primals)
+    reference = jax.hessian(module._forward_dynamics, argnums=(0, 1, 2))(*primals)
+    for got, expected in zip(jax.tree.leaves(value), jax.tree.leaves(reference)):
+        assert relative_error(got, expected) < 1e-10
 
 
 @pytest.mark.slow
